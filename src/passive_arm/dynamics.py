@@ -1,0 +1,49 @@
+"""Rigid-body dynamics of the arm through Pinocchio: inverse dynamics over whole trajectories.
+
+RNEA is called through Pinocchio's batched C++ entry point ``rneaInParallel``, so that a
+trajectory of N samples costs one Python call.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from passive_arm.model import Arm
+
+Array = NDArray[np.float64]
+
+
+def inverse_dynamics(
+    arm: Arm, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, threads: int = 1
+) -> Array:
+    """Joint torques tau = M(q) qdd + h(q, qd) (N, 3) [N m or N] for samples (N, 3), by RNEA.
+
+    The third column is the torque the passive joint would need: zero along a feasible motion.
+    """
+    config = arm.configuration(np.atleast_2d(np.asarray(q, dtype=float)))
+    velocity = np.atleast_2d(np.asarray(qd, dtype=float))
+    acceleration = np.atleast_2d(np.asarray(qdd, dtype=float))
+    pool = pin.ModelPool(arm.model, threads)
+    tau = pin.rneaInParallel(
+        threads,
+        pool,
+        np.asfortranarray(config.T),
+        np.asfortranarray(velocity.T),
+        np.asfortranarray(acceleration.T),
+    )
+    return np.asarray(tau).reshape(arm.model.nv, -1).T.copy()
+
+
+def forward_dynamics(arm: Arm, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Array:
+    """Joint accelerations (3,) [rad/s^2 or m/s^2] for one state and torque vector, by ABA."""
+    return np.asarray(
+        pin.aba(
+            arm.model,
+            arm.model.createData(),
+            arm.configuration(q),
+            np.asarray(qd, dtype=float),
+            np.asarray(tau, dtype=float),
+        )
+    ).copy()

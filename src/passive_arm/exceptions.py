@@ -1,0 +1,144 @@
+"""Errors raised by passive-arm.
+
+Every error derives from :class:`PassiveArmError` and from the matching built-in, carries the data
+that explains it, and says what to do next in its message.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+
+class PassiveArmError(Exception):
+    """Root of every error raised by passive-arm."""
+
+
+class UnknownRobotError(PassiveArmError, ValueError):
+    """A bundled arm was asked for by a name that does not exist."""
+
+    def __init__(self, name: str, names: Sequence[str]) -> None:
+        self.name = name
+        self.names = tuple(names)
+        super().__init__(
+            f"unknown robot '{name}'; bundled robots are {', '.join(self.names)} "
+            "(or pass the path of your own URDF)"
+        )
+
+
+class URDFNotFoundError(PassiveArmError, FileNotFoundError):
+    """The URDF path does not point to a readable file."""
+
+    def __init__(self, path: Path) -> None:
+        self.path = path
+        super().__init__(f"URDF file '{path}' does not exist or is not a file; check the path")
+
+
+class URDFParseError(PassiveArmError, ValueError):
+    """The URDF file exists but cannot be read as a robot description."""
+
+    def __init__(self, path: Path, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(
+            f"cannot read URDF '{path}': {reason}; check that it is a valid URDF (XML) file"
+        )
+
+
+class ArmStructureError(PassiveArmError, ValueError):
+    """The model is not a planar three-joint arm with a passive rotational last joint."""
+
+
+class NonFiniteInputError(PassiveArmError, ValueError):
+    """A number given by the user is NaN or infinite."""
+
+    def __init__(self, what: str, value: object) -> None:
+        self.what = what
+        self.value = value
+        super().__init__(f"{what} must be finite numbers, got {value}")
+
+
+class InvalidDurationError(PassiveArmError, ValueError):
+    """The motion duration T is not strictly positive."""
+
+    def __init__(self, duration: float) -> None:
+        self.duration = duration
+        super().__init__(f"duration T must be positive, got {duration} s; give a time in seconds")
+
+
+class InvalidSamplesError(PassiveArmError, ValueError):
+    """Too few samples were asked for to describe a trajectory."""
+
+    def __init__(self, samples: int) -> None:
+        self.samples = samples
+        super().__init__(f"samples must be at least 2 (start and goal), got {samples}")
+
+
+class CompensatorSignError(PassiveArmError, ValueError):
+    """The boundary values of gamma are zero or of opposite signs (eq. (8), Section 4).
+
+    gamma = xi - K*thetadot**2 at the start and at the goal must be nonzero and of the same sign,
+    otherwise the plan has to cross the singularity gamma = 0.
+    """
+
+    def __init__(self, gamma_start: float, gamma_goal: float) -> None:
+        self.gamma_start = gamma_start
+        self.gamma_goal = gamma_goal
+        super().__init__(
+            f"gamma = xi - K*thetadot^2 is {gamma_start:.6g} m/s^2 at the start and "
+            f"{gamma_goal:.6g} m/s^2 at the goal; both must be nonzero and of the same sign, "
+            "so choose xi_s and xi_g nonzero with one sign (e.g. --xi -0.1 -0.1), or split the "
+            "motion in two phases with xi changing sign in between"
+        )
+
+
+class SingularityError(PassiveArmError, ValueError):
+    """The planned motion reaches the singularity gamma = 0 of the dynamic compensator."""
+
+    def __init__(self, time: float, gamma: float, threshold: float) -> None:
+        self.time = time
+        self.gamma = gamma
+        self.threshold = threshold
+        super().__init__(
+            f"the plan reaches the singularity gamma = 0 at t = {time:.4g} s "
+            f"(|gamma| = {gamma:.3g} m/s^2, below {threshold:.3g}); change xi_s, xi_g, eta_s, "
+            "eta_g or the duration, or split the motion in two phases with a reset of xi"
+        )
+
+
+class WorkspaceError(PassiveArmError, ValueError):
+    """A position of the passive joint cannot be reached by the actuated pair."""
+
+    def __init__(self, where: str, point: Iterable[float], reason: str) -> None:
+        self.where = where
+        self.point = tuple(float(p) for p in point)
+        self.reason = reason
+        x, y = self.point
+        super().__init__(
+            f"{where}: link-3 base ({x:.4g}, {y:.4g}) m is outside the workspace ({reason}); "
+            "move the start or goal, or change the duration or compensator values"
+        )
+
+
+class ArmSingularityError(PassiveArmError, ValueError):
+    """The actuated pair's Jacobian becomes (nearly) rank-deficient along the motion."""
+
+    def __init__(self, where: str, point: Iterable[float], measure: float) -> None:
+        self.where = where
+        self.point = tuple(float(p) for p in point)
+        self.measure = measure
+        x, y = self.point
+        super().__init__(
+            f"{where}: the arm is at a kinematic singularity with link-3 base at "
+            f"({x:.4g}, {y:.4g}) m (actuated Jacobian conditioning {measure:.2g}); keep the "
+            "motion away from a stretched or folded arm, or choose the other branch"
+        )
+
+
+class OutputPathError(PassiveArmError, OSError):
+    """An output file or folder cannot be written."""
+
+    def __init__(self, path: Path, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"cannot write '{path}': {reason}; choose a writable location")

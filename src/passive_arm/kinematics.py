@@ -1,0 +1,199 @@
+"""Vectorized planar kinematics of the actuated pair, and its inverse.
+
+The chain is described by the joint twists that :func:`passive_arm.model.load_arm` reads off
+Pinocchio's world Jacobian at the zero configuration (product of exponentials): the link-3 base is
+``p(q1, q2) = exp(xi1 q1) exp(xi2 q2) p0``. Every function works on arrays of samples at once, so
+that a whole trajectory is inverted without a Python loop; the tests check each one against
+Pinocchio's frame kinematics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from passive_arm.model import Arm, Twist2
+
+Array = NDArray[np.float64]
+
+_J = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+
+def _rotate(angle: Array, points: Array) -> Array:
+    c, s = np.cos(angle), np.sin(angle)
+    return np.stack(
+        [c * points[..., 0] - s * points[..., 1], s * points[..., 0] + c * points[..., 1]], -1
+    )
+
+
+def _perp(vectors: Array) -> Array:
+    """J v: the vectors rotated by +90 deg."""
+    return np.stack([-vectors[..., 1], vectors[..., 0]], axis=-1)
+
+
+def _cross(a: Array, b: Array) -> Array:
+    return np.asarray(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0])
+
+
+def _centre(twist: Twist2) -> Array:
+    """Fixed point of a revolute twist: v + omega J c = 0."""
+    return np.asarray(_J @ twist.v / twist.omega)
+
+
+def _apply(twist: Twist2, q: Array, points: Array) -> Array:
+    """exp(twist q) applied to points (N, 2)."""
+    if twist.omega == 0.0:
+        return points + q[..., None] * twist.v
+    c = _centre(twist)
+    return c + _rotate(twist.omega * q, points - c)
+
+
+def base_position(arm: Arm, qa: Array) -> Array:
+    """Link-3 base positions (N, 2) [m] for actuated coordinates qa (N, 2)."""
+    t1, t2, _ = arm.twists
+    p0 = np.broadcast_to(arm.base_position_zero, qa.shape)
+    return _apply(t1, qa[..., 0], _apply(t2, qa[..., 1], p0))
+
+
+def _second_twist(arm: Arm, q1: Array) -> tuple[Array, Array, Array]:
+    """World twist of joint 2 after joint 1 moved by q1: (v2', origin t1 of g1, rotation angle)."""
+    t1, t2, _ = arm.twists
+    t_1 = _apply(t1, q1, np.zeros((*q1.shape, 2)))
+    angle = t1.omega * q1
+    v2 = _rotate(angle, np.broadcast_to(t2.v, (*q1.shape, 2))) - t2.omega * _perp(t_1)
+    return v2, t_1, angle
+
+
+def jacobian(arm: Arm, qa: Array) -> Array:
+    """Jacobian dp/dqa (N, 2, 2) of the link-3 base position [m/rad or 1]."""
+    t1, t2, _ = arm.twists
+    p = base_position(arm, qa)
+    v2, _, _ = _second_twist(arm, qa[..., 0])
+    col1 = t1.v + t1.omega * _perp(p)
+    col2 = v2 + t2.omega * _perp(p)
+    return np.stack([col1, col2], axis=-1)
+
+
+def bias_acceleration(arm: Arm, qa: Array, qda: Array) -> Array:
+    """Jdot(qa, qda) qda (N, 2) [m/s^2]: the base acceleration at zero joint acceleration."""
+    t1, t2, _ = arm.twists
+    J = jacobian(arm, qa)
+    pd = np.einsum("...ij,...j->...i", J, qda)
+    _, t_1, angle = _second_twist(arm, qa[..., 0])
+    t_1_dot = (t1.v + t1.omega * _perp(t_1)) * qda[..., 0:1]
+    v2_dot = t1.omega * qda[..., 0:1] * _perp(
+        _rotate(angle, np.broadcast_to(t2.v, (*angle.shape, 2)))
+    ) - t2.omega * _perp(t_1_dot)
+    return np.asarray(
+        t1.omega * _perp(pd) * qda[..., 0:1] + (v2_dot + t2.omega * _perp(pd)) * qda[..., 1:2]
+    )
+
+
+def link_angle(arm: Arm, q: Array) -> Array:
+    """Angle theta [rad] of the passive link (line joint -> centre of mass) in the plane."""
+    t1, t2, t3 = arm.twists
+    return np.asarray(
+        arm.theta_zero + t1.omega * q[..., 0] + t2.omega * q[..., 1] + t3.omega * q[..., 2]
+    )
+
+
+@dataclass(frozen=True)
+class InverseKinematics:
+    """Both solutions of the actuated pair for a set of base positions.
+
+    ``candidates`` (2, N, 2) holds the two roots (equal for a PP pair), ``reachable`` (N,) marks the
+    positions the pair can reach at all, and ``det`` (2, N) the Jacobian determinant of each root;
+    its sign labels the branch and does not change along a motion that avoids arm singularities.
+    """
+
+    candidates: Array
+    reachable: NDArray[np.bool_]
+    det: Array
+    conditioning: Array
+
+
+def solve_positions(arm: Arm, p: Array) -> InverseKinematics:
+    """Closed-form inverse kinematics of the actuated pair for base positions p (N, 2) [m]."""
+    t1, t2, _ = arm.twists
+    p0 = arm.base_position_zero
+    n = p.shape[0]
+    if t1.omega == 0.0 and t2.omega == 0.0:
+        A = np.column_stack([t1.v, t2.v])
+        qa = np.linalg.solve(A, (p - p0).T).T
+        roots = np.stack([qa, qa])
+        reachable = np.ones(n, dtype=bool)
+    elif t1.omega != 0.0 and t2.omega != 0.0:
+        c1, c2 = _centre(t1), _centre(t2)
+        a, b = c2 - c1, p0 - c2
+        r = np.linalg.norm(p - c1, axis=-1)
+        cos_arg = (r**2 - a @ a - b @ b) / (2.0 * np.linalg.norm(a) * np.linalg.norm(b))
+        reachable = np.abs(cos_arg) <= 1.0
+        spread = np.arccos(np.clip(cos_arg, -1.0, 1.0))
+        offset = np.arctan2(a[1], a[0]) - np.arctan2(b[1], b[0])
+        roots_list = []
+        for sign in (1.0, -1.0):
+            phi = offset + sign * spread
+            elbow = a + _rotate(phi, np.broadcast_to(b, (n, 2)))
+            d = p - c1
+            q1 = (np.arctan2(d[:, 1], d[:, 0]) - np.arctan2(elbow[:, 1], elbow[:, 0])) / t1.omega
+            roots_list.append(np.column_stack([q1, phi / t2.omega]))
+        roots = np.stack(roots_list)
+    elif t1.omega != 0.0:
+        c1 = _centre(t1)
+        b = p0 - c1
+        r2 = np.sum((p - c1) ** 2, axis=-1)
+        bv = b @ t2.v
+        disc = bv**2 - b @ b + r2
+        reachable = disc >= 0.0
+        roots_list = []
+        for sign in (1.0, -1.0):
+            q2 = -bv + sign * np.sqrt(np.maximum(disc, 0.0))
+            arm_vec = b + q2[:, None] * t2.v
+            d = p - c1
+            q1 = (
+                np.arctan2(d[:, 1], d[:, 0]) - np.arctan2(arm_vec[:, 1], arm_vec[:, 0])
+            ) / t1.omega
+            roots_list.append(np.column_stack([q1, q2]))
+        roots = np.stack(roots_list)
+    else:
+        c2 = _centre(t2)
+        b = p0 - c2
+        d = p - c2
+        dv = d @ t1.v
+        disc = dv**2 - np.sum(d**2, axis=-1) + b @ b
+        reachable = disc >= 0.0
+        roots_list = []
+        for sign in (1.0, -1.0):
+            q1 = dv + sign * np.sqrt(np.maximum(disc, 0.0))
+            e = d - q1[:, None] * t1.v
+            phi = np.arctan2(e[:, 1], e[:, 0]) - np.arctan2(b[1], b[0])
+            roots_list.append(np.column_stack([q1, phi / t2.omega]))
+        roots = np.stack(roots_list)
+    roots = np.stack([_wrap_revolute(arm, r) for r in roots])
+    J = jacobian(arm, roots.reshape(-1, 2)).reshape(2, n, 2, 2)
+    det = np.linalg.det(J)
+    norms = np.linalg.norm(J, axis=-2)
+    conditioning = np.abs(det) / np.maximum(norms[..., 0] * norms[..., 1], 1e-300)
+    return InverseKinematics(roots, reachable, det, conditioning)
+
+
+def _wrap_revolute(arm: Arm, qa: Array) -> Array:
+    wrapped = qa.copy()
+    for k in range(2):
+        if arm.joint_types[k] == "R":
+            wrapped[:, k] = np.angle(np.exp(1j * qa[:, k]))
+    return wrapped
+
+
+def actuated_rates(arm: Arm, qa: Array, pd: Array, pdd: Array) -> tuple[Array, Array]:
+    """Actuated joint velocities and accelerations (N, 2) from base velocity and acceleration.
+
+    qd = J^-1 pd and qdd = J^-1 (pdd - Jdot qd), with J from :func:`jacobian`.
+    """
+    J = jacobian(arm, qa)
+    qda = np.asarray(np.linalg.solve(J, pd[..., None])[..., 0], dtype=np.float64)
+    rhs = np.asarray(pdd - bias_acceleration(arm, qa, qda), dtype=np.float64)
+    qdda = np.asarray(np.linalg.solve(J, rhs[..., None])[..., 0], dtype=np.float64)
+    return qda, qdda

@@ -1,0 +1,330 @@
+"""A planar three-joint arm with a passive rotational last joint, loaded into Pinocchio.
+
+Data flow: URDF -> :func:`load_arm` -> :class:`Arm`, which holds the Pinocchio model, names the
+actuated pair and the passive joint, finds the plane of motion and reads the passive link's
+parameters (m3, d3, I3 and K of Section 2) from the inertia Pinocchio holds.
+
+Joint coordinates ``q`` used throughout passive-arm have one entry per degree of freedom, in chain
+order (q1, q2 actuated, q3 passive): an angle [rad] for a revolute joint, a displacement [m] for a
+prismatic one. :meth:`Arm.configuration` turns them into Pinocchio's configuration vector, which
+stores a continuous joint as (cos, sin).
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike, NDArray
+
+from passive_arm.exceptions import ArmStructureError, URDFNotFoundError, URDFParseError
+from passive_arm.robots import BUNDLED_ROBOTS, bundled_urdf
+
+JointType = Literal["R", "P"]
+
+_AXIS_TOLERANCE = 1e-9
+
+
+@dataclass(frozen=True)
+class Plane:
+    """Frame of the plane of motion, in world coordinates.
+
+    ``rotation`` has columns (e_x, e_y, n): n is the passive joint's axis, and angles are counted
+    positive about it. Plane coordinates of a world point p: ``(p - origin) @ rotation[:, :2]``.
+    """
+
+    origin: NDArray[np.float64]
+    rotation: NDArray[np.float64]
+
+    def to_plane(self, points: NDArray[np.float64]) -> NDArray[np.float64]:
+        """Plane coordinates (..., 2) [m] of world points (..., 3) [m]."""
+        return np.asarray((points - self.origin) @ self.rotation[:, :2])
+
+    def vector_to_plane(self, vectors: NDArray[np.float64]) -> NDArray[np.float64]:
+        """In-plane components (..., 2) of world vectors (..., 3)."""
+        return np.asarray(vectors @ self.rotation[:, :2])
+
+
+@dataclass(frozen=True)
+class Twist2:
+    """A planar joint twist at the zero configuration: velocity field u(p) = v + omega * J p.
+
+    For a revolute joint omega = +-1 (its axis along +-n); for a prismatic one omega = 0 and v is
+    the unit direction of motion. J is the rotation by +90 deg.
+    """
+
+    v: NDArray[np.float64]
+    omega: float
+
+
+@dataclass(frozen=True)
+class Arm:
+    """A planar arm: actuated pair, passive rotational third joint, and their Pinocchio model.
+
+    Attributes tie to Section 2 of the paper: ``m3`` [kg], ``d3`` [m] (distance of the passive
+    link's centre of mass from its joint), ``I3`` [kg m^2] (its barycentric inertia about the joint
+    axis) and ``K = (I3 + m3 d3^2) / (m3 d3)`` [m], the distance of the centre of percussion from
+    the passive joint.
+    """
+
+    name: str
+    urdf_path: Path
+    model: pin.Model = field(repr=False, compare=False)
+    joint_names: tuple[str, str, str]
+    joint_types: tuple[JointType, JointType, JointType]
+    plane: Plane = field(repr=False)
+    twists: tuple[Twist2, Twist2, Twist2] = field(repr=False)
+    base_position_zero: NDArray[np.float64] = field(repr=False)
+    theta_zero: float
+    m3: float
+    d3: float
+    I3: float
+    K: float
+    gravity: NDArray[np.float64] = field(repr=False)
+    lower_limits: NDArray[np.float64] = field(repr=False)
+    upper_limits: NDArray[np.float64] = field(repr=False)
+    effort_limits: NDArray[np.float64] = field(repr=False)
+    _data: pin.Data = field(repr=False, compare=False)
+
+    @property
+    def actuated_joints(self) -> tuple[str, str]:
+        """Names of the two actuated joints, in chain order."""
+        return self.joint_names[0], self.joint_names[1]
+
+    @property
+    def passive_joint(self) -> str:
+        """Name of the passive (unactuated, unbraked) rotational joint."""
+        return self.joint_names[2]
+
+    @property
+    def kind(self) -> str:
+        """The arm's joint sequence as the paper names it: 'RRR', 'RPR', 'PRR' or 'PPR'."""
+        return "".join(self.joint_types)
+
+    @property
+    def passive_joint_id(self) -> int:
+        """Pinocchio joint index of the passive joint."""
+        return int(self.model.getJointId(self.passive_joint))
+
+    def configuration(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Pinocchio configuration vectors (..., nq) of joint coordinates (..., 3)."""
+        q = np.asarray(q, dtype=float)
+        columns = []
+        for k, joint_id in enumerate(self._joint_ids()):
+            if self.model.joints[joint_id].nq == 2:
+                columns += [np.cos(q[..., k]), np.sin(q[..., k])]
+            else:
+                columns.append(q[..., k])
+        return np.stack(columns, axis=-1)
+
+    def joint_coordinates(self, configuration: ArrayLike) -> NDArray[np.float64]:
+        """Joint coordinates (..., 3) of Pinocchio configuration vectors (..., nq)."""
+        config = np.asarray(configuration, dtype=float)
+        columns = []
+        for joint_id in self._joint_ids():
+            joint = self.model.joints[joint_id]
+            if joint.nq == 2:
+                columns.append(np.arctan2(config[..., joint.idx_q + 1], config[..., joint.idx_q]))
+            else:
+                columns.append(config[..., joint.idx_q])
+        return np.stack(columns, axis=-1)
+
+    def link_pose(self, q: ArrayLike) -> tuple[NDArray[np.float64], float]:
+        """Link-3 base position (x, y) [m] in the plane and angle theta [rad] by frame kinematics.
+
+        theta is the angle of the line from the passive joint to the passive link's centre of mass,
+        in (-pi, pi].
+        """
+        joint_id = self.passive_joint_id
+        pin.forwardKinematics(self.model, self._data, self.configuration(q))
+        placement = self._data.oMi[joint_id]
+        base = self.plane.to_plane(placement.translation)
+        com = self.plane.vector_to_plane(placement.rotation @ self.model.inertias[joint_id].lever)
+        return base, float(np.arctan2(com[1], com[0]))
+
+    def link_velocity(self, q: ArrayLike, qd: ArrayLike) -> tuple[NDArray[np.float64], float]:
+        """Link-3 base velocity (xd, yd) [m/s] and angular rate thetad [rad/s], by Pinocchio."""
+        joint_id = self.passive_joint_id
+        pin.forwardKinematics(self.model, self._data, self.configuration(q), np.asarray(qd, float))
+        twist = pin.getVelocity(self.model, self._data, joint_id, pin.LOCAL_WORLD_ALIGNED)
+        normal = self.plane.rotation[:, 2]
+        return self.plane.vector_to_plane(twist.linear), float(normal @ twist.angular)
+
+    def mass_matrix(self, q: ArrayLike) -> NDArray[np.float64]:
+        """Joint-space inertia matrix M(q) (3, 3) [kg, kg m, kg m^2] by Pinocchio's CRBA."""
+        M = pin.crba(self.model, self._data, self.configuration(q))
+        return np.asarray(np.triu(M) + np.triu(M, 1).T)
+
+    def nonlinear_effects(self, q: ArrayLike, qd: ArrayLike) -> NDArray[np.float64]:
+        """Coriolis, centrifugal and gravity terms h(q, qd) (3,) [N, N m] by Pinocchio."""
+        return np.asarray(
+            pin.nonLinearEffects(
+                self.model, self._data, self.configuration(q), np.asarray(qd, dtype=float)
+            )
+        ).copy()
+
+    def _joint_ids(self) -> list[int]:
+        return [int(self.model.getJointId(name)) for name in self.joint_names]
+
+
+def load_arm(robot: str | Path) -> Arm:
+    """Load a bundled arm by name (one of ``BUNDLED_ROBOTS``) or any URDF file by path.
+
+    The passive joint is the one whose URDF effort limit is zero; the model must have exactly three
+    movable one-degree-of-freedom joints acting in one plane, the passive one last and rotational.
+    """
+    if isinstance(robot, str) and robot in BUNDLED_ROBOTS:
+        name, path = robot, bundled_urdf(robot)
+    else:
+        path = Path(robot)
+        if isinstance(robot, str) and path.suffix == "" and not path.exists():
+            bundled_urdf(robot)  # raises UnknownRobotError listing the names
+        name = path.stem
+    model = _read_urdf(path)
+    return _build_arm(name, path, model)
+
+
+def _read_urdf(path: Path) -> pin.Model:
+    if not path.is_file():
+        raise URDFNotFoundError(path)
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as error:
+        raise URDFParseError(path, f"malformed XML ({error})") from None
+    except OSError as error:
+        raise URDFParseError(path, error.strerror or str(error)) from None
+    if root.tag != "robot":
+        raise URDFParseError(path, f"the root element is <{root.tag}>, not <robot>")
+    try:
+        return pin.buildModelFromUrdf(str(path))
+    except (ValueError, RuntimeError) as error:
+        raise URDFParseError(path, str(error)) from None
+
+
+def _build_arm(name: str, path: Path, model: pin.Model) -> Arm:
+    movable = [j for j in range(1, model.njoints) if model.joints[j].nv > 0]
+    names = [model.names[j] for j in movable]
+    if len(movable) != 3:
+        raise ArmStructureError(
+            f"'{path}' has {len(movable)} movable joints ({', '.join(names) or 'none'}); "
+            "passive-arm needs exactly three: two actuated joints, then the passive one"
+        )
+    for j in movable:
+        if model.joints[j].nv != 1:
+            raise ArmStructureError(
+                f"joint '{model.names[j]}' has {model.joints[j].nv} degrees of freedom; "
+                "use revolute, continuous or prismatic joints"
+            )
+    if [model.parents[j] for j in movable[1:]] != movable[:2]:
+        raise ArmStructureError(f"the movable joints {names} of '{path}' are not one serial chain")
+    data = model.createData()
+    efforts = np.array([model.effortLimit[model.joints[j].idx_v] for j in movable])
+    passive = [n for n, effort in zip(names, efforts, strict=True) if effort == 0.0]
+    if passive != [names[2]]:
+        raise ArmStructureError(
+            f"the last joint '{names[2]}' must be the only one marked passive with effort=\"0\" "
+            f"in its <limit>; joints marked passive: {passive or 'none'}"
+        )
+
+    pin.computeJointJacobians(model, data, pin.neutral(model))
+    pin.updateFramePlacements(model, data)
+    passive_id = movable[2]
+    spatial = np.asarray(pin.getJointJacobian(model, data, passive_id, pin.WORLD))
+    local = np.asarray(pin.getJointJacobian(model, data, passive_id, pin.LOCAL))
+    if np.linalg.norm(local[:3, 2]) > _AXIS_TOLERANCE:
+        raise ArmStructureError(
+            f"the passive joint '{names[2]}' is prismatic; it must be revolute or continuous"
+        )
+    normal = spatial[3:, 2] / np.linalg.norm(spatial[3:, 2])
+    placement = data.oMi[passive_id]
+    plane = _plane_frame(normal, placement.translation)
+
+    types: list[JointType] = []
+    twists = []
+    for k in range(3):
+        v, w = spatial[:3, k], spatial[3:, k]
+        if np.linalg.norm(w) > _AXIS_TOLERANCE:
+            if np.linalg.norm(np.cross(w, normal)) > 1e-6:
+                raise ArmStructureError(
+                    f"the axis of revolute joint '{names[k]}' is not parallel to the passive "
+                    f"joint's axis {np.round(normal, 6).tolist()}; the joints must act in one plane"
+                )
+            types.append("R")
+            omega = float(normal @ w)
+            twists.append(
+                Twist2(plane.vector_to_plane(v + np.cross(w, plane.origin)), round(omega))
+            )
+        else:
+            if abs(normal @ v) > 1e-6:
+                raise ArmStructureError(
+                    f"the axis of prismatic joint '{names[k]}' is not perpendicular to the passive "
+                    f"joint's axis {np.round(normal, 6).tolist()}; the joints must act in one plane"
+                )
+            types.append("P")
+            twists.append(Twist2(plane.vector_to_plane(v), 0.0))
+
+    inertia = model.inertias[passive_id]
+    m3 = float(inertia.mass)
+    axis_local = local[3:, 2] / np.linalg.norm(local[3:, 2])
+    lever = np.asarray(inertia.lever)
+    lever_perp = lever - (lever @ axis_local) * axis_local
+    d3 = float(np.linalg.norm(lever_perp))
+    if m3 <= 0.0:
+        raise ArmStructureError(
+            f"the passive link of '{names[2]}' has mass {m3} kg; it must be > 0"
+        )
+    if d3 < 1e-9:
+        raise ArmStructureError(
+            f"the passive link's centre of mass lies on the axis of '{names[2]}' "
+            f"(d3 = {d3:.3g} m); K = (I3 + m3 d3^2)/(m3 d3) is then undefined: the link's centre "
+            "of mass must be off its joint axis"
+        )
+    I3 = float(axis_local @ np.asarray(inertia.inertia) @ axis_local)
+    K = (I3 + m3 * d3**2) / (m3 * d3)
+    com_dir = plane.vector_to_plane(placement.rotation @ lever_perp)
+
+    lower = np.array([_limit(model, j, model.lowerPositionLimit, -np.inf) for j in movable])
+    upper = np.array([_limit(model, j, model.upperPositionLimit, np.inf) for j in movable])
+    return Arm(
+        name=name,
+        urdf_path=path,
+        model=model,
+        joint_names=(names[0], names[1], names[2]),
+        joint_types=(types[0], types[1], types[2]),
+        plane=plane,
+        twists=(twists[0], twists[1], twists[2]),
+        base_position_zero=plane.to_plane(placement.translation),
+        theta_zero=float(np.arctan2(com_dir[1], com_dir[0])),
+        m3=m3,
+        d3=d3,
+        I3=I3,
+        K=K,
+        gravity=plane.vector_to_plane(np.asarray(model.gravity.linear)),
+        lower_limits=lower,
+        upper_limits=upper,
+        effort_limits=efforts,
+        _data=data,
+    )
+
+
+def _limit(model: pin.Model, joint_id: int, limits: NDArray[np.float64], unbounded: float) -> float:
+    joint = model.joints[joint_id]
+    if joint.nq != 1:
+        return unbounded
+    return float(limits[joint.idx_q])
+
+
+def _plane_frame(normal: NDArray[np.float64], point: NDArray[np.float64]) -> Plane:
+    """Plane through ``point`` normal to ``normal``; e_x is the world x axis projected on it."""
+    for candidate in (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])):
+        e_x = candidate - (candidate @ normal) * normal
+        if np.linalg.norm(e_x) > 0.1:
+            break
+    e_x /= np.linalg.norm(e_x)
+    e_y = np.cross(normal, e_x)
+    origin = (normal @ point) * normal
+    return Plane(origin=origin, rotation=np.column_stack([e_x, e_y, normal]))

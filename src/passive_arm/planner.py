@@ -1,0 +1,248 @@
+"""State-to-state motion planning through the centre of percussion (Section 4 of the paper).
+
+:func:`plan_motion` turns a start and a goal state of the passive link, a duration T and the
+compensator boundary values (xi, eta) into a :class:`~passive_arm.trajectory.Plan`: two degree-7
+polynomials for the CP, checked for the singularity gamma = 0, for the workspace, the joint limits
+and the arm's kinematic singularities before it is returned.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.polynomial import Polynomial
+
+from passive_arm import kinematics, polynomial
+from passive_arm.exceptions import (
+    ArmSingularityError,
+    CompensatorSignError,
+    InvalidDurationError,
+    NonFiniteInputError,
+    SingularityError,
+    WorkspaceError,
+)
+from passive_arm.flat import LinkState, flat_outputs, gamma
+from passive_arm.model import Arm
+from passive_arm.trajectory import Plan, RawMotion, Reference, continuous_angles, select_branch
+
+DEFAULT_XI: tuple[float, float] = (-0.1, -0.1)
+DEFAULT_ETA: tuple[float, float] = (0.0, 0.0)
+GAMMA_THRESHOLD = 1e-3
+"""Smallest |gamma| [m/s^2] a plan may reach: theta_dot and the torques grow like 1/gamma."""
+CONDITIONING_THRESHOLD = 1e-3
+"""Smallest |det J| / (|J_1| |J_2|) of the actuated Jacobian (sine of the angle between columns)."""
+
+_GRID_INTERVALS = 1024
+_GRID_REFINEMENTS = 4
+_MAX_SPLIT = 64
+_MAX_ANGLE_STEP = math.pi / 8.0
+
+
+def plan_motion(
+    arm: Arm,
+    start: LinkState,
+    goal: LinkState,
+    duration: float,
+    xi: Sequence[float] = DEFAULT_XI,
+    eta: Sequence[float] = DEFAULT_ETA,
+    branch: int | None = None,
+    gamma_threshold: float = GAMMA_THRESHOLD,
+) -> Plan:
+    """Plan a motion of ``arm`` from ``start`` at t = 0 to ``goal`` at t = ``duration`` [s].
+
+    ``xi`` = (xi_s, xi_g) [m/s^2] and ``eta`` = (eta_s, eta_g) [m/s^3] are the compensator values at
+    both ends (Section 4). ``branch`` (+1 or -1) is the sign of the actuated Jacobian's determinant
+    along the motion; ``None`` picks the solution within the joint limits at the start, preferring
+    +1 (for ``rrr``: q2 > 0). Raises a :class:`~passive_arm.exceptions.PassiveArmError` subclass
+    naming the time and the remedy when the plan would be singular or leave the workspace.
+    """
+    xi_s, xi_g = _pair("xi", xi)
+    eta_s, eta_g = _pair("eta", eta)
+    _check_finite("start state", start.as_array())
+    _check_finite("goal state", goal.as_array())
+    _check_finite("duration", np.array([duration]))
+    if duration <= 0.0:
+        raise InvalidDurationError(duration)
+    if branch not in (None, 1, -1):
+        raise ValueError(f"branch must be +1, -1 or None (automatic), got {branch}")
+
+    gamma_s = float(gamma(xi_s, start.thetad, arm.K))
+    gamma_g = float(gamma(xi_g, goal.thetad, arm.K))
+    if gamma_s == 0.0 or gamma_g == 0.0 or (gamma_s > 0.0) != (gamma_g > 0.0):
+        raise CompensatorSignError(gamma_s, gamma_g)
+    sign = 1.0 if gamma_s > 0.0 else -1.0
+
+    for where, state in (("start", start), ("goal", goal)):
+        _check_reachable(arm, where, np.array([state.x, state.y]))
+    branch = _choose_branch(arm, np.array([start.x, start.y]), branch)
+
+    flags_s = flat_outputs(start.as_array(), xi_s, eta_s, arm.K, arm.gravity)
+    flags_g = flat_outputs(goal.as_array(), xi_g, eta_g, arm.K, arm.gravity)
+    coefficients = polynomial.septic_coefficients(flags_s.T, flags_g.T, duration)
+
+    t_min, gamma_min = _minimum_gamma(coefficients, duration, arm.gravity)
+    if gamma_min < gamma_threshold:
+        raise SingularityError(t_min, gamma_min, gamma_threshold)
+
+    plan = Plan(
+        arm=arm,
+        start=start,
+        goal=goal,
+        duration=float(duration),
+        xi=(xi_s, xi_g),
+        eta=(eta_s, eta_g),
+        coefficients=coefficients,
+        sign=sign,
+        branch=branch,
+        min_gamma=(t_min, sign * gamma_min),
+        reference=None,
+    )
+    return plan.with_reference(_reference(plan))
+
+
+def _pair(name: str, values: Sequence[float]) -> tuple[float, float]:
+    array = np.asarray(values, dtype=float).reshape(-1)
+    if array.shape != (2,):
+        raise ValueError(f"{name} must be a pair (start, goal), got {list(array)}")
+    _check_finite(name, array)
+    return float(array[0]), float(array[1])
+
+
+def _check_finite(what: str, values: np.ndarray) -> None:
+    if not np.all(np.isfinite(values)):
+        raise NonFiniteInputError(what, values.tolist())
+
+
+def _check_reachable(arm: Arm, where: str, point: np.ndarray) -> None:
+    ik = kinematics.solve_positions(arm, point[None])
+    if not ik.reachable[0]:
+        raise WorkspaceError(where, point, "beyond the reach of the actuated joints")
+    within = _within_limits(arm, ik.candidates[:, 0])
+    if not within.any():
+        raise WorkspaceError(where, point, _limit_reason(arm, ik.candidates[0, 0]))
+    if ik.conditioning[within, 0].max() < CONDITIONING_THRESHOLD:
+        raise ArmSingularityError(where, point, float(ik.conditioning[:, 0].max()))
+
+
+def _within_limits(arm: Arm, qa: np.ndarray) -> np.ndarray:
+    """Which actuated coordinates (..., 2) lie within the limits, revolute ones modulo 2 pi."""
+    lower, upper = arm.lower_limits[:2], arm.upper_limits[:2]
+    shifted = qa.copy()
+    for k in range(2):
+        if arm.joint_types[k] == "R" and np.isfinite(lower[k]):
+            shifted[..., k] = lower[k] + np.mod(qa[..., k] - lower[k], 2.0 * math.pi)
+    return np.asarray(np.all((shifted >= lower - 1e-12) & (shifted <= upper + 1e-12), axis=-1))
+
+
+def _limit_reason(arm: Arm, qa: np.ndarray) -> str:
+    for k in range(2):
+        name, lo, hi = arm.joint_names[k], arm.lower_limits[k], arm.upper_limits[k]
+        if not lo - 1e-12 <= qa[k] <= hi + 1e-12:
+            return (
+                f"joint '{name}' would be at {qa[k]:.4g}, outside its limits [{lo:.4g}, {hi:.4g}]"
+            )
+    return "no solution of the actuated pair lies within the joint limits"
+
+
+def _choose_branch(arm: Arm, point: np.ndarray, branch: int | None) -> int:
+    ik = kinematics.solve_positions(arm, point[None])
+    signs = np.sign(ik.det[:, 0])
+    within = _within_limits(arm, ik.candidates[:, 0])
+    if branch is not None:
+        if not np.any((signs == branch) & within):
+            raise WorkspaceError(
+                "start", point, f"branch {branch:+d} is not available here; use the other branch"
+            )
+        return branch
+    for preferred in (1, -1):
+        if np.any((signs == preferred) & within):
+            return preferred
+    raise WorkspaceError("start", point, "no branch of the actuated pair is within the limits")
+
+
+def _minimum_gamma(
+    coefficients: np.ndarray, duration: float, gravity: np.ndarray
+) -> tuple[float, float]:
+    """Exact minimum over [0, T] of |gamma| = |y_ddot - g| and where it is reached."""
+    D2 = polynomial.derivative_matrix(2, duration)
+    w = [Polynomial(coefficients[i] @ D2.T) - gravity[i] for i in (0, 1)]
+    squared = w[0] ** 2 + w[1] ** 2
+    roots = squared.deriv().roots()
+    lam = np.concatenate([[0.0, 1.0], roots[np.abs(roots.imag) < 1e-9].real])
+    lam = lam[(lam >= 0.0) & (lam <= 1.0)]
+    values = squared(lam)
+    k = int(np.argmin(values))
+    return float(lam[k] * duration), float(np.sqrt(max(values[k], 0.0)))
+
+
+def _reference(plan: Plan) -> Reference:
+    """A grid fine enough that no continuous angle moves by more than pi/8 between neighbours.
+
+    It fixes the winding of theta and of the revolute joints at any time, and is where the
+    workspace, the joint limits and the arm's singularities are checked.
+    """
+    arm = plan.arm
+    t = np.linspace(0.0, plan.duration, _GRID_INTERVALS + 1)
+    revolute = [True] + [arm.joint_types[k] == "R" for k in range(2)]
+    for _ in range(_GRID_REFINEMENTS):
+        raw, qa, points = _checked_motion(plan, t)
+        pd = np.column_stack([raw.link.xd, raw.link.yd])
+        qda, _ = kinematics.actuated_rates(arm, qa, pd, raw.link.base_acceleration)
+        rates = np.abs(np.column_stack([raw.link.thetad, qda]))[:, revolute].max(axis=1)
+        bound = np.maximum(rates[:-1], rates[1:]) * np.diff(t) / _MAX_ANGLE_STEP
+        if np.all(bound <= 1.0):
+            break
+        pieces = np.minimum(np.ceil(bound), _MAX_SPLIT).astype(int)
+        t = np.concatenate(
+            [
+                np.linspace(a, b, m, endpoint=False)
+                for a, b, m in zip(t[:-1], t[1:], pieces, strict=True)
+            ]
+            + [t[-1:]]
+        )
+    else:
+        raw, qa, points = _checked_motion(plan, t)
+    theta = continuous_angles(raw.link.theta, plan.start.theta)
+    qa = qa.copy()
+    for k in range(2):
+        if arm.joint_types[k] == "R":
+            qa[:, k] = continuous_angles(qa[:, k], _preferred_start(arm, k, qa[0, k]))
+    outside = (qa < arm.lower_limits[:2] - 1e-12) | (qa > arm.upper_limits[:2] + 1e-12)
+    if outside.any():
+        i, k = np.argwhere(outside)[0]
+        raise WorkspaceError(
+            f"at t = {t[i]:.4g} s",
+            points[i],
+            f"joint '{arm.joint_names[k]}' reaches {qa[i, k]:.4g}, outside its limits "
+            f"[{arm.lower_limits[k]:.4g}, {arm.upper_limits[k]:.4g}]",
+        )
+    return Reference(times=t, theta=theta, qa=qa)
+
+
+def _checked_motion(plan: Plan, t: np.ndarray) -> tuple[RawMotion, np.ndarray, np.ndarray]:
+    """Motion on a grid, refused where the base is out of reach or the arm is singular."""
+    raw = plan.raw_motion(t)
+    points = np.column_stack([raw.link.x, raw.link.y])
+    bad = ~raw.ik.reachable
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise WorkspaceError(
+            f"at t = {t[k]:.4g} s", points[k], "beyond the reach of the actuated joints"
+        )
+    qa, conditioning = select_branch(raw.ik, plan.branch)
+    bad = conditioning < CONDITIONING_THRESHOLD
+    if bad.any():
+        k = int(np.argmax(bad))
+        raise ArmSingularityError(f"at t = {t[k]:.4g} s", points[k], float(conditioning[k]))
+    return raw, qa, points
+
+
+def _preferred_start(arm: Arm, k: int, value: float) -> float:
+    """Representative of a revolute coordinate modulo 2 pi: inside the limits, nearest to 0."""
+    lo, hi = arm.lower_limits[k], arm.upper_limits[k]
+    candidates = value + 2.0 * math.pi * np.arange(-3, 4)
+    inside = candidates[(candidates >= lo - 1e-12) & (candidates <= hi + 1e-12)]
+    pool = inside if inside.size else candidates
+    return float(pool[np.argmin(np.abs(pool))])

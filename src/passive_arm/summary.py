@@ -1,0 +1,51 @@
+"""Short numerical summary of a planned motion: singularity margin, peak and passive torques."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from passive_arm.trajectory import Plan, PlanSample
+
+
+@dataclass(frozen=True)
+class PlanSummary:
+    """Where a plan is hardest: min |gamma| (exact, over all of [0, T]) and the sampled torques."""
+
+    min_abs_gamma: float
+    time_min_gamma: float
+    peak_torques: NDArray[np.float64]
+    time_peak_torques: NDArray[np.float64]
+    max_passive_torque: float
+    joint_names: tuple[str, str, str]
+    joint_types: tuple[str, str, str]
+
+    def lines(self) -> list[str]:
+        """Human-readable lines, SI units."""
+        out = [f"min |gamma| = {self.min_abs_gamma:.4g} m/s^2 at t = {self.time_min_gamma:.3f} s"]
+        for k in range(2):
+            unit = "N m" if self.joint_types[k] == "R" else "N"
+            out.append(
+                f"peak |tau| of {self.joint_names[k]} = {self.peak_torques[k]:.4g} {unit} "
+                f"at t = {self.time_peak_torques[k]:.3f} s"
+            )
+        out.append(
+            f"largest passive torque ({self.joint_names[2]}) = {self.max_passive_torque:.3g} N m"
+        )
+        return out
+
+
+def summarize(plan: Plan, sample: PlanSample) -> PlanSummary:
+    """Summary of ``plan`` with the torques of ``sample``."""
+    peak_index = np.argmax(np.abs(sample.tau[:, :2]), axis=0)
+    return PlanSummary(
+        min_abs_gamma=abs(plan.min_gamma[1]),
+        time_min_gamma=plan.min_gamma[0],
+        peak_torques=np.abs(sample.tau[peak_index, [0, 1]]),
+        time_peak_torques=sample.t[peak_index],
+        max_passive_torque=float(np.max(np.abs(sample.tau[:, 2]))),
+        joint_names=plan.arm.joint_names,
+        joint_types=plan.arm.joint_types,
+    )

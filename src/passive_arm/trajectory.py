@@ -1,0 +1,208 @@
+"""The planned trajectory: evaluates CP derivatives, link motion, joints and torques at any times.
+
+A :class:`Plan` is made by :func:`passive_arm.planner.plan_motion`. Every method takes an array of
+times in [0, T] and is vectorized over it: the flat outputs are polynomials, the link motion comes
+from the inverse flat map, the joints from the closed-form inverse kinematics of the actuated pair
+and the torques from Pinocchio's RNEA. Angles are continuous: a reference grid built with the plan
+fixes how many turns theta and the revolute joints have made at any time.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from passive_arm import kinematics, polynomial
+from passive_arm.dynamics import inverse_dynamics
+from passive_arm.exceptions import InvalidSamplesError
+from passive_arm.flat import LinkMotion, LinkState, link_from_flat
+from passive_arm.model import Arm
+
+Array = NDArray[np.float64]
+
+_TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class Reference:
+    """Continuous theta and actuated coordinates on a fine grid of times (see the planner)."""
+
+    times: Array
+    theta: Array
+    qa: Array
+
+
+@dataclass(frozen=True)
+class RawMotion:
+    """Motion at some times before the angles are made continuous (the planner's building block)."""
+
+    flags: Array
+    link: LinkMotion
+    ik: kinematics.InverseKinematics
+
+
+@dataclass(frozen=True)
+class JointMotion:
+    """Joint coordinates, velocities and accelerations (N, 3), chain order, q3 the passive joint."""
+
+    q: Array
+    qd: Array
+    qdd: Array
+
+
+@dataclass(frozen=True)
+class PlanSample:
+    """Everything a plan gives at an array of N times.
+
+    ``flat`` (N, 5, 2) holds the CP position and its derivatives up to the fourth (the last is the
+    open-loop input v of eq. (13)); ``link`` the passive link and compensator motion with theta
+    continuous; ``joints`` the joint motion; ``tau`` (N, 3) the RNEA torques, whose third column
+    is the passive-joint torque (zero up to rounding along a correct plan).
+    """
+
+    t: Array
+    flat: Array
+    link: LinkMotion
+    joints: JointMotion
+    tau: Array
+
+    @property
+    def v(self) -> Array:
+        """Open-loop input v = y^(4) (N, 2) [m/s^4], eq. (13)."""
+        return self.flat[:, 4]
+
+
+@dataclass(frozen=True)
+class Plan:
+    """A planned state-to-state motion of an arm with a passive third joint (Section 4).
+
+    ``coefficients`` (2, 8) are a_0..a_7 of y_1 and y_2 in lambda = t/T; ``sign`` is the sign of
+    gamma along the plan; ``branch`` the sign of the actuated Jacobian's determinant;
+    ``min_gamma`` = (t, gamma) where |gamma| is smallest.
+    """
+
+    arm: Arm = field(repr=False)
+    start: LinkState
+    goal: LinkState
+    duration: float
+    xi: tuple[float, float]
+    eta: tuple[float, float]
+    coefficients: Array = field(repr=False)
+    sign: float
+    branch: int
+    min_gamma: tuple[float, float]
+    reference: Reference | None = field(repr=False)
+
+    def with_reference(self, reference: Reference) -> Plan:
+        """The same plan with its continuity reference set (used by the planner)."""
+        return dataclasses.replace(self, reference=reference)
+
+    def times(self, samples: int) -> Array:
+        """``samples`` equally spaced times from 0 to T [s]."""
+        if samples < 2:
+            raise InvalidSamplesError(samples)
+        return np.linspace(0.0, self.duration, samples)
+
+    def flat(self, t: ArrayLike, orders: int = 5) -> Array:
+        """CP derivatives 0..orders-1 (N, orders, 2) at times t [s]."""
+        return polynomial.evaluate(self.coefficients, self._check_times(t), self.duration, orders)
+
+    def raw_motion(self, t: ArrayLike) -> RawMotion:
+        """Link motion and both inverse-kinematics branches, angles not yet continuous."""
+        flags = self.flat(t)
+        link = link_from_flat(flags, self.arm.K, self.sign, self.arm.gravity)
+        ik = kinematics.solve_positions(self.arm, np.column_stack([link.x, link.y]))
+        return RawMotion(flags, link, ik)
+
+    def link(self, t: ArrayLike) -> LinkMotion:
+        """Passive-link and compensator motion at times t, with theta continuous."""
+        flags = self.flat(t)
+        link = link_from_flat(flags, self.arm.K, self.sign, self.arm.gravity)
+        return dataclasses.replace(link, theta=self._align(t, link.theta, self._ref().theta))
+
+    def joints(self, t: ArrayLike) -> JointMotion:
+        """Joint positions, velocities and accelerations (N, 3) by inverse kinematics."""
+        return self._joints(np.asarray(t, dtype=float).reshape(-1), self.link(t))
+
+    def torques(self, t: ArrayLike) -> Array:
+        """Joint torques (N, 3) [N m or N] along the plan by Pinocchio's RNEA."""
+        motion = self.joints(t)
+        return inverse_dynamics(self.arm, motion.q, motion.qd, motion.qdd)
+
+    def sample(self, t: ArrayLike) -> PlanSample:
+        """Everything at times t [s] in [0, T]; see :class:`PlanSample`."""
+        times = self._check_times(t)
+        flags = self.flat(times)
+        link = link_from_flat(flags, self.arm.K, self.sign, self.arm.gravity)
+        link = dataclasses.replace(link, theta=self._align(times, link.theta, self._ref().theta))
+        joints = self._joints(times, link)
+        tau = inverse_dynamics(self.arm, joints.q, joints.qd, joints.qdd)
+        return PlanSample(t=times, flat=flags, link=link, joints=joints, tau=tau)
+
+    def _joints(self, t: Array, link: LinkMotion) -> JointMotion:
+        arm, ref = self.arm, self._ref()
+        p = np.column_stack([link.x, link.y])
+        qa, _ = select_branch(kinematics.solve_positions(arm, p), self.branch)
+        qa = qa.copy()
+        for k in range(2):
+            if arm.joint_types[k] == "R":
+                qa[:, k] = self._align(t, qa[:, k], ref.qa[:, k])
+        pd = np.column_stack([link.xd, link.yd])
+        qda, qdda = kinematics.actuated_rates(arm, qa, pd, link.base_acceleration)
+        t1, t2, t3 = arm.twists
+        q3 = (link.theta - arm.theta_zero - t1.omega * qa[:, 0] - t2.omega * qa[:, 1]) / t3.omega
+        qd3 = (link.thetad - t1.omega * qda[:, 0] - t2.omega * qda[:, 1]) / t3.omega
+        qdd3 = (link.thetadd - t1.omega * qdda[:, 0] - t2.omega * qdda[:, 1]) / t3.omega
+        q3 = q3 + self._passive_offset()
+        return JointMotion(
+            q=np.column_stack([qa, q3]),
+            qd=np.column_stack([qda, qd3]),
+            qdd=np.column_stack([qdda, qdd3]),
+        )
+
+    def _passive_offset(self) -> float:
+        """Whole turns removed from q3 so that it starts in (-pi, pi] (its joint has no stop)."""
+        arm, ref = self.arm, self._ref()
+        t1, t2, t3 = arm.twists
+        q3_start = (
+            ref.theta[0] - arm.theta_zero - t1.omega * ref.qa[0, 0] - t2.omega * ref.qa[0, 1]
+        ) / t3.omega
+        return float(-_TWO_PI * np.round(q3_start / _TWO_PI))
+
+    def _align(self, t: ArrayLike, raw: Array, reference: Array) -> Array:
+        ref = np.interp(np.asarray(t, dtype=float).reshape(-1), self._ref().times, reference)
+        return np.asarray(raw + _TWO_PI * np.round((ref - raw) / _TWO_PI))
+
+    def _ref(self) -> Reference:
+        if self.reference is None:
+            raise RuntimeError("this plan has no reference grid; build plans with plan_motion()")
+        return self.reference
+
+    def _check_times(self, t: ArrayLike) -> Array:
+        times = np.asarray(t, dtype=float).reshape(-1)
+        if not np.all(np.isfinite(times)):
+            raise ValueError("times must be finite numbers")
+        tolerance = 1e-9 * max(self.duration, 1.0)
+        if times.size and (times.min() < -tolerance or times.max() > self.duration + tolerance):
+            raise ValueError(
+                f"times must lie in [0, T] = [0, {self.duration:g}] s, got "
+                f"[{times.min():g}, {times.max():g}]"
+            )
+        return np.asarray(np.clip(times, 0.0, self.duration), dtype=np.float64)
+
+
+def select_branch(ik: kinematics.InverseKinematics, branch: int) -> tuple[Array, Array]:
+    """The inverse-kinematics root (N, 2) whose Jacobian determinant has sign ``branch``."""
+    pick = np.where(np.sign(ik.det[0]) == branch, 0, 1)
+    index = np.arange(pick.size)
+    return np.asarray(ik.candidates[pick, index]), np.asarray(ik.conditioning[pick, index])
+
+
+def continuous_angles(raw: Array, start: float) -> Array:
+    """Unwrap angles sampled finely along a motion, the first one shifted to equal ``start``."""
+    out = np.asarray(np.unwrap(raw), dtype=np.float64)
+    return np.asarray(out + _TWO_PI * np.round((start - out[0]) / _TWO_PI), dtype=np.float64)

@@ -1,0 +1,85 @@
+"""The command line: CSV columns, summary, and one-line errors with exit status 2."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from passive_arm import PLAN_COLUMNS
+from passive_arm.cli import main
+
+HEADER = (
+    "t,x,y,theta,xd,yd,thetad,cp_x,cp_y,gamma,xi,eta,q1,q2,q3,qd1,qd2,qd3,qdd1,qdd2,qdd3,"
+    "tau1,tau2,tau3"
+)
+
+
+def test_plan_writes_the_csv_and_prints_a_summary(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "plan.csv"
+    status = main(["plan", "--robot", "rrr", "--samples", "201", "--out", str(out)])
+    assert status == 0
+    lines = out.read_text().splitlines()
+    assert lines[0] == HEADER == ",".join(PLAN_COLUMNS)
+    table = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert table.shape == (201, 24)
+    column = {name: table[:, k] for k, name in enumerate(PLAN_COLUMNS)}
+    assert column["t"][0] == 0.0 and column["t"][-1] == 10.0
+    assert np.max(np.abs(column["tau3"])) < 1e-8
+    assert column["x"][0] == pytest.approx(0.5) and column["y"][-1] == pytest.approx(2.0)
+    # the CP is K = 2/3 m from the base along the link
+    cp = np.hypot(column["cp_x"] - column["x"], column["cp_y"] - column["y"])
+    assert np.allclose(cp, 2.0 / 3.0)
+    printed = capsys.readouterr().out
+    assert "min |gamma| = 0.02531 m/s^2 at t = 5.963 s" in printed
+    assert "peak |tau| of joint1" in printed and "largest passive torque (joint3)" in printed
+
+
+def test_plan_with_velocities_and_urdf(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    urdf = Path(__file__).resolve().parents[1] / "urdf" / "ppr.urdf"
+    argv = ["plan", "--urdf", str(urdf), "--start", "1", "1", "0"]
+    argv += ["--start-velocity", "-0.1", "-0.1", "30", "--goal", "1", "1", "90"]
+    argv += ["--xi", "-0.1", "-0.1", "--eta", "0", "0", "--duration", "10"]
+    assert main(argv) == 0
+    assert "ppr (PPR), T = 10 s" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["plan", "--robot", "abc"], "argument --robot: invalid choice: 'abc'"),
+        (["plan", "--duration", "-1"], "duration T must be positive, got -1.0 s"),
+        (["plan", "--duration", "nan"], "duration must be finite numbers"),
+        (["plan", "--samples", "1"], "samples must be at least 2"),
+        (["plan", "--xi", "0.1", "-0.1"], "both must be nonzero and of the same sign"),
+        (["plan", "--goal", "5", "5", "0"], "goal: link-3 base (5, 5) m is outside the workspace"),
+        (["plan", "--goal", "1.5", "1"], "argument --goal: expected 3 arguments"),
+        (["plan", "--urdf", "missing.urdf"], "URDF file 'missing.urdf' does not exist"),
+        (["plan", "--out", "/nonexistent/dir/p.csv"], "folder '/nonexistent/dir' does not exist"),
+        (["plan", "--goal", "1.5", "1", "0"], "the plan reaches the singularity gamma = 0"),
+        (["fly"], "invalid choice: 'fly'"),
+    ],
+)
+def test_bad_arguments_exit_2_with_one_line(argv, message, capsys) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(SystemExit) as info:
+        status = main(argv)
+        raise SystemExit(status)
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1, err
+    assert message in err
+    assert "Traceback" not in err
+
+
+def test_console_script_runs() -> None:
+    result = subprocess.run(
+        [sys.executable, "-m", "passive_arm.cli", "plan", "--samples", "5"],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert result.returncode == 0, result.stderr
+    assert "rrr (RRR), T = 10 s" in result.stdout

@@ -1,0 +1,74 @@
+"""The vectorized planar kinematics agree with Pinocchio's frame kinematics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+
+from passive_arm import BUNDLED_ROBOTS
+from passive_arm import kinematics as kin
+
+triple = st.lists(st.floats(-1.2, 1.2), min_size=3, max_size=3).map(np.array)
+
+
+@pytest.mark.parametrize("name", BUNDLED_ROBOTS)
+@settings(max_examples=30, deadline=None)
+@given(q=triple, qd=triple)
+def test_closed_form_matches_pinocchio(arms, name, q, qd) -> None:  # type: ignore[no-untyped-def]
+    arm = arms[name]
+    base, theta = arm.link_pose(q)
+    base_velocity, thetad = arm.link_velocity(q, qd)
+    qa, qda = q[None, :2], qd[None, :2]
+    assert np.allclose(kin.base_position(arm, qa)[0], base, atol=1e-12)
+    assert np.angle(np.exp(1j * (kin.link_angle(arm, q[None])[0] - theta))) == pytest.approx(0.0)
+    J = kin.jacobian(arm, qa)[0]
+    assert np.allclose(J @ qd[:2], base_velocity, atol=1e-12)
+    t1, t2, t3 = arm.twists
+    assert thetad == pytest.approx(t1.omega * qd[0] + t2.omega * qd[1] + t3.omega * qd[2])
+    # Jdot qd is the base acceleration at zero joint acceleration (Pinocchio's classical one)
+    data = arm.model.createData()
+    pin.forwardKinematics(arm.model, data, arm.configuration(q), qd, np.zeros(3))
+    acc = pin.getClassicalAcceleration(
+        arm.model, data, arm.passive_joint_id, pin.LOCAL_WORLD_ALIGNED
+    ).linear
+    bias = kin.bias_acceleration(arm, qa, qda)[0]
+    assert np.allclose(bias, arm.plane.vector_to_plane(acc), atol=1e-12)
+
+
+@pytest.mark.parametrize("name", BUNDLED_ROBOTS)
+@settings(max_examples=30, deadline=None)
+@given(q=triple)
+def test_inverse_kinematics_recovers_the_configuration(arms, name, q) -> None:  # type: ignore[no-untyped-def]
+    arm = arms[name]
+    J = kin.jacobian(arm, q[None, :2])[0]
+    assume(abs(np.linalg.det(J)) > 1e-3 * np.prod(np.linalg.norm(J, axis=0)))  # not singular
+    p = kin.base_position(arm, q[None, :2])
+    ik = kin.solve_positions(arm, p)
+    assert ik.reachable[0]
+    for root in ik.candidates[:, 0]:
+        assert np.allclose(kin.base_position(arm, root[None])[0], p[0], atol=1e-9)
+    error = np.angle(np.exp(1j * (ik.candidates[:, 0] - q[:2])))
+    error[:, [k for k in range(2) if arm.joint_types[k] == "P"]] = (ik.candidates[:, 0] - q[:2])[
+        :, [k for k in range(2) if arm.joint_types[k] == "P"]
+    ]
+    assert np.min(np.max(np.abs(error), axis=1)) < 1e-7
+
+
+def test_unreachable_point_is_flagged(rrr) -> None:  # type: ignore[no-untyped-def]
+    ik = kin.solve_positions(rrr, np.array([[3.5, 0.0], [1.0, 1.0]]))
+    assert ik.reachable.tolist() == [False, True]
+
+
+def test_rates_invert_the_jacobian(arms) -> None:  # type: ignore[no-untyped-def]
+    rng = np.random.default_rng(1)
+    for arm in arms.values():
+        qa = rng.uniform(0.2, 1.0, (50, 2))
+        qda, qdda = rng.normal(size=(2, 50, 2))
+        J = kin.jacobian(arm, qa)
+        pd = np.einsum("nij,nj->ni", J, qda)
+        pdd = np.einsum("nij,nj->ni", J, qdda) + kin.bias_acceleration(arm, qa, qda)
+        got_qd, got_qdd = kin.actuated_rates(arm, qa, pd, pdd)
+        assert np.allclose(got_qd, qda) and np.allclose(got_qdd, qdda)
