@@ -41,39 +41,25 @@ def _build_parser() -> argparse.ArgumentParser:
     robot = plan.add_mutually_exclusive_group()
     robot.add_argument("--robot", choices=BUNDLED_ROBOTS, help="bundled arm (default: rrr)")
     robot.add_argument("--urdf", type=Path, metavar="PATH", help="your own URDF file")
-    start, goal = REST_TO_REST.start, REST_TO_REST.goal
-    plan.add_argument(
-        "--start",
-        nargs=3,
-        type=float,
-        metavar=("X", "Y", "THETA_DEG"),
-        default=[start.x, start.y, math.degrees(start.theta)],
-        help="start of the link-3 base [m] and link angle [deg] (default: the paper's 0.5 1 0)",
-    )
-    plan.add_argument(
-        "--start-velocity",
-        nargs=3,
-        type=float,
-        metavar=("XD", "YD", "THETAD_DEG_S"),
-        default=[0.0, 0.0, 0.0],
-        help="start velocity [m/s, m/s, deg/s] (default: rest)",
-    )
-    plan.add_argument(
-        "--goal",
-        nargs=3,
-        type=float,
-        metavar=("X", "Y", "THETA_DEG"),
-        default=[goal.x, goal.y, math.degrees(goal.theta)],
-        help="goal of the link-3 base [m] and link angle [deg] (default: the paper's 1.5 2 45)",
-    )
-    plan.add_argument(
-        "--goal-velocity",
-        nargs=3,
-        type=float,
-        metavar=("XD", "YD", "THETAD_DEG_S"),
-        default=[0.0, 0.0, 0.0],
-        help="goal velocity [m/s, m/s, deg/s] (default: rest)",
-    )
+    for end, state in (("start", REST_TO_REST.start), ("goal", REST_TO_REST.goal)):
+        position = [state.x, state.y, round(math.degrees(state.theta), 9)]
+        plan.add_argument(
+            f"--{end}",
+            nargs=3,
+            type=float,
+            metavar=("X", "Y", "THETA_DEG"),
+            default=position,
+            help=f"{end} of the link-3 base [m] and link angle [deg] (default: the paper's "
+            f"{' '.join(f'{v:g}' for v in position)})",
+        )
+        plan.add_argument(
+            f"--{end}-velocity",
+            nargs=3,
+            type=float,
+            metavar=("XD", "YD", "THETAD_DEG_S"),
+            default=[0.0, 0.0, 0.0],
+            help=f"{end} velocity [m/s, m/s, deg/s] (default: rest)",
+        )
     plan.add_argument(
         "--duration",
         type=float,
