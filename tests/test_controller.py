@@ -1,0 +1,55 @@
+"""Tracking (Section 5): with an exact model the CP error obeys the linear error dynamics
+e'''' + 8e''' + 24e'' + 32e' + 16e = 0 of the paper's poles at -2."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from passive_arm import REST_TO_REST
+from passive_arm import kinematics as kin
+from passive_arm.controller import FlatTrackingController, Gains
+from passive_arm.simulation import simulate
+from passive_arm.trajectory import select_branch
+
+
+def test_gains_from_poles() -> None:
+    assert np.allclose(Gains.from_poles([-2.0]).F, [8.0, 24.0, 32.0, 16.0])
+    assert np.allclose(Gains.from_poles([-1.0, -2.0, -3.0, -4.0]).F, [10.0, 35.0, 50.0, 24.0])
+
+
+@pytest.mark.parametrize("poles", [[0.0], [-1.0, -1.0, 2.0, -1.0], [-1.0, -2.0]])
+def test_poles_must_be_stable(poles: list[float]) -> None:
+    with pytest.raises(ValueError, match="poles"):
+        Gains.from_poles(poles)
+
+
+def _repeated_pole_solution(e0: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """e(t) = exp(-2t)(c0 + c1 t + c2 t^2 + c3 t^3) with derivatives e0 (4,) at t = 0."""
+    A = np.array([[1, 0, 0, 0], [-2, 1, 0, 0], [4, -4, 2, 0], [-8, 12, -12, 6]], dtype=float)
+    c = np.linalg.solve(A, e0)
+    return np.asarray(np.exp(-2 * t) * (c[0] + c[1] * t + c[2] * t**2 + c[3] * t**3))
+
+
+def test_cp_error_follows_the_linear_error_dynamics(rrr) -> None:  # type: ignore[no-untyped-def]
+    """The paper's case: the arm starts at rest at (0.5 m, 0.9 m, 15 deg), off the plan."""
+    plan = REST_TO_REST.plan(rrr)
+    controller = FlatTrackingController(rrr, plan, sign=plan.sign)
+    qa, _ = select_branch(kin.solve_positions(rrr, np.array([[0.5, 0.9]])), plan.branch)
+    q0 = np.r_[qa[0], np.radians(15.0) - rrr.theta_zero - qa[0].sum()]
+    assert rrr.link_pose(q0)[1] == pytest.approx(np.radians(15.0))
+    xi0, eta0 = REST_TO_REST.xi[0], 0.0
+    start = controller(0.0, q0, np.zeros(3), xi0, eta0)
+    initial_errors = start.reference[:4] - start.flags  # (4 derivatives, 2 coordinates)
+    result = simulate(rrr, controller, q0, np.zeros(3), xi0, eta0, t_end=3.0, dt=2e-3)
+    for i in range(2):
+        expected = _repeated_pole_solution(initial_errors[:, i], result.t)
+        assert np.allclose(result.cp_error[:, i], expected, atol=1e-7)
+    assert np.max(np.abs(result.cp_error[0])) > 1e-2  # it started off the plan
+
+
+def test_simulation_rejects_a_bad_step(rrr) -> None:  # type: ignore[no-untyped-def]
+    plan = REST_TO_REST.plan(rrr)
+    controller = FlatTrackingController(rrr, plan, sign=plan.sign)
+    with pytest.raises(ValueError, match="dt must be positive"):
+        simulate(rrr, controller, np.zeros(3), np.zeros(3), -0.1, 0.0, 1.0, dt=0.0)
