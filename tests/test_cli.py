@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -83,3 +84,45 @@ def test_console_script_runs() -> None:
     )
     assert result.returncode == 0, result.stderr
     assert "rrr (RRR), T = 10 s" in result.stdout
+
+
+def test_track_writes_the_csv_and_reports(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    out = tmp_path / "track.csv"
+    argv = ["track", "--t-end", "0.5", "--dt", "0.005", "--control-period", "0.01"]
+    assert main([*argv, "--out", str(out)]) == 0
+    lines = out.read_text().splitlines()
+    assert lines[0] == "t,q1,q2,q3,qd1,qd2,qd3,tau1,tau2,cp_x,cp_y,cp_x_ref,cp_y_ref,gamma,xi,eta"
+    table = np.loadtxt(out, delimiter=",", skiprows=1)
+    # the default case is the paper's: the arm starts at rest at (0.5, 0.9, 15 deg), off the plan
+    assert table.shape == (101, 16)
+    assert np.allclose(table[0, 4:7], 0.0)
+    assert np.hypot(*(table[0, 9:11] - table[0, 11:13])) > 0.05
+    captured = capsys.readouterr()
+    assert "controller period 0.01 s" in captured.out and "|CP error| =" in captured.out
+    assert "simulating: 100%" in captured.err
+
+
+def test_track_starts_at_the_plans_start_when_a_plan_is_given(capsys) -> None:  # type: ignore[no-untyped-def]
+    argv = ["track", "--goal", "1.5", "2", "45", "--t-end", "0.2", "--dt", "0.01"]
+    assert main(argv) == 0
+    out = capsys.readouterr().out
+    match = re.search(r"\|CP error\| = (\S+) m at t = 0, (\S+) m at t = 0.2 s", out)
+    assert match, out
+    assert float(match.group(1)) < 1e-12 and float(match.group(2)) < 1e-8
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--dt", "0"], "dt must be a positive number of seconds, got 0.0"),
+        (["--control-period", "-1"], "control period must be a positive number of seconds"),
+        (["--poles", "1"], "poles must lie in the open left half-plane"),
+        (["--initial", "4", "0", "0"], "initial state: link-3 base (4, 0) m is outside"),
+        (["--initial-xi", "0.1"], "initial gamma = xi0 - K*thetad^2 = 0.1 m/s^2"),
+        (["--t-end", "-2"], "t_end must be a positive number of seconds"),
+    ],
+)
+def test_track_bad_arguments(argv, message, capsys) -> None:  # type: ignore[no-untyped-def]
+    assert main(["track", *argv]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err

@@ -10,7 +10,6 @@ from passive_arm import REST_TO_REST
 from passive_arm import kinematics as kin
 from passive_arm.controller import FlatTrackingController, Gains
 from passive_arm.simulation import simulate
-from passive_arm.trajectory import select_branch
 
 
 def test_gains_from_poles() -> None:
@@ -34,14 +33,13 @@ def _repeated_pole_solution(e0: np.ndarray, t: np.ndarray) -> np.ndarray:
 def test_cp_error_follows_the_linear_error_dynamics(rrr) -> None:  # type: ignore[no-untyped-def]
     """The paper's case: the arm starts at rest at (0.5 m, 0.9 m, 15 deg), off the plan."""
     plan = REST_TO_REST.plan(rrr)
-    controller = FlatTrackingController(rrr, plan, sign=plan.sign)
-    qa, _ = select_branch(kin.solve_positions(rrr, np.array([[0.5, 0.9]])), plan.branch)
-    q0 = np.r_[qa[0], np.radians(15.0) - rrr.theta_zero - qa[0].sum()]
+    controller = FlatTrackingController(rrr, plan)
+    q0 = kin.joint_positions(rrr, 0.5, 0.9, np.radians(15.0), plan.branch)
     assert rrr.link_pose(q0)[1] == pytest.approx(np.radians(15.0))
     xi0, eta0 = REST_TO_REST.xi[0], 0.0
     start = controller(0.0, q0, np.zeros(3), xi0, eta0)
     initial_errors = start.reference[:4] - start.flags  # (4 derivatives, 2 coordinates)
-    result = simulate(rrr, controller, q0, np.zeros(3), xi0, eta0, t_end=3.0, dt=2e-3)
+    result = simulate(controller, q0, np.zeros(3), xi0, eta0, t_end=3.0, dt=2e-3)
     for i in range(2):
         expected = _repeated_pole_solution(initial_errors[:, i], result.t)
         assert np.allclose(result.cp_error[:, i], expected, atol=1e-7)
@@ -50,6 +48,6 @@ def test_cp_error_follows_the_linear_error_dynamics(rrr) -> None:  # type: ignor
 
 def test_simulation_rejects_a_bad_step(rrr) -> None:  # type: ignore[no-untyped-def]
     plan = REST_TO_REST.plan(rrr)
-    controller = FlatTrackingController(rrr, plan, sign=plan.sign)
-    with pytest.raises(ValueError, match="dt must be positive"):
-        simulate(rrr, controller, np.zeros(3), np.zeros(3), -0.1, 0.0, 1.0, dt=0.0)
+    controller = FlatTrackingController(rrr, plan)
+    with pytest.raises(ValueError, match="dt must be a positive number of seconds"):
+        simulate(controller, np.zeros(3), np.zeros(3), -0.1, 0.0, 1.0, dt=0.0)

@@ -16,13 +16,19 @@ def test_demo_writes_csvs_figures_and_summaries(tmp_path: Path) -> None:
     lines: list[str] = []
     result = run_demo(tmp_path / "out", progress=lines.append)
     names = sorted(p.name for p in result.figure_files)
-    assert [n[:5] for n in names] == ["fig01", "fig02", "fig04", "fig05", "fig06", "fig07", "fig09"]
+    numbers = [int(n[3:5]) for n in names]
+    assert numbers == [1, 2, 4, 5, 6, 7, 9, 10, 11, 12, 13]
     for path in result.figure_files:
         data = path.read_bytes()
         assert data.startswith(PNG_SIGNATURE) and len(data) > 20_000
-    for path in result.csv_files:
+    for path in result.csv_files[:2]:
         table = np.loadtxt(path, delimiter=",", skiprows=1)
         assert np.max(np.abs(table[:, PLAN_COLUMNS.index("tau3")])) < 1e-8
+    # Section 5: from 7.6 cm off the plan, the continuous controller leaves < 1e-5 m at T
+    tracking = result.tracking
+    assert tracking.error_at(0.0) > 0.05
+    assert tracking.error_at(10.0) < 1e-5
+    assert [e.kind for e in tracking.events] == ["end_of_plan"]
     (name, summary), _ = result.summaries
     assert name == "rest_to_rest" and 5.5 < summary.time_min_gamma < 6.5
     assert any("min |gamma|" in line for line in lines)

@@ -1,16 +1,21 @@
 """passive-arm: plan and control planar arms whose last joint is passive (De Luca and Oriolo, 2000).
 
 Data flow: URDF -> :func:`load_arm` (Pinocchio model) -> :func:`plan_motion` (flat outputs, degree-7
-polynomials) -> :class:`Plan` (link motion, joint trajectory, RNEA torques) -> CSV and figures.
+polynomials) -> :class:`Plan` (link motion, joint trajectory, RNEA torques) -> :func:`track`
+(dynamic feedback controller, ABA simulation) -> CSV and figures.
 """
 
+from passive_arm.controller import FlatTrackingController, Gains
 from passive_arm.dynamics import forward_dynamics, inverse_dynamics
 from passive_arm.exceptions import (
     ArmSingularityError,
     ArmStructureError,
     CompensatorSignError,
+    InitialStateError,
     InvalidDurationError,
+    InvalidGainsError,
     InvalidSamplesError,
+    InvalidTimeStepError,
     NonFiniteInputError,
     OutputPathError,
     PassiveArmError,
@@ -26,8 +31,16 @@ from passive_arm.linearization import linearizing_torques
 from passive_arm.model import Arm, load_arm
 from passive_arm.planner import plan_motion
 from passive_arm.robots import BUNDLED_ROBOTS
+from passive_arm.simulation import Event, Plant, TrackingResult, simulate, simulate_plant
 from passive_arm.summary import PlanSummary, summarize
-from passive_arm.tasks import MOTION_TO_REST, PAPER_TASKS, REST_TO_REST, MotionTask
+from passive_arm.tasks import (
+    MOTION_TO_REST,
+    PAPER_TASKS,
+    REST_TO_REST,
+    TRACKING_START,
+    MotionTask,
+)
+from passive_arm.tracking import track
 from passive_arm.trajectory import JointMotion, Plan, PlanSample
 
 __all__ = [
@@ -36,12 +49,19 @@ __all__ = [
     "PAPER_TASKS",
     "PLAN_COLUMNS",
     "REST_TO_REST",
+    "TRACKING_START",
     "Arm",
     "ArmSingularityError",
     "ArmStructureError",
     "CompensatorSignError",
+    "Event",
+    "FlatTrackingController",
+    "Gains",
+    "InitialStateError",
     "InvalidDurationError",
+    "InvalidGainsError",
     "InvalidSamplesError",
+    "InvalidTimeStepError",
     "JointMotion",
     "LinkMotion",
     "LinkState",
@@ -52,7 +72,9 @@ __all__ = [
     "Plan",
     "PlanSample",
     "PlanSummary",
+    "Plant",
     "SingularityError",
+    "TrackingResult",
     "URDFNotFoundError",
     "URDFParseError",
     "UnknownRobotError",
@@ -64,6 +86,9 @@ __all__ = [
     "link_from_flat",
     "load_arm",
     "plan_motion",
+    "simulate",
+    "simulate_plant",
     "summarize",
+    "track",
     "write_plan_csv",
 ]

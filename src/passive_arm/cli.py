@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
@@ -16,7 +16,9 @@ from passive_arm.model import load_arm
 from passive_arm.planner import plan_motion
 from passive_arm.robots import BUNDLED_ROBOTS
 from passive_arm.summary import summarize
-from passive_arm.tasks import REST_TO_REST
+from passive_arm.tasks import REST_TO_REST, TRACKING_START
+from passive_arm.tracking import track, tracking_summary
+from passive_arm.trajectory import Plan
 
 EXIT_USAGE = 2
 
@@ -38,57 +40,7 @@ def _build_parser() -> argparse.ArgumentParser:
     commands = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     plan = commands.add_parser("plan", help="plan a state-to-state motion and export it as CSV")
-    robot = plan.add_mutually_exclusive_group()
-    robot.add_argument("--robot", choices=BUNDLED_ROBOTS, help="bundled arm (default: rrr)")
-    robot.add_argument("--urdf", type=Path, metavar="PATH", help="your own URDF file")
-    for end, state in (("start", REST_TO_REST.start), ("goal", REST_TO_REST.goal)):
-        position = [state.x, state.y, round(math.degrees(state.theta), 9)]
-        plan.add_argument(
-            f"--{end}",
-            nargs=3,
-            type=float,
-            metavar=("X", "Y", "THETA_DEG"),
-            default=position,
-            help=f"{end} of the link-3 base [m] and link angle [deg] (default: the paper's "
-            f"{' '.join(f'{v:g}' for v in position)})",
-        )
-        plan.add_argument(
-            f"--{end}-velocity",
-            nargs=3,
-            type=float,
-            metavar=("XD", "YD", "THETAD_DEG_S"),
-            default=[0.0, 0.0, 0.0],
-            help=f"{end} velocity [m/s, m/s, deg/s] (default: rest)",
-        )
-    plan.add_argument(
-        "--duration",
-        type=float,
-        default=REST_TO_REST.duration,
-        metavar="T",
-        help="duration T [s] (default: 10)",
-    )
-    plan.add_argument(
-        "--xi",
-        nargs=2,
-        type=float,
-        default=list(REST_TO_REST.xi),
-        metavar=("XI_S", "XI_G"),
-        help="compensator xi at start and goal [m/s^2]",
-    )
-    plan.add_argument(
-        "--eta",
-        nargs=2,
-        type=float,
-        default=list(REST_TO_REST.eta),
-        metavar=("ETA_S", "ETA_G"),
-        help="compensator eta at start and goal [m/s^3]",
-    )
-    plan.add_argument(
-        "--branch",
-        choices=("auto", "+1", "-1"),
-        default="auto",
-        help="inverse-kinematics branch: sign of the actuated Jacobian determinant",
-    )
+    _add_plan_arguments(plan)
     plan.add_argument(
         "--samples",
         type=int,
@@ -97,6 +49,34 @@ def _build_parser() -> argparse.ArgumentParser:
         help="number of samples in [0, T] (default: 1001)",
     )
     plan.add_argument("--out", type=Path, metavar="FILE.csv", help="write the samples as CSV")
+
+    track = commands.add_parser(
+        "track", help="simulate the closed-loop tracking of a plan (Section 5 of the paper)"
+    )
+    _add_plan_arguments(track)
+    track.add_argument(
+        "--initial",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "THETA_DEG"),
+        help="start of the arm, at rest (default: the plan's start; with no plan arguments, "
+        "the paper's tracking case 0.5 0.9 15)",
+    )
+    track.add_argument("--initial-xi", type=float, metavar="XI0", help="default: XI_S")
+    track.add_argument("--initial-eta", type=float, default=0.0, metavar="ETA0")
+    track.add_argument(
+        "--poles", type=float, default=-2.0, metavar="P", help="one pole for all [1/s] (-2)"
+    )
+    track.add_argument("--dt", type=float, default=1e-3, help="integration step [s] (1e-3)")
+    track.add_argument(
+        "--control-period",
+        type=float,
+        metavar="P",
+        help="sampled-data controller period [s] (default: continuous)",
+    )
+    track.add_argument("--integrator", choices=("rk4", "rk45"), default="rk4")
+    track.add_argument("--t-end", type=float, metavar="T_END", help="end time [s] (default: T)")
+    track.add_argument("--out", type=Path, metavar="FILE.csv", help="write the run as CSV")
 
     demo = commands.add_parser("demo", help="the paper's two planning examples on the 3R arm")
     demo.add_argument(
@@ -109,15 +89,75 @@ def _build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+PLAN_OPTIONS = (
+    "--robot", "--urdf", "--start", "--start-velocity", "--goal", "--goal-velocity",
+    "--duration", "--xi", "--eta", "--branch",
+)  # fmt: skip
+
+
+def _add_plan_arguments(parser: argparse.ArgumentParser) -> None:
+    robot = parser.add_mutually_exclusive_group()
+    robot.add_argument("--robot", choices=BUNDLED_ROBOTS, help="bundled arm (default: rrr)")
+    robot.add_argument("--urdf", type=Path, metavar="PATH", help="your own URDF file")
+    for end, state in (("start", REST_TO_REST.start), ("goal", REST_TO_REST.goal)):
+        position = [state.x, state.y, round(math.degrees(state.theta), 9)]
+        parser.add_argument(
+            f"--{end}",
+            nargs=3,
+            type=float,
+            metavar=("X", "Y", "THETA_DEG"),
+            default=position,
+            help=f"{end} of the link-3 base [m] and link angle [deg] (default: the paper's "
+            f"{' '.join(f'{v:g}' for v in position)})",
+        )
+        parser.add_argument(
+            f"--{end}-velocity",
+            nargs=3,
+            type=float,
+            metavar=("XD", "YD", "THETAD_DEG_S"),
+            default=[0.0, 0.0, 0.0],
+            help=f"{end} velocity [m/s, m/s, deg/s] (default: rest)",
+        )
+    parser.add_argument(
+        "--duration",
+        type=float,
+        default=REST_TO_REST.duration,
+        metavar="T",
+        help="duration T [s] (default: 10)",
+    )
+    parser.add_argument(
+        "--xi",
+        nargs=2,
+        type=float,
+        default=list(REST_TO_REST.xi),
+        metavar=("XI_S", "XI_G"),
+        help="compensator xi at start and goal [m/s^2]",
+    )
+    parser.add_argument(
+        "--eta",
+        nargs=2,
+        type=float,
+        default=list(REST_TO_REST.eta),
+        metavar=("ETA_S", "ETA_G"),
+        help="compensator eta at start and goal [m/s^3]",
+    )
+    parser.add_argument(
+        "--branch",
+        choices=("auto", "+1", "-1"),
+        default="auto",
+        help="inverse-kinematics branch: sign of the actuated Jacobian determinant",
+    )
+
+
 def _state(position: Sequence[float], velocity: Sequence[float]) -> LinkState:
     x, y, theta = position
     xd, yd, thetad = velocity
     return LinkState(x, y, math.radians(theta), xd, yd, math.radians(thetad))
 
 
-def _run_plan(args: argparse.Namespace) -> None:
+def _plan(args: argparse.Namespace) -> Plan:
     arm = load_arm(args.urdf if args.urdf is not None else (args.robot or "rrr"))
-    plan = plan_motion(
+    return plan_motion(
         arm,
         _state(args.start, args.start_velocity),
         _state(args.goal, args.goal_velocity),
@@ -126,6 +166,11 @@ def _run_plan(args: argparse.Namespace) -> None:
         eta=args.eta,
         branch=None if args.branch == "auto" else int(args.branch),
     )
+
+
+def _run_plan(args: argparse.Namespace) -> None:
+    plan = _plan(args)
+    arm = plan.arm
     sample = plan.sample(plan.times(args.samples))
     if args.out is not None:
         write_plan_csv(sample, args.out)
@@ -135,12 +180,60 @@ def _run_plan(args: argparse.Namespace) -> None:
         print(f"  {line}")
 
 
+def _run_track(args: argparse.Namespace, argv: Sequence[str]) -> None:
+    plan = _plan(args)
+    if args.initial is not None:
+        initial = _state(args.initial, [0.0, 0.0, 0.0])
+    elif any(a.split("=")[0] in PLAN_OPTIONS for a in argv):
+        initial = LinkState(plan.start.x, plan.start.y, plan.start.theta)
+    else:
+        initial = TRACKING_START
+    result = track(
+        plan,
+        initial,
+        xi0=args.initial_xi,
+        eta0=args.initial_eta,
+        poles=[args.poles],
+        dt=args.dt,
+        control_period=args.control_period,
+        t_end=args.t_end,
+        integrator=args.integrator,
+        progress=_progress_bar("simulating"),
+    )
+    if args.out is not None:
+        result.write_csv(args.out)
+        print(f"wrote {result.t.size} samples to {args.out}")
+    setting = "continuous" if args.control_period is None else f"period {args.control_period:g} s"
+    print(f"{plan.arm.name} ({plan.arm.kind}), T = {plan.duration:g} s, controller {setting}")
+    for line in tracking_summary(result, plan):
+        print(f"  {line}")
+
+
+def _progress_bar(label: str) -> Callable[[float], None]:
+    """Progress on stderr: a bar redrawn in place on a terminal, a line every 10 % elsewhere."""
+    state = {"last": -1}
+
+    def show(fraction: float) -> None:
+        percent = int(100 * fraction)
+        if sys.stderr.isatty():
+            bar = "#" * (percent // 5)
+            end = "\n" if percent >= 100 else ""
+            print(f"\r{label} [{bar:<20}] {percent:3d}%", end=end, file=sys.stderr, flush=True)
+        elif percent // 10 > state["last"]:
+            state["last"] = percent // 10
+            print(f"{label}: {10 * state['last']}%", file=sys.stderr, flush=True)
+
+    return show
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``passive-arm`` command; returns the exit status."""
     args = _build_parser().parse_args(argv)
     try:
         if args.command == "plan":
             _run_plan(args)
+        elif args.command == "track":
+            _run_track(args, list(sys.argv[1:] if argv is None else argv))
         else:
             from passive_arm.demo import run_demo
 

@@ -1,10 +1,11 @@
-"""The paper's planning examples on the bundled 3R arm: CSVs, figures and summaries in one call.
+"""The paper's examples on the bundled 3R arm (planning and tracking): CSVs, figures, summaries.
 
 ``run_demo("out")`` is what ``passive-arm demo`` does; notebooks can call it as it is.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -13,8 +14,10 @@ from passive_arm import plots
 from passive_arm.exceptions import OutputPathError
 from passive_arm.export import write_plan_csv
 from passive_arm.model import load_arm
+from passive_arm.simulation import TrackingResult
 from passive_arm.summary import PlanSummary, summarize
-from passive_arm.tasks import MOTION_TO_REST, REST_TO_REST, MotionTask
+from passive_arm.tasks import MOTION_TO_REST, REST_TO_REST, TRACKING_START, MotionTask
+from passive_arm.tracking import track, tracking_summary
 
 DEFAULT_OUTPUT = Path("passive-arm-demo")
 
@@ -32,11 +35,12 @@ _FIGURES: tuple[tuple[MotionTask, int, str, str], ...] = (
 
 @dataclass(frozen=True)
 class DemoResult:
-    """Files written by :func:`run_demo` and the summary of each planned task."""
+    """Files written by :func:`run_demo`, the summary of each planned task, the tracking run."""
 
     csv_files: tuple[Path, ...]
     figure_files: tuple[Path, ...]
     summaries: tuple[tuple[str, PlanSummary], ...]
+    tracking: TrackingResult
 
 
 def run_demo(
@@ -45,7 +49,7 @@ def run_demo(
     samples: int = 1001,
     progress: Callable[[str], None] | None = print,
 ) -> DemoResult:
-    """Plan the paper's rest-to-rest and motion-to-rest examples; write CSVs and figures to ``out``.
+    """Plan the paper's two examples, track the first; write CSVs and figures to ``out``.
 
     ``progress`` receives one line per step (``None`` for silence).
     """
@@ -84,4 +88,50 @@ def run_demo(
         fig.savefig(path, dpi=110)
         figures.append(path)
         say(f"wrote {path}")
-    return DemoResult(tuple(csv_files), tuple(figures), tuple(summaries))
+
+    plan = REST_TO_REST.plan(arm)
+    start = TRACKING_START
+    say(
+        f"tracking the rest-to-rest plan from ({start.x:g} m, {start.y:g} m, "
+        f"{math.degrees(start.theta):g} deg), poles at -2, continuous controller, RK4 at 1 ms"
+    )
+    result = track(plan, start, progress=_quarters(say))
+    csv_files.append(out / "tracking.csv")
+    result.write_csv(str(csv_files[-1]))
+    for line in tracking_summary(result, plan):
+        say(f"  {line}")
+    tracking_figures = (
+        (10, "link3", plots.tracking_link_motion(result, arm, _caption(10))),
+        (11, "joints", plots.tracking_joints(result, plan, _caption(11), arm.joint_names)),
+        (12, "torques", plots.tracking_torques(result, plan, _caption(12), arm.joint_names)),
+        (13, "cp_error", plots.cp_error(result, "CP tracking error (poles at -2)")),
+    )
+    for number, kind, fig in tracking_figures:
+        path = out / f"fig{number:02d}_tracking_{kind}.png"
+        fig.savefig(path, dpi=110)
+        figures.append(path)
+        say(f"wrote {path}")
+    return DemoResult(tuple(csv_files), tuple(figures), tuple(summaries), result)
+
+
+def _caption(number: int) -> str:
+    return (
+        f"Fig. {number}: Trajectory tracking: "
+        + {
+            10: "actual Cartesian motion of the third link",
+            11: "actual vs. nominal joint variables",
+            12: "actual vs. nominal joint torques",
+        }[number]
+    )
+
+
+def _quarters(say: Callable[[str], None]) -> Callable[[float], None]:
+    done = {"quarter": -1}
+
+    def report(fraction: float) -> None:
+        quarter = int(4 * fraction)
+        if quarter > done["quarter"]:
+            done["quarter"] = quarter
+            say(f"  simulated {25 * quarter}%")
+
+    return report

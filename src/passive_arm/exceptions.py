@@ -142,3 +142,20 @@ class OutputPathError(PassiveArmError, OSError):
         self.path = path
         self.reason = reason
         super().__init__(f"cannot write '{path}': {reason}; choose a writable location")
+
+
+class InvalidTimeStepError(PassiveArmError, ValueError):
+    """A simulation step, control period or horizon is not a positive number of seconds."""
+
+    def __init__(self, what: str, value: float) -> None:
+        self.what = what
+        self.value = value
+        super().__init__(f"{what} must be a positive number of seconds, got {value}")
+
+
+class InvalidGainsError(PassiveArmError, ValueError):
+    """Tracking poles or gains that do not make the error dynamics stable."""
+
+
+class InitialStateError(PassiveArmError, ValueError):
+    """The initial arm or compensator state of a tracking run is not admissible."""

@@ -33,7 +33,9 @@ def write_csv(path: str | Path, columns: tuple[str, ...], table: np.ndarray) -> 
     if not path.parent.is_dir():
         raise OutputPathError(path, f"folder '{path.parent}' does not exist")
     try:
-        np.savetxt(path, table, delimiter=",", header=",".join(columns), comments="", fmt="%.17g")
+        np.savetxt(
+            path, table + 0.0, delimiter=",", header=",".join(columns), comments="", fmt="%.17g"
+        )
     except OSError as error:
         raise OutputPathError(path, error.strerror or str(error)) from None
     return path

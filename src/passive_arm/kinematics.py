@@ -99,6 +99,12 @@ def link_angle(arm: Arm, q: Array) -> Array:
     )
 
 
+def link_rate(arm: Arm, qd: Array) -> Array:
+    """Angular rate theta_dot [rad/s] of the passive link from joint velocities (..., 3)."""
+    t1, t2, t3 = arm.twists
+    return np.asarray(t1.omega * qd[..., 0] + t2.omega * qd[..., 1] + t3.omega * qd[..., 2])
+
+
 @dataclass(frozen=True)
 class InverseKinematics:
     """Both solutions of the actuated pair for a set of base positions.
@@ -197,3 +203,19 @@ def actuated_rates(arm: Arm, qa: Array, pd: Array, pdd: Array) -> tuple[Array, A
     rhs = np.asarray(pdd - bias_acceleration(arm, qa, qda), dtype=np.float64)
     qdda = np.asarray(np.linalg.solve(J, rhs[..., None])[..., 0], dtype=np.float64)
     return qda, qdda
+
+
+def joint_positions(arm: Arm, x: float, y: float, theta: float, branch: int) -> Array:
+    """Joint coordinates (3,) putting the link-3 base at (x, y) [m] with link angle theta [rad].
+
+    ``branch`` is the sign of the actuated Jacobian's determinant. Raises ``ValueError`` if the
+    point is out of reach or no root has that sign.
+    """
+    ik = solve_positions(arm, np.array([[x, y]]))
+    roots = [k for k in range(2) if np.sign(ik.det[k, 0]) == branch]
+    if not ik.reachable[0] or not roots:
+        raise ValueError(f"({x:g}, {y:g}) m cannot be reached on branch {branch:+d}")
+    qa = ik.candidates[roots[0], 0]
+    t1, t2, t3 = arm.twists
+    q3 = (theta - arm.theta_zero - t1.omega * qa[0] - t2.omega * qa[1]) / t3.omega
+    return np.array([qa[0], qa[1], np.angle(np.exp(1j * q3))])

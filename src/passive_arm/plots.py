@@ -8,8 +8,14 @@ from __future__ import annotations
 
 import numpy as np
 from matplotlib.figure import Figure
+from numpy.typing import NDArray
 
-from passive_arm.trajectory import PlanSample
+from passive_arm import kinematics
+from passive_arm.model import Arm
+from passive_arm.simulation import TrackingResult
+from passive_arm.trajectory import Plan, PlanSample
+
+Array = NDArray[np.float64]
 
 _SIZE = (6.4, 4.0)
 
@@ -32,19 +38,33 @@ def link_motion(sample: PlanSample, K: float, title: str, strokes: int = 40) -> 
     Each stroke joins the link's joint (dot) to its centre of percussion, a distance K [m] along
     the link; the CP path is drawn as a line.
     """
+    link = sample.link
+    return _strokes(link.x, link.y, link.theta, K, title, strokes, sample.flat[:, 0])
+
+
+def tracking_link_motion(result: TrackingResult, arm: Arm, title: str, strokes: int = 40) -> Figure:
+    """Actual motion of the passive link in closed loop, as Fig. 10, with the desired CP path."""
+    base = kinematics.base_position(arm, result.q[:, :2])
+    theta = kinematics.link_angle(arm, result.q)
+    fig = _strokes(base[:, 0], base[:, 1], theta, arm.K, title, strokes, result.cp)
+    fig.axes[0].plot(*result.cp_reference.T, "--", color="tab:green", lw=1, label="desired CP")
+    fig.axes[0].legend(loc="best", fontsize="small")
+    return fig
+
+
+def _strokes(
+    x: Array, y: Array, theta: Array, K: float, title: str, strokes: int, cp: Array
+) -> Figure:
     fig = Figure(figsize=(5.6, 5.6), layout="constrained")
     ax = fig.add_subplot()
-    link = sample.link
-    index = np.linspace(0, sample.t.size - 1, strokes).round().astype(int)
-    ex, ey = np.cos(link.theta[index]), np.sin(link.theta[index])
+    index = np.linspace(0, x.size - 1, strokes).round().astype(int)
+    ex, ey = np.cos(theta[index]), np.sin(theta[index])
     for k, i in enumerate(index):
         colour = (0.95 * k / strokes, 0.35, 1.0 - 0.9 * k / strokes)
-        ax.plot(
-            [link.x[i], link.x[i] + K * ex[k]], [link.y[i], link.y[i] + K * ey[k]], color=colour
-        )
-        ax.plot(link.x[i], link.y[i], "o", color=colour, markersize=3)
-    ax.plot(sample.flat[:, 0, 0], sample.flat[:, 0, 1], "k:", lw=1, label="CP path")
-    ax.plot(link.x, link.y, color="0.6", lw=0.8, label="joint path")
+        ax.plot([x[i], x[i] + K * ex[k]], [y[i], y[i] + K * ey[k]], color=colour)
+        ax.plot(x[i], y[i], "o", color=colour, markersize=3)
+    ax.plot(cp[:, 0], cp[:, 1], "k:", lw=1, label="CP path")
+    ax.plot(x, y, color="0.6", lw=0.8, label="joint path")
     ax.set(xlabel="x [m]", ylabel="y [m]", title=title, aspect="equal")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
@@ -80,4 +100,60 @@ def torques(sample: PlanSample, names: tuple[str, str, str], title: str) -> Figu
     right.set_ylim(bottom=0.0)
     ax.plot([], [], color="tab:red", alpha=0.5, label=r"$|\gamma|$ (right axis)")
     ax.legend(loc="upper left")
+    return fig
+
+
+def tracking_joints(
+    result: TrackingResult, plan: Plan, title: str, names: tuple[str, str, str]
+) -> Figure:
+    """Actual (solid) against nominal (dashed) joint coordinates, as Fig. 11."""
+    fig = Figure(figsize=_SIZE, layout="constrained")
+    ax = fig.add_subplot()
+    t = result.t[result.t <= plan.duration]
+    nominal = plan.joints(t).q
+    for k in range(3):
+        (line,) = ax.plot(result.t, result.q[:, k], label=f"$q_{k + 1}$ ({names[k]})")
+        ax.plot(t, nominal[:, k], "--", color=line.get_color(), lw=1)
+    ax.plot([], [], "k--", lw=1, label="nominal (plan)")
+    ax.set(xlabel="time [s]", ylabel="joint coordinate [rad or m]", title=title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    return fig
+
+
+def tracking_torques(
+    result: TrackingResult, plan: Plan, title: str, names: tuple[str, str, str]
+) -> Figure:
+    """Actual (solid) against nominal (dashed) actuated torques, as Fig. 12."""
+    fig = Figure(figsize=_SIZE, layout="constrained")
+    ax = fig.add_subplot()
+    t = result.t[result.t <= plan.duration]
+    nominal = plan.torques(t)
+    for k in range(2):
+        (line,) = ax.plot(result.t, result.tau[:, k], label=rf"$\tau_{k + 1}$ ({names[k]})")
+        ax.plot(t, nominal[:, k], "--", color=line.get_color(), lw=1)
+    ax.plot([], [], "k--", lw=1, label="nominal (plan)")
+    ax.set(xlabel="time [s]", ylabel="torque [N m] or force [N]", title=title)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize="small")
+    return fig
+
+
+def cp_error(result: TrackingResult, title: str, pole: float = -2.0) -> Figure:
+    """CP error components and their norm on a log scale, with the slope of exp(pole t)."""
+    fig = Figure(figsize=(6.4, 5.6), layout="constrained")
+    top, bottom = fig.subplots(2, 1, sharex=True)
+    error = result.cp_error
+    top.plot(result.t, error[:, 0], label="$e_1 = y_{1d} - y_1$")
+    top.plot(result.t, error[:, 1], "--", label="$e_2 = y_{2d} - y_2$")
+    top.set(ylabel="CP error [m]", title=title)
+    top.grid(True, alpha=0.3)
+    top.legend()
+    norm = np.linalg.norm(error, axis=1)
+    bottom.semilogy(result.t, np.maximum(norm, 1e-16), label="|e|")
+    envelope = norm[0] * np.exp(pole * result.t)
+    bottom.semilogy(result.t, envelope, ":", color="0.4", label=f"slope of exp({pole:g} t)")
+    bottom.set(xlabel="time [s]", ylabel="|CP error| [m]")
+    bottom.grid(True, alpha=0.3, which="both")
+    bottom.legend()
     return fig

@@ -6,6 +6,7 @@
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -52,12 +53,17 @@ def septic_coefficients(start: ArrayLike, goal: ArrayLike, duration: float) -> A
     return np.stack([a0, a1, a2, a3, a4, a5, a6, a7], axis=-1)
 
 
+@lru_cache(maxsize=64)
 def derivative_matrix(order: int, duration: float) -> Array:
-    """Matrix D (8 - order, 8): the order-th time derivative's coefficients in lambda are D @ a."""
+    """Matrix D (8 - order, 8): the order-th time derivative's coefficients in lambda are D @ a.
+
+    Cached: treat the result as read-only.
+    """
     rows = DEGREE + 1 - order
     D = np.zeros((max(rows, 0), DEGREE + 1))
     for j in range(order, DEGREE + 1):
         D[j - order, j] = math.perm(j, order) / duration**order
+    D.setflags(write=False)
     return D
 
 

@@ -1,28 +1,87 @@
-"""Closed-loop simulation: Pinocchio's forward dynamics (ABA) driven by a controller.
+"""Closed-loop simulation: Pinocchio's forward dynamics (ABA) driven by the tracking controller.
 
-The plant is the arm with zero passive torque; the controller is evaluated inside every stage of a
-fixed-step RK4 integrator (the paper's continuous setting), with the compensator state (xi, eta)
-integrated together with the joints.
+The plant receives the actuated torques and no passive torque (only optional viscous friction on the
+passive joint). Two controller settings:
+
+* continuous (``control_period=None``, the paper's simulations): the controller is evaluated inside
+  every integrator stage and its compensator (xi, eta) is integrated with the joints;
+* sampled-data (``control_period=P``): torques are held over each period (zero-order hold) and the
+  compensator is integrated between samples from the held inputs (alpha1, alpha2) and the last
+  measured theta_dot, by RK4 (exact for these piecewise-polynomial rates) or forward Euler.
+
+Mode changes happen at step boundaries: at t >= T the controller hands over to its hold mode, and
+when gamma comes within the controller's threshold of zero the run records a "singularity" event
+and holds, instead of dividing by a tiny number.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import partial
+from typing import Literal
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from passive_arm.controller import FlatTrackingController
+from passive_arm.controller import ControlOutput, FlatTrackingController
+from passive_arm.exceptions import InvalidTimeStepError
+from passive_arm.export import write_csv
+from passive_arm.kinematics import link_rate
 from passive_arm.model import Arm
 
 Array = NDArray[np.float64]
+Integrator = Literal["rk4", "rk45"]
+
+TRACK_COLUMNS: tuple[str, ...] = (
+    "t", "q1", "q2", "q3", "qd1", "qd2", "qd3", "tau1", "tau2",
+    "cp_x", "cp_y", "cp_x_ref", "cp_y_ref", "gamma", "xi", "eta",
+)  # fmt: skip
+"""Columns of a tracking CSV, SI units and radians."""
+
+_DIVERGED_RATE = 1e4
+"""Joint speed [rad/s or m/s] beyond which a run is stopped as diverged."""
 
 
 @dataclass(frozen=True)
-class SimulationResult:
-    """Arrays of a closed-loop run at every step: times (N,), joints (N, 3), torques (N, 2),
-    measured and desired CP (N, 2), gamma, xi and eta (N,)."""
+class Plant:
+    """How the simulated arm differs from the controller's model.
+
+    ``arm`` is the plant's own model (default: the controller's); ``passive_friction`` [N m s/rad]
+    a viscous friction on the passive joint; ``position_noise`` and ``velocity_noise`` the standard
+    deviations of Gaussian measurement noise on the joints [rad or m, rad/s or m/s], drawn once per
+    step (continuous) or per sample (sampled-data); ``torque_limits`` (2,) the actuated saturation
+    [N m or N]; ``seed`` the noise generator's seed.
+    """
+
+    arm: Arm | None = None
+    passive_friction: float = 0.0
+    position_noise: float = 0.0
+    velocity_noise: float = 0.0
+    torque_limits: tuple[float, float] | None = None
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something that happened during a run: ``kind`` is "end_of_plan", "singularity" or
+    "torque_saturation"; ``time`` [s]; ``detail`` a sentence for the user."""
+
+    time: float
+    kind: str
+    detail: str
+
+
+@dataclass(frozen=True)
+class TrackingResult:
+    """A closed-loop run, sampled at every output step.
+
+    ``q``, ``qd`` (N, 3) joint coordinates and velocities (true, not measured); ``tau`` (N, 2) the
+    applied actuated torques; ``cp`` and ``cp_reference`` (N, 2) the actual and desired CP;
+    ``gamma``, ``xi``, ``eta`` (N,) the singularity index and compensator state; ``mode`` (N,)
+    "track" or "hold"; ``events`` in time order.
+    """
 
     t: Array
     q: Array
@@ -33,62 +92,291 @@ class SimulationResult:
     gamma: Array
     xi: Array
     eta: Array
+    mode: tuple[str, ...] = field(repr=False)
+    events: tuple[Event, ...]
 
     @property
     def cp_error(self) -> Array:
         """Desired minus actual CP position (N, 2) [m]."""
         return np.asarray(self.cp_reference - self.cp)
 
+    def error_at(self, time: float) -> float:
+        """|CP error| [m] at the output step nearest to ``time`` [s]."""
+        k = int(np.argmin(np.abs(self.t - time)))
+        return float(np.linalg.norm(self.cp_error[k]))
+
+    def table(self) -> Array:
+        """The columns of :data:`TRACK_COLUMNS` as an array (N, 16)."""
+        columns = [self.t, self.q, self.qd, self.tau, self.cp, self.cp_reference]
+        return np.column_stack([*columns, self.gamma, self.xi, self.eta])
+
+    def write_csv(self, path: str) -> None:
+        """Write the run as CSV with the columns of :data:`TRACK_COLUMNS`."""
+        write_csv(path, TRACK_COLUMNS, self.table())
+
 
 def simulate(
-    arm: Arm,
     controller: FlatTrackingController,
-    q0: Array,
-    qd0: Array,
+    q0: ArrayLike,
+    qd0: ArrayLike,
     xi0: float,
     eta0: float,
     t_end: float,
     dt: float = 1e-3,
-) -> SimulationResult:
-    """Integrate the closed loop from (q0, qd0, xi0, eta0) to ``t_end`` [s], RK4 step ``dt``."""
-    if not dt > 0.0:
-        raise ValueError(f"dt must be positive, got {dt}")
-    data = arm.model.createData()
+    control_period: float | None = None,
+    integrator: Integrator = "rk4",
+    compensator_integrator: Literal["rk4", "euler"] = "rk4",
+    plant: Plant | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> TrackingResult:
+    """Simulate the closed loop from (q0, qd0) and compensator (xi0, eta0) up to ``t_end`` [s].
 
-    def rates(t: float, x: Array) -> tuple[Array, Array]:
-        q, qd, xi, eta = x[:3], x[3:6], x[6], x[7]
-        out = controller(t, q, qd, float(xi), float(eta))
-        tau = np.r_[out.tau, 0.0]
-        qdd = pin.aba(arm.model, data, arm.configuration(q), qd, tau)
-        return np.concatenate([qd, qdd, [out.xid, out.etad]]), out.tau
-
+    ``dt`` [s] is the output step, and the integration step of fixed-step RK4; with
+    ``integrator="rk45"`` an adaptive Dormand-Prince method integrates between output steps. A run
+    whose state blows up stops early with a "diverged" event.
+    ``control_period`` [s] (a multiple of ``dt``) selects the sampled-data controller.
+    ``progress`` is called with the fraction done, about a hundred times.
+    """
+    plant = plant or Plant()
+    _check_positive("dt", dt)
+    _check_positive("t_end", t_end)
+    if control_period is not None:
+        _check_positive("control period", control_period)
+        if control_period < dt * (1 - 1e-9):
+            raise InvalidTimeStepError(
+                f"control period (at least dt = {dt} s, a multiple of it)", control_period
+            )
+    if integrator not in ("rk4", "rk45"):
+        raise ValueError(f"unknown integrator '{integrator}'; choose 'rk4' or 'rk45'")
+    loop = _ClosedLoop(controller, plant)
     steps = round(t_end / dt)
-    x = np.concatenate([q0, qd0, [xi0, eta0]]).astype(float)
-    states = np.empty((steps + 1, 8))
-    torques = np.empty((steps + 1, 2))
-    for k in range(steps):
-        now = k * dt
-        k1, torques[k] = rates(now, x)
-        states[k] = x
-        k2, _ = rates(now + dt / 2, x + dt / 2 * k1)
-        k3, _ = rates(now + dt / 2, x + dt / 2 * k2)
-        k4, _ = rates(now + dt, x + dt * k3)
-        x = x + dt / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
-    states[steps] = x
-    _, torques[steps] = rates(steps * dt, x)
-    t = np.arange(steps + 1, dtype=np.float64) * dt
-    cp, ref, gam = np.empty((steps + 1, 2)), np.empty((steps + 1, 2)), np.empty(steps + 1)
+    per_sample = 1 if control_period is None else max(1, round(control_period / dt))
+    x = np.concatenate([np.asarray(q0, float), np.asarray(qd0, float), [xi0, eta0]])
+    records: list[tuple[Array, Array, Array, str]] = []
+    mode = "track"
+    held: ControlOutput | None = None
+    noise = np.zeros(6)
+
     for k in range(steps + 1):
-        out = controller(t[k], states[k, :3], states[k, 3:6], states[k, 6], states[k, 7])
-        cp[k], ref[k], gam[k] = out.flags[0], out.reference[0], out.gamma
-    return SimulationResult(
+        now = k * dt
+        if mode == "track" and now >= controller.reference.duration - 1e-12:
+            mode = "hold"
+            loop.event(now, "end_of_plan", "plan finished: holding the arm at rest")
+        if held is None or k % per_sample == 0:
+            noise = loop.noise()
+            held = loop.control(now, x, noise, mode)
+            if mode == "track" and held.mode == "hold":
+                mode = "hold"
+                loop.event(
+                    now,
+                    "singularity",
+                    f"gamma = {held.gamma:.3g} m/s^2 came within {controller.gamma_threshold:g} "
+                    "of the singularity gamma = 0: switched to hold",
+                )
+        records.append((x.copy(), loop.saturate(held.tau, now), loop.true_cp(x), mode))
+        if k == steps:
+            break
+        if progress is not None and k % max(1, steps // 100) == 0:
+            progress(k / steps)
+        if control_period is None:
+            rates = partial(loop.continuous_rates, mode=mode, noise=noise)
+        else:
+            rates = partial(loop.held_rates, tau=loop.saturate(held.tau, now))
+        x = _advance(rates, now, x, dt, integrator)
+        if not np.all(np.isfinite(x)) or np.max(np.abs(x[3:6])) > _DIVERGED_RATE:
+            loop.event(now + dt, "diverged", "the state blew up: run stopped")
+            break
+        if control_period is not None and (k + 1) % per_sample == 0:
+            x[6], x[7] = _compensator_step(
+                held, x[6], x[7], per_sample * dt, compensator_integrator
+            )
+    if progress is not None:
+        progress(1.0)
+    t = np.arange(len(records), dtype=np.float64) * dt
+    states = np.array([r[0] for r in records])
+    return TrackingResult(
         t=t,
         q=states[:, :3],
         qd=states[:, 3:6],
-        tau=torques,
-        cp=cp,
-        cp_reference=ref,
-        gamma=gam,
+        tau=np.array([r[1] for r in records]),
+        cp=np.array([r[2] for r in records]),
+        cp_reference=controller.reference.flat(np.minimum(t, controller.reference.duration))[:, 0],
+        gamma=states[:, 6] - loop.arm.K * link_rate(loop.arm, states[:, 3:6]) ** 2,
         xi=states[:, 6],
         eta=states[:, 7],
+        mode=tuple(r[3] for r in records),
+        events=tuple(loop.events),
     )
+
+
+def simulate_plant(
+    arm: Arm,
+    q0: ArrayLike,
+    qd0: ArrayLike,
+    torques: Callable[[float, Array, Array], Array],
+    t_end: float,
+    dt: float = 1e-3,
+    integrator: Integrator = "rk4",
+    passive_friction: float = 0.0,
+) -> tuple[Array, Array, Array]:
+    """Open-loop run of the plant alone: times (N,), q and qd (N, 3) under ``torques(t, q, qd)``.
+
+    ``torques`` returns the two actuated torques; the passive joint gets only the friction
+    -``passive_friction`` * qd3. This is the plant of :func:`simulate`, for checks and experiments.
+    """
+    _check_positive("dt", dt)
+    _check_positive("t_end", t_end)
+    plant = _ClosedLoop(None, Plant(arm=arm, passive_friction=passive_friction))
+
+    def rates(t: float, state: Array) -> Array:
+        tau = np.asarray(torques(t, state[:3], state[3:6]), dtype=float)
+        qdd = plant.accelerations(state[:3], state[3:6], tau)
+        return np.concatenate([state[3:6], qdd])
+
+    steps = round(t_end / dt)
+    x = np.concatenate([np.asarray(q0, float), np.asarray(qd0, float)])
+    states = [x]
+    for k in range(steps):
+        x = _advance(rates, k * dt, x, dt, integrator)
+        states.append(x)
+    out = np.array(states)
+    return np.arange(steps + 1, dtype=np.float64) * dt, out[:, :3], out[:, 3:]
+
+
+class _ClosedLoop:
+    """The plant (ABA with friction, saturation, noise) and the controller, for one run."""
+
+    def __init__(self, controller: FlatTrackingController | None, plant: Plant) -> None:
+        self._controller = controller
+        self.plant = plant
+        arm = plant.arm or (controller.arm if controller is not None else None)
+        if arm is None:
+            raise ValueError("a plant needs an arm")
+        self.arm = arm
+        self.data = self.arm.model.createData()
+        self.rng = np.random.default_rng(plant.seed)
+        self.limits = None if plant.torque_limits is None else np.asarray(plant.torque_limits)
+        self.events: list[Event] = []
+        self._saturated = False
+
+    def event(self, time: float, kind: str, detail: str) -> None:
+        self.events.append(Event(time, kind, detail))
+
+    def noise(self) -> Array:
+        p = self.plant
+        if p.position_noise == 0.0 and p.velocity_noise == 0.0:
+            return np.zeros(6)
+        scale = np.r_[np.full(3, p.position_noise), np.full(3, p.velocity_noise)]
+        return np.asarray(self.rng.normal(0.0, 1.0, 6) * scale)
+
+    @property
+    def controller(self) -> FlatTrackingController:
+        if self._controller is None:
+            raise RuntimeError("this plant runs open loop")
+        return self._controller
+
+    def control(self, t: float, x: Array, noise: Array, mode: str) -> ControlOutput:
+        measured = x[:6] + noise
+        return self.controller(t, measured[:3], measured[3:], x[6], x[7], mode)
+
+    def saturate(self, tau: Array, t: float | None = None) -> Array:
+        if self.limits is None:
+            return tau
+        clipped = np.clip(tau, -self.limits, self.limits)
+        if t is not None and not self._saturated and np.any(clipped != tau):
+            self._saturated = True
+            self.event(t, "torque_saturation", f"torques {np.round(tau, 3)} clipped to limits")
+        return np.asarray(clipped)
+
+    def accelerations(self, q: Array, qd: Array, tau: Array) -> Array:
+        full = np.array([tau[0], tau[1], -self.plant.passive_friction * qd[2]])
+        return np.asarray(pin.aba(self.arm.model, self.data, self.arm.configuration(q), qd, full))
+
+    def continuous_rates(self, t: float, state: Array, mode: str, noise: Array) -> Array:
+        c = self.control(t, state, noise, mode)
+        qdd = self.accelerations(state[:3], state[3:6], self.saturate(c.tau))
+        return np.concatenate([state[3:6], qdd, [c.xid, c.etad]])
+
+    def held_rates(self, t: float, state: Array, tau: Array) -> Array:
+        qdd = self.accelerations(state[:3], state[3:6], tau)
+        return np.concatenate([state[3:6], qdd, [0.0, 0.0]])
+
+    def true_cp(self, x: Array) -> Array:
+        base, theta = self.arm.link_pose(x[:3])
+        return np.asarray(base + self.arm.K * np.array([np.cos(theta), np.sin(theta)]))
+
+
+def _check_positive(what: str, value: float) -> None:
+    if not (np.isfinite(value) and value > 0.0):
+        raise InvalidTimeStepError(what, value)
+
+
+def _compensator_step(
+    c: ControlOutput, xi: float, eta: float, h: float, method: str
+) -> tuple[float, float]:
+    """(xi, eta) after a control period h of held inputs: eta' = alpha1, xi' = eta - 2 thd alpha2.
+
+    With held inputs RK4 integrates this exactly; forward Euler drops the h^2 term.
+    """
+    if c.mode == "hold":
+        return xi, eta
+    alpha1, alpha2 = c.alpha
+    xi_next = xi + (eta - 2.0 * c.thetad * alpha2) * h
+    if method == "rk4":
+        xi_next += 0.5 * alpha1 * h * h
+    elif method != "euler":
+        raise ValueError(f"unknown compensator integrator '{method}'; choose 'rk4' or 'euler'")
+    return float(xi_next), float(eta + alpha1 * h)
+
+
+def _advance(
+    rates: Callable[[float, Array], Array], t: float, x: Array, h: float, method: str
+) -> Array:
+    """One output step of length h: a classical RK4 step, or adaptive Dormand-Prince 5(4)."""
+    if method == "rk4":
+        k1 = rates(t, x)
+        k2 = rates(t + h / 2, x + h / 2 * k1)
+        k3 = rates(t + h / 2, x + h / 2 * k2)
+        k4 = rates(t + h, x + h * k3)
+        return np.asarray(x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4))
+    return _dormand_prince(rates, t, x, t + h)
+
+
+_DP_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
+_DP_A = [
+    [],
+    [1 / 5],
+    [3 / 40, 9 / 40],
+    [44 / 45, -56 / 15, 32 / 9],
+    [19372 / 6561, -25360 / 2187, 64448 / 6561, -212 / 729],
+    [9017 / 3168, -355 / 33, 46732 / 5247, 49 / 176, -5103 / 18656],
+    [35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84],
+]
+_DP_B5 = np.array([35 / 384, 0.0, 500 / 1113, 125 / 192, -2187 / 6784, 11 / 84, 0.0])
+_DP_B4 = np.array([5179 / 57600, 0.0, 7571 / 16695, 393 / 640, -92097 / 339200, 187 / 2100, 1 / 40])
+
+
+def _dormand_prince(
+    rates: Callable[[float, Array], Array],
+    t0: float,
+    x0: Array,
+    t1: float,
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+) -> Array:
+    """Adaptive Dormand-Prince 5(4) from t0 to t1 (local extrapolation, standard step control)."""
+    t, x, h = t0, x0.copy(), t1 - t0
+    while t < t1 - 1e-15:
+        h = min(h, t1 - t)
+        k = np.empty((7, x.size))
+        for i in range(7):
+            increment = sum((a * k[j] for j, a in enumerate(_DP_A[i])), np.zeros_like(x))
+            k[i] = rates(t + _DP_C[i] * h, x + h * increment)
+        x5 = x + h * (_DP_B5 @ k)
+        error = h * ((_DP_B5 - _DP_B4) @ k)
+        scale = atol + rtol * np.maximum(np.abs(x), np.abs(x5))
+        norm = float(np.sqrt(np.mean((error / scale) ** 2)))
+        if norm <= 1.0:
+            t, x = t + h, x5
+        h *= min(5.0, max(0.2, 0.9 * norm ** (-0.2))) if norm > 0.0 else 5.0
+    return x

@@ -44,3 +44,6 @@ MOTION_TO_REST = MotionTask(
 """Figs. 6-9 of the paper: from (1 m, 1 m, 0 deg) moving at (-0.1, -0.1) m/s, 30 deg/s, to rest."""
 
 PAPER_TASKS: tuple[MotionTask, ...] = (REST_TO_REST, MOTION_TO_REST)
+
+TRACKING_START = LinkState(x=0.5, y=0.9, theta=math.radians(15.0))
+"""Section 5: the arm starts off the rest-to-rest plan, at rest at (0.5 m, 0.9 m, 15 deg)."""

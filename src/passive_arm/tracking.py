@@ -1,0 +1,123 @@
+"""Track a planned motion in closed loop, in one call (Section 5 of the paper).
+
+:func:`track` puts the arm at an initial link state, builds the
+:class:`~passive_arm.controller.FlatTrackingController` with gains from poles and runs
+:func:`~passive_arm.simulation.simulate`; the CLI's ``passive-arm track`` is a thin layer over it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from typing import Literal
+
+import numpy as np
+
+from passive_arm import kinematics
+from passive_arm.controller import DEFAULT_POLES, FlatTrackingController, Gains
+from passive_arm.exceptions import InitialStateError, InvalidTimeStepError, WorkspaceError
+from passive_arm.flat import LinkState, gamma
+from passive_arm.planner import CONDITIONING_THRESHOLD
+from passive_arm.simulation import Integrator, Plant, TrackingResult, simulate
+from passive_arm.trajectory import Plan
+
+
+def initial_joints(plan: Plan, initial: LinkState) -> tuple[np.ndarray, np.ndarray]:
+    """Joint positions and velocities (3,) of the arm at link state ``initial``, plan's branch."""
+    arm = plan.arm
+    point = np.array([initial.x, initial.y])
+    ik = kinematics.solve_positions(arm, point[None])
+    if not ik.reachable[0]:
+        raise WorkspaceError("initial state", point, "beyond the reach of the actuated joints")
+    try:
+        q = kinematics.joint_positions(arm, initial.x, initial.y, initial.theta, plan.branch)
+    except ValueError:
+        raise WorkspaceError(
+            "initial state", point, f"not reachable on the plan's branch {plan.branch:+d}"
+        ) from None
+    lower, upper = arm.lower_limits[:2], arm.upper_limits[:2]
+    if np.any(q[:2] < lower - 1e-12) or np.any(q[:2] > upper + 1e-12):
+        raise WorkspaceError("initial state", point, f"joints {q[:2]} outside their limits")
+    J = kinematics.jacobian(arm, q[None, :2])
+    conditioning = abs(np.linalg.det(J[0])) / np.prod(np.linalg.norm(J[0], axis=0))
+    if conditioning < CONDITIONING_THRESHOLD:
+        raise WorkspaceError("initial state", point, "the arm is at a kinematic singularity")
+    qda, _ = kinematics.actuated_rates(
+        arm, q[None, :2], np.array([[initial.xd, initial.yd]]), np.zeros((1, 2))
+    )
+    t1, t2, t3 = arm.twists
+    qd3 = (initial.thetad - t1.omega * qda[0, 0] - t2.omega * qda[0, 1]) / t3.omega
+    return q, np.array([qda[0, 0], qda[0, 1], qd3])
+
+
+def track(
+    plan: Plan,
+    initial: LinkState | None = None,
+    xi0: float | None = None,
+    eta0: float = 0.0,
+    poles: Sequence[float] = DEFAULT_POLES,
+    dt: float = 1e-3,
+    control_period: float | None = None,
+    t_end: float | None = None,
+    integrator: Integrator = "rk4",
+    compensator_integrator: Literal["rk4", "euler"] = "rk4",
+    plant: Plant | None = None,
+    gamma_threshold: float = 1e-3,
+    progress: Callable[[float], None] | None = None,
+) -> TrackingResult:
+    """Simulate the tracking of ``plan`` from ``initial`` (default: the plan's start).
+
+    ``xi0`` defaults to the plan's xi_s, ``eta0`` to 0; ``poles`` [1/s] set the CP error dynamics
+    (one value for all four, or four); ``t_end`` defaults to T, after which the arm is held.
+    """
+    initial = initial or plan.start
+    values = np.r_[initial.as_array(), eta0, dt, xi0 if xi0 is not None else 0.0]
+    if not np.all(np.isfinite(values)):
+        raise InitialStateError(f"the initial state must be finite numbers, got {values.tolist()}")
+    t_end = plan.duration if t_end is None else t_end
+    if not (np.isfinite(t_end) and t_end > 0.0):
+        raise InvalidTimeStepError("t_end", t_end)
+    gains = Gains.from_poles(poles)
+    q0, qd0 = initial_joints(plan, initial)
+    xi_start = plan.xi[0] if xi0 is None else float(xi0)
+    gamma0 = float(gamma(xi_start, initial.thetad, plan.arm.K))
+    if gamma0 * plan.sign < gamma_threshold:
+        raise InitialStateError(
+            f"initial gamma = xi0 - K*thetad^2 = {gamma0:.4g} m/s^2 must have the plan's sign "
+            f"({plan.sign:+.0f}) and |gamma| >= {gamma_threshold:g}; choose an initial xi like "
+            f"the plan's xi_s = {plan.xi[0]:g}"
+        )
+    controller = FlatTrackingController(plan.arm, plan, gains, plan.sign, gamma_threshold)
+    return simulate(
+        controller,
+        q0,
+        qd0,
+        xi_start,
+        eta0,
+        t_end,
+        dt=dt,
+        control_period=control_period,
+        integrator=integrator,
+        compensator_integrator=compensator_integrator,
+        plant=plant,
+        progress=progress,
+    )
+
+
+def tracking_summary(result: TrackingResult, plan: Plan) -> list[str]:
+    """Human-readable lines: CP error at the start, at T and at the end, peak torques, events."""
+    duration, end = plan.duration, float(result.t[-1])
+    at_plan_end = (
+        f"{result.error_at(duration):.3g} m at T = {duration:g} s, " if end >= duration else ""
+    )
+    lines = [
+        f"|CP error| = {result.error_at(0.0):.3g} m at t = 0, {at_plan_end}"
+        f"{result.error_at(end):.3g} m at t = {end:g} s"
+    ]
+    peaks = np.abs(result.tau).max(axis=0)
+    when = result.t[np.abs(result.tau).argmax(axis=0)]
+    units = ["N m" if kind == "R" else "N" for kind in plan.arm.joint_types[:2]]
+    lines += [
+        f"peak |tau{k + 1}| = {peaks[k]:.4g} {units[k]} at t = {when[k]:.3f} s" for k in range(2)
+    ]
+    lines += [f"event at t = {e.time:.3f} s: {e.kind} ({e.detail})" for e in result.events]
+    return lines

@@ -1,0 +1,151 @@
+"""Closed-loop tracking: sampled-data error against the control period, the hold mode after the
+plan, the singularity guard, robustness scenarios and bad input."""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+
+from passive_arm import (
+    REST_TO_REST,
+    InitialStateError,
+    InvalidGainsError,
+    InvalidTimeStepError,
+    LinkState,
+    Plant,
+    WorkspaceError,
+    plan_motion,
+)
+from passive_arm.robustness import perturbed_arm, robustness_scenarios
+from passive_arm.simulation import TRACK_COLUMNS
+from passive_arm.tasks import TRACKING_START
+from passive_arm.tracking import track
+
+
+@pytest.fixture(scope="module")
+def plan(rrr):  # type: ignore[no-untyped-def]
+    return REST_TO_REST.plan(rrr)
+
+
+def test_sampled_data_error_shrinks_with_the_control_period(plan) -> None:  # type: ignore[no-untyped-def]
+    """Starting on the plan, only the zero-order hold makes an error: first order in the period."""
+    errors = []
+    for period in (4e-3, 2e-3, 1e-3):
+        result = track(plan, dt=1e-3, control_period=period, t_end=3.0)
+        errors.append(np.max(np.linalg.norm(result.cp_error, axis=1)))
+    continuous = track(plan, dt=2e-3, t_end=1.0)
+    assert np.max(np.linalg.norm(continuous.cp_error, axis=1)) < 1e-9
+    assert errors[0] > errors[1] > errors[2] > 0.0
+    for coarse, fine in itertools.pairwise(errors):
+        assert 1.5 < coarse / fine < 3.0
+
+
+def test_euler_compensator_is_no_better_than_rk4(plan) -> None:  # type: ignore[no-untyped-def]
+    rk4 = track(plan, TRACKING_START, dt=2e-3, control_period=2e-3, t_end=2.0)
+    euler = track(
+        plan,
+        TRACKING_START,
+        dt=2e-3,
+        control_period=2e-3,
+        t_end=2.0,
+        compensator_integrator="euler",
+    )
+    assert rk4.error_at(2.0) <= euler.error_at(2.0) * (1 + 1e-6)
+
+
+def test_hold_mode_keeps_the_arm_at_rest_after_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
+    short = plan_motion(rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 3.0, (-0.2, -0.2))
+    result = track(short, dt=2e-3, t_end=4.0)
+    assert [(e.kind, e.time) for e in result.events] == [("end_of_plan", 3.0)]
+    after = result.t >= 3.0
+    assert set(np.array(result.mode)[after]) == {"hold"}
+    # tracking leaves ~1e-7 at T; the hold brakes the base and adds nothing
+    assert np.max(np.abs(result.qd[after])) < 1e-5
+    assert result.error_at(4.0) < 1e-5
+
+
+def test_singularity_guard_holds_instead_of_dividing(rrr, plan) -> None:  # type: ignore[no-untyped-def]
+    """With 10 % heavier links than modelled, gamma reaches zero: an event, a hold, no NaN."""
+    plant = Plant(perturbed_arm(rrr, mass_scale=1.1))
+    result = track(plan, TRACKING_START, dt=2e-3, t_end=1.5, plant=plant)
+    assert [e.kind for e in result.events] == ["singularity"]
+    assert np.all(np.isfinite(result.q))
+    k = int(np.searchsorted(result.t, result.events[0].time))
+    assert set(result.mode[k:]) == {"hold"} and set(result.mode[:k]) == {"track"}
+    # gamma keeps its sign while tracking, and is near zero where the guard acted
+    assert np.all(result.gamma[:k] * plan.sign > 0.0)
+    assert abs(result.gamma[k]) < 0.05
+
+
+def test_robustness_scenarios_stay_bounded_or_report(rrr, plan) -> None:  # type: ignore[no-untyped-def]
+    """(s+2)^4 takes a pure position error down to 0.15 of itself in 3 s: exact and noisy
+    measurements must get below 0.25; the others must shrink the error or report why not."""
+    peaks = np.abs(plan.torques(plan.times(501))[:, :2]).max(axis=0)
+    for scenario in robustness_scenarios(rrr, peaks):
+        result = track(plan, TRACKING_START, dt=2e-3, control_period=2e-3, t_end=3.0,
+                       plant=scenario.plant)  # fmt: skip
+        assert np.all(np.isfinite(result.q)), scenario.name
+        kinds = {e.kind for e in result.events}
+        if scenario.name in ("exact", "noise"):
+            assert not kinds, scenario.name
+            assert result.error_at(3.0) < 0.25 * result.error_at(0.0), scenario.name
+        else:
+            bounded = result.error_at(result.t[-1]) < result.error_at(0.0)
+            assert bounded or kinds & {"singularity", "diverged"}, scenario.name
+
+
+def test_perturbed_arm_changes_what_it_says(rrr) -> None:  # type: ignore[no-untyped-def]
+    heavy = perturbed_arm(rrr, mass_scale=1.1, K_scale=1.05)
+    assert heavy.m3 == pytest.approx(1.1 * rrr.m3)
+    assert pytest.approx(1.05 * rrr.K) == heavy.K
+    q = np.array([0.3, 1.0, -0.5])
+    M, M_heavy = rrr.mass_matrix(q), heavy.mass_matrix(q)
+    assert M_heavy[0, 0] > 1.05 * M[0, 0]
+
+
+def test_tracking_csv(plan, tmp_path) -> None:  # type: ignore[no-untyped-def]
+    result = track(plan, dt=5e-3, t_end=0.1)
+    path = tmp_path / "track.csv"
+    result.write_csv(str(path))
+    lines = path.read_text().splitlines()
+    assert (
+        lines[0]
+        == ",".join(TRACK_COLUMNS)
+        == ("t,q1,q2,q3,qd1,qd2,qd3,tau1,tau2,cp_x,cp_y,cp_x_ref,cp_y_ref,gamma,xi,eta")
+    )
+    assert len(lines) == 1 + 21
+
+
+def test_initial_state_outside_the_workspace(plan) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(WorkspaceError, match=r"^initial state: link-3 base \(4, 0\) m"):
+        track(plan, LinkState(4.0, 0.0, 0.0))
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "message"),
+    [
+        ({"dt": 0.0}, "dt must be a positive number of seconds, got 0.0"),
+        ({"dt": -1e-3}, "dt must be a positive number of seconds"),
+        ({"control_period": -1.0}, "control period must be a positive number of seconds"),
+        ({"control_period": 1e-4}, "control period (at least dt = 0.001 s"),
+        ({"t_end": 0.0}, "t_end must be a positive number of seconds"),
+    ],
+)
+def test_bad_steps(plan, kwargs, message) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(InvalidTimeStepError) as info:
+        track(plan, **kwargs)
+    assert message in str(info.value)
+
+
+@pytest.mark.parametrize("poles", [[0.0], [1.0], [-1.0, -2.0, 0.5, -1.0]])
+def test_unstable_poles(plan, poles) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(InvalidGainsError, match="open left half-plane"):
+        track(plan, poles=poles)
+
+
+@pytest.mark.parametrize("xi0", [0.0, 0.1, -1e-4])
+def test_initial_xi_at_the_singularity(plan, xi0) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(InitialStateError, match="must have the plan's sign"):
+        track(plan, xi0=xi0)
