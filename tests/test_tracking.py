@@ -84,8 +84,8 @@ def test_robustness_scenarios_stay_bounded_or_report(rrr, plan) -> None:  # type
     measurements must get below 0.25; the others must shrink the error or report why not."""
     peaks = np.abs(plan.torques(plan.times(501))[:, :2]).max(axis=0)
     for scenario in robustness_scenarios(rrr, peaks):
-        result = track(plan, TRACKING_START, dt=2e-3, control_period=2e-3, t_end=3.0,
-                       plant=scenario.plant)  # fmt: skip
+        settings = {"dt": 2e-3, "control_period": 2e-3, "t_end": 3.0}
+        result = track(plan, TRACKING_START, plant=scenario.plant, **settings)
         assert np.all(np.isfinite(result.q)), scenario.name
         kinds = {e.kind for e in result.events}
         if scenario.name in ("exact", "noise"):

@@ -78,6 +78,27 @@ def _build_parser() -> argparse.ArgumentParser:
     track.add_argument("--t-end", type=float, metavar="T_END", help="end time [s] (default: T)")
     track.add_argument("--out", type=Path, metavar="FILE.csv", help="write the run as CSV")
 
+    robustness = commands.add_parser(
+        "robustness",
+        help="track the paper's plan on plants that differ from the model; print a table",
+    )
+    robustness.add_argument("--dt", type=float, default=1e-3, help="integration step [s]")
+    robustness.add_argument(
+        "--control-period", type=float, metavar="P", help="sampled-data period [s]"
+    )
+
+    ur5 = commands.add_parser(
+        "ur5",
+        help="the UR5 of example-robot-data with a passive wrist_1: plans with/without gravity",
+    )
+    ur5.add_argument(
+        "--out",
+        type=Path,
+        default=Path("passive-arm-ur5"),
+        metavar="DIR",
+        help="output folder (default: ./passive-arm-ur5)",
+    )
+
     demo = commands.add_parser("demo", help="the paper's two planning examples on the 3R arm")
     demo.add_argument(
         "--out",
@@ -90,8 +111,8 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 PLAN_OPTIONS = (
-    "--robot", "--urdf", "--start", "--start-velocity", "--goal", "--goal-velocity",
-    "--duration", "--xi", "--eta", "--branch",
+    "--robot", "--urdf", "--actuated", "--passive", "--lock", "--gravity", "--start",
+    "--start-velocity", "--goal", "--goal-velocity", "--duration", "--xi", "--eta", "--branch",
 )  # fmt: skip
 
 
@@ -99,6 +120,29 @@ def _add_plan_arguments(parser: argparse.ArgumentParser) -> None:
     robot = parser.add_mutually_exclusive_group()
     robot.add_argument("--robot", choices=BUNDLED_ROBOTS, help="bundled arm (default: rrr)")
     robot.add_argument("--urdf", type=Path, metavar="PATH", help="your own URDF file")
+    parser.add_argument(
+        "--actuated",
+        nargs=2,
+        metavar=("J1", "J2"),
+        help="the two actuated joints (default: the two movable joints before the passive one)",
+    )
+    parser.add_argument(
+        "--passive", metavar="J3", help='the passive joint (default: the one with effort="0")'
+    )
+    parser.add_argument(
+        "--lock",
+        action="append",
+        type=_lock_value,
+        default=[],
+        metavar="NAME=VALUE",
+        help="lock another joint at VALUE [rad or m] (repeatable; default: 0)",
+    )
+    parser.add_argument(
+        "--gravity",
+        choices=("on", "off"),
+        default="on",
+        help="'off' models a horizontally mounted arm (default: the URDF's gravity)",
+    )
     for end, state in (("start", REST_TO_REST.start), ("goal", REST_TO_REST.goal)):
         position = [state.x, state.y, round(math.degrees(state.theta), 9)]
         parser.add_argument(
@@ -149,6 +193,17 @@ def _add_plan_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _lock_value(text: str) -> tuple[str, float]:
+    name, sep, value = text.partition("=")
+    try:
+        number = float(value)
+    except ValueError:
+        number = math.nan
+    if not sep or not name or not math.isfinite(number):
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE with a finite number, got '{text}'")
+    return name, number
+
+
 def _state(position: Sequence[float], velocity: Sequence[float]) -> LinkState:
     x, y, theta = position
     xd, yd, thetad = velocity
@@ -156,7 +211,13 @@ def _state(position: Sequence[float], velocity: Sequence[float]) -> LinkState:
 
 
 def _plan(args: argparse.Namespace) -> Plan:
-    arm = load_arm(args.urdf if args.urdf is not None else (args.robot or "rrr"))
+    arm = load_arm(
+        args.urdf if args.urdf is not None else (args.robot or "rrr"),
+        actuated=args.actuated,
+        passive=args.passive,
+        lock=dict(args.lock),
+        gravity=args.gravity == "on",
+    )
     return plan_motion(
         arm,
         _state(args.start, args.start_velocity),
@@ -209,6 +270,22 @@ def _run_track(args: argparse.Namespace, argv: Sequence[str]) -> None:
         print(f"  {line}")
 
 
+def _run_robustness(args: argparse.Namespace) -> None:
+    from passive_arm.robustness import MARKDOWN_HEADER, run_robustness
+
+    plan = REST_TO_REST.plan(load_arm("rrr"))
+    rows = run_robustness(
+        plan,
+        TRACKING_START,
+        dt=args.dt,
+        control_period=args.control_period,
+        progress=lambda line: print(line, file=sys.stderr, flush=True),
+    )
+    print(MARKDOWN_HEADER)
+    for row in rows:
+        print(row.markdown_row())
+
+
 def _progress_bar(label: str) -> Callable[[float], None]:
     """Progress on stderr: a bar redrawn in place on a terminal, a line every 10 % elsewhere."""
     state = {"last": -1}
@@ -232,6 +309,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         if args.command == "plan":
             _run_plan(args)
+        elif args.command == "ur5":
+            from passive_arm.demo import run_ur5_demo
+
+            run_ur5_demo(args.out)
+        elif args.command == "robustness":
+            _run_robustness(args)
         elif args.command == "track":
             _run_track(args, list(sys.argv[1:] if argv is None else argv))
         else:

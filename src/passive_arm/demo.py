@@ -40,7 +40,7 @@ class DemoResult:
     csv_files: tuple[Path, ...]
     figure_files: tuple[Path, ...]
     summaries: tuple[tuple[str, PlanSummary], ...]
-    tracking: TrackingResult
+    tracking: TrackingResult | None
 
 
 def run_demo(
@@ -54,11 +54,7 @@ def run_demo(
     ``progress`` receives one line per step (``None`` for silence).
     """
     say = progress or (lambda _message: None)
-    out = Path(out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise OutputPathError(out, error.strerror or str(error)) from None
+    out = _output_folder(out)
     arm = load_arm(robot)
     say(f"loaded '{robot}' ({arm.kind}, K = {arm.K:.4g} m) from {arm.urdf_path}")
     csv_files, figures, summaries = [], [], []
@@ -135,3 +131,43 @@ def _quarters(say: Callable[[str], None]) -> Callable[[float], None]:
             say(f"  simulated {25 * quarter}%")
 
     return report
+
+
+def run_ur5_demo(
+    out: str | Path = Path("passive-arm-ur5"), progress: Callable[[str], None] | None = print
+) -> DemoResult:
+    """Plan the UR5 sub-arm's two motions (with and without gravity); CSVs, figures, summaries."""
+    from passive_arm import ur5
+
+    say = progress or (lambda _message: None)
+    out = _output_folder(out)
+    csv_files, figures, summaries = [], [], []
+    for gravity, make_task in ((True, ur5.rest_to_rest_task), (False, ur5.braking_task)):
+        arm = ur5.load_ur5_subarm(gravity)
+        task = make_task(arm)
+        say(f"UR5 sub-arm, gravity {'on' if gravity else 'off'}: K = {arm.K:.4g} m; {task.name}")
+        plan = task.plan(arm)
+        sample = plan.sample(plan.times(1001))
+        csv_files.append(write_plan_csv(sample, out / f"{task.name}.csv"))
+        summary = summarize(plan, sample)
+        summaries.append((task.name, summary))
+        for line in summary.lines():
+            say(f"  {line}")
+        for kind, fig in (
+            ("link3", plots.link_motion(sample, arm.K, f"{task.name}: passive link (wrist)")),
+            ("torques", plots.torques(sample, arm.joint_names, f"{task.name}: torques")),
+        ):
+            path = out / f"{task.name}_{kind}.png"
+            fig.savefig(path, dpi=110)
+            figures.append(path)
+            say(f"wrote {path}")
+    return DemoResult(tuple(csv_files), tuple(figures), tuple(summaries), None)
+
+
+def _output_folder(out: str | Path) -> Path:
+    path = Path(out)
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise OutputPathError(path, error.strerror or str(error)) from None
+    return path

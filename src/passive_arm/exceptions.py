@@ -159,3 +159,24 @@ class InvalidGainsError(PassiveArmError, ValueError):
 
 class InitialStateError(PassiveArmError, ValueError):
     """The initial arm or compensator state of a tracking run is not admissible."""
+
+
+class InertiaError(PassiveArmError, ValueError):
+    """A link's mass or inertia is not physical."""
+
+    def __init__(self, link: str, problem: str) -> None:
+        self.link = link
+        self.problem = problem
+        super().__init__(f"link '{link}' {problem}; fix its <inertial> in the URDF")
+
+
+class UnknownJointError(PassiveArmError, ValueError):
+    """A joint was named that the model does not have (or that cannot play that role)."""
+
+    def __init__(self, name: str, role: str, choices: tuple[str, ...]) -> None:
+        self.name = name
+        self.role = role
+        self.choices = choices
+        super().__init__(
+            f"unknown {role} joint '{name}'; the candidates are {', '.join(choices) or 'none'}"
+        )

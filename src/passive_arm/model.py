@@ -12,7 +12,7 @@ stores a continuous joint as (cos, sin).
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Literal
@@ -21,8 +21,14 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
-from passive_arm.exceptions import ArmStructureError, URDFNotFoundError, URDFParseError
+from passive_arm.exceptions import (
+    ArmStructureError,
+    NonFiniteInputError,
+    UnknownJointError,
+    URDFParseError,
+)
 from passive_arm.robots import BUNDLED_ROBOTS, bundled_urdf
+from passive_arm.urdf import Description, MeshFile, read_description
 
 JointType = Literal["R", "P"]
 
@@ -88,6 +94,7 @@ class Arm:
     lower_limits: NDArray[np.float64] = field(repr=False)
     upper_limits: NDArray[np.float64] = field(repr=False)
     effort_limits: NDArray[np.float64] = field(repr=False)
+    missing_meshes: tuple[MeshFile, ...] = field(repr=False)
     _data: pin.Data = field(repr=False, compare=False)
 
     @property
@@ -171,11 +178,20 @@ class Arm:
         return [int(self.model.getJointId(name)) for name in self.joint_names]
 
 
-def load_arm(robot: str | Path) -> Arm:
+def load_arm(
+    robot: str | Path,
+    actuated: Sequence[str] | None = None,
+    passive: str | None = None,
+    lock: Mapping[str, float] | None = None,
+    gravity: bool = True,
+) -> Arm:
     """Load a bundled arm by name (one of ``BUNDLED_ROBOTS``) or any URDF file by path.
 
-    The passive joint is the one whose URDF effort limit is zero; the model must have exactly three
-    movable one-degree-of-freedom joints acting in one plane, the passive one last and rotational.
+    ``passive`` names the passive rotational joint (default: the joint whose URDF effort limit is
+    zero); ``actuated`` the two joints that drive it (default: the two movable joints before it in
+    the chain); every other movable joint is locked at ``lock[name]`` [rad or m] (default: 0),
+    with Pinocchio's reduced models. ``gravity=False`` models a horizontally mounted arm.
+    The three joints must act in one plane, which :class:`Arm` finds from the model.
     """
     if isinstance(robot, str) and robot in BUNDLED_ROBOTS:
         name, path = robot, bundled_urdf(robot)
@@ -184,52 +200,116 @@ def load_arm(robot: str | Path) -> Arm:
         if isinstance(robot, str) and path.suffix == "" and not path.exists():
             bundled_urdf(robot)  # raises UnknownRobotError listing the names
         name = path.stem
-    model = _read_urdf(path)
-    return _build_arm(name, path, model)
-
-
-def _read_urdf(path: Path) -> pin.Model:
-    if not path.is_file():
-        raise URDFNotFoundError(path)
+    description = read_description(path)
     try:
-        root = ET.parse(path).getroot()
-    except ET.ParseError as error:
-        raise URDFParseError(path, f"malformed XML ({error})") from None
-    except OSError as error:
-        raise URDFParseError(path, error.strerror or str(error)) from None
-    if root.tag != "robot":
-        raise URDFParseError(path, f"the root element is <{root.tag}>, not <robot>")
-    try:
-        return pin.buildModelFromUrdf(str(path))
+        model = pin.buildModelFromUrdf(str(path))
     except (ValueError, RuntimeError) as error:
         raise URDFParseError(path, str(error)) from None
+    joints, locked, reference = _select_joints(model, description, actuated, passive, lock)
+    if locked:
+        model = pin.buildReducedModel(model, locked, reference)
+    if not gravity:
+        model.gravity = pin.Motion.Zero()
+    efforts = tuple(description.joint(n).effort for n in joints)
+    return _build_arm(name, path, model, joints, efforts, description.missing_meshes)
 
 
-def _build_arm(name: str, path: Path, model: pin.Model) -> Arm:
-    movable = [j for j in range(1, model.njoints) if model.joints[j].nv > 0]
-    names = [model.names[j] for j in movable]
-    if len(movable) != 3:
+_REVOLUTE = ("revolute", "continuous")
+_ONE_DOF = ("revolute", "continuous", "prismatic")
+
+
+def _select_joints(
+    model: pin.Model,
+    description: Description,
+    actuated: Sequence[str] | None,
+    passive: str | None,
+    lock: Mapping[str, float] | None,
+) -> tuple[tuple[str, str, str], list[int], NDArray[np.float64]]:
+    """The (actuated, actuated, passive) names, the joints to lock and their configuration."""
+    movable = [model.names[j] for j in range(1, model.njoints) if model.joints[j].nv > 0]
+    if len(movable) < 3:
         raise ArmStructureError(
-            f"'{path}' has {len(movable)} movable joints ({', '.join(names) or 'none'}); "
-            "passive-arm needs exactly three: two actuated joints, then the passive one"
+            f"'{description.path}' has {len(movable)} movable joints "
+            f"({', '.join(movable) or 'none'}); passive-arm needs three: two actuated joints, "
+            "then the passive one"
         )
-    for j in movable:
-        if model.joints[j].nv != 1:
+    if passive is None:
+        marked = [j.name for j in description.joints if j.name in movable and j.effort == 0.0]
+        if len(marked) != 1:
             raise ArmStructureError(
-                f"joint '{model.names[j]}' has {model.joints[j].nv} degrees of freedom; "
+                f"{'no joint is' if not marked else 'several joints are'} marked passive with "
+                f'effort="0" ({", ".join(marked) or "none"}); mark exactly one, or name it '
+                f"(--passive NAME); movable joints: {', '.join(movable)}"
+            )
+        passive = marked[0]
+    if passive not in movable:
+        raise UnknownJointError(passive, "passive", tuple(movable))
+    if description.joint(passive).type not in _REVOLUTE:
+        raise ArmStructureError(
+            f"the passive joint '{passive}' is {description.joint(passive).type}; "
+            "it must be revolute or continuous"
+        )
+    passive_id = int(model.getJointId(passive))
+    ancestors = [model.names[j] for j in model.supports[passive_id] if 0 < j < passive_id]
+    ancestors = [n for n in ancestors if n in movable]
+    if actuated is None:
+        if len(ancestors) < 2:
+            raise ArmStructureError(
+                f"the passive joint '{passive}' has {len(ancestors)} movable joints before it "
+                f"({', '.join(ancestors) or 'none'}); it needs two actuated joints before it"
+            )
+        actuated = ancestors[-2:]
+    actuated = list(actuated)
+    if len(actuated) != 2 or actuated[0] == actuated[1]:
+        raise ArmStructureError(f"give two different actuated joints, got {actuated}")
+    for name in actuated:
+        if name not in movable:
+            raise UnknownJointError(name, "actuated", tuple(n for n in movable if n != passive))
+        if name not in ancestors:
+            raise ArmStructureError(
+                f"the passive joint '{passive}' must come after the actuated joint '{name}' in "
+                f"the chain; joints before it: {', '.join(ancestors) or 'none'}"
+            )
+        if description.joint(name).type not in _ONE_DOF:
+            raise ArmStructureError(
+                f"actuated joint '{name}' is {description.joint(name).type}; "
                 "use revolute, continuous or prismatic joints"
             )
-    if [model.parents[j] for j in movable[1:]] != movable[:2]:
-        raise ArmStructureError(f"the movable joints {names} of '{path}' are not one serial chain")
-    data = model.createData()
-    efforts = np.array([model.effortLimit[model.joints[j].idx_v] for j in movable])
-    passive = [n for n, effort in zip(names, efforts, strict=True) if effort == 0.0]
-    if passive != [names[2]]:
-        raise ArmStructureError(
-            f"the last joint '{names[2]}' must be the only one marked passive with effort=\"0\" "
-            f"in its <limit>; joints marked passive: {passive or 'none'}"
-        )
+    actuated.sort(key=lambda n: int(model.getJointId(n)))
+    chosen = (actuated[0], actuated[1], passive)
+    lockable = [n for n in movable if n not in chosen]
+    values = dict(lock or {})
+    for name in values:
+        if name not in lockable:
+            raise UnknownJointError(name, "locked", tuple(lockable))
+    reference = np.asarray(pin.neutral(model), dtype=float).copy()
+    for name, value in values.items():
+        joint = model.joints[model.getJointId(name)]
+        if not np.isfinite(value):
+            raise NonFiniteInputError(f"lock value of '{name}'", value)
+        if joint.nq == 2:
+            reference[joint.idx_q : joint.idx_q + 2] = [np.cos(value), np.sin(value)]
+        else:
+            reference[joint.idx_q] = value
+    locked = [int(model.getJointId(n)) for n in lockable]
+    return chosen, locked, reference
 
+
+def _build_arm(
+    name: str,
+    path: Path,
+    model: pin.Model,
+    joint_names: tuple[str, str, str],
+    efforts: tuple[float | None, ...],
+    missing_meshes: tuple[MeshFile, ...] = (),
+) -> Arm:
+    movable = [int(model.getJointId(n)) for n in joint_names]
+    names = list(joint_names)
+    if [model.parents[j] for j in movable[1:]] != movable[:2] or any(
+        model.joints[j].nv == 0 for j in range(1, model.njoints) if j not in movable
+    ):
+        raise ArmStructureError(f"the joints {names} of '{path}' are not one serial chain")
+    data = model.createData()
     pin.computeJointJacobians(model, data, pin.neutral(model))
     pin.updateFramePlacements(model, data)
     passive_id = movable[2]
@@ -241,7 +321,8 @@ def _build_arm(name: str, path: Path, model: pin.Model) -> Arm:
         )
     normal = spatial[3:, 2] / np.linalg.norm(spatial[3:, 2])
     placement = data.oMi[passive_id]
-    plane = _plane_frame(normal, placement.translation)
+    plane = _plane_frame(normal, placement.translation, np.asarray(model.gravity.linear))
+    normal = plane.rotation[:, 2]
 
     types: list[JointType] = []
     twists = []
@@ -277,6 +358,12 @@ def _build_arm(name: str, path: Path, model: pin.Model) -> Arm:
         raise ArmStructureError(
             f"the passive link of '{names[2]}' has mass {m3} kg; it must be > 0"
         )
+    M = pin.crba(model, data, pin.neutral(model))
+    if np.linalg.eigvalsh(np.triu(M) + np.triu(M, 1).T).min() <= 1e-12:
+        raise ArmStructureError(
+            f"the joint-space inertia matrix of '{path}' is singular: a link moved by "
+            f"{', '.join(names)} has no mass or inertia; give its <inertial> a mass"
+        )
     if d3 < 1e-9:
         raise ArmStructureError(
             f"the passive link's centre of mass lies on the axis of '{names[2]}' "
@@ -306,7 +393,8 @@ def _build_arm(name: str, path: Path, model: pin.Model) -> Arm:
         gravity=plane.vector_to_plane(np.asarray(model.gravity.linear)),
         lower_limits=lower,
         upper_limits=upper,
-        effort_limits=efforts,
+        effort_limits=np.array([e if e is not None else np.inf for e in efforts[:2]] + [0.0]),
+        missing_meshes=missing_meshes,
         _data=data,
     )
 
@@ -318,13 +406,31 @@ def _limit(model: pin.Model, joint_id: int, limits: NDArray[np.float64], unbound
     return float(limits[joint.idx_q])
 
 
-def _plane_frame(normal: NDArray[np.float64], point: NDArray[np.float64]) -> Plane:
-    """Plane through ``point`` normal to ``normal``; e_x is the world x axis projected on it."""
-    for candidate in (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])):
-        e_x = candidate - (candidate @ normal) * normal
-        if np.linalg.norm(e_x) > 0.1:
-            break
-    e_x /= np.linalg.norm(e_x)
-    e_y = np.cross(normal, e_x)
+def _plane_frame(
+    axis: NDArray[np.float64], point: NDArray[np.float64], gravity: NDArray[np.float64]
+) -> Plane:
+    """Plane through ``point`` normal to the passive joint's ``axis``.
+
+    With gravity in the plane, e_y points up (against gravity) and e_x along the world x axis as
+    far as it can, the normal n = e_x x e_y being +-axis; otherwise n = axis and e_x is the world
+    x axis (or y) projected on the plane.
+    """
+    in_plane = gravity - (gravity @ axis) * axis
+    if np.linalg.norm(in_plane) > 1e-9:
+        e_y = -in_plane / np.linalg.norm(in_plane)
+        for candidate in (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])):
+            e_x = candidate - (candidate @ axis) * axis - (candidate @ e_y) * e_y
+            if np.linalg.norm(e_x) > 0.1:
+                break
+        e_x /= np.linalg.norm(e_x)
+        normal = np.cross(e_x, e_y)
+    else:
+        normal = axis
+        for candidate in (np.array([1.0, 0.0, 0.0]), np.array([0.0, 1.0, 0.0])):
+            e_x = candidate - (candidate @ normal) * normal
+            if np.linalg.norm(e_x) > 0.1:
+                break
+        e_x /= np.linalg.norm(e_x)
+        e_y = np.cross(normal, e_x)
     origin = (normal @ point) * normal
     return Plane(origin=origin, rotation=np.column_stack([e_x, e_y, normal]))

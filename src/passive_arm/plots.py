@@ -55,15 +55,23 @@ def tracking_link_motion(result: TrackingResult, arm: Arm, title: str, strokes: 
 def _strokes(
     x: Array, y: Array, theta: Array, K: float, title: str, strokes: int, cp: Array
 ) -> Figure:
+    """Strokes from the joint towards the CP; when the CP lies far outside the motion (K larger
+    than twice the joint path's extent) they are shortened and the CP path left out."""
     fig = Figure(figsize=(5.6, 5.6), layout="constrained")
     ax = fig.add_subplot()
+    extent = max(float(np.ptp(x)), float(np.ptp(y)), 1e-3)
+    far = 2.0 * extent < K
+    length = 0.25 * extent if far else K
     index = np.linspace(0, x.size - 1, strokes).round().astype(int)
     ex, ey = np.cos(theta[index]), np.sin(theta[index])
     for k, i in enumerate(index):
         colour = (0.95 * k / strokes, 0.35, 1.0 - 0.9 * k / strokes)
-        ax.plot([x[i], x[i] + K * ex[k]], [y[i], y[i] + K * ey[k]], color=colour)
+        ax.plot([x[i], x[i] + length * ex[k]], [y[i], y[i] + length * ey[k]], color=colour)
         ax.plot(x[i], y[i], "o", color=colour, markersize=3)
-    ax.plot(cp[:, 0], cp[:, 1], "k:", lw=1, label="CP path")
+    if far:
+        ax.plot([], [], color="tab:purple", label=f"link direction (CP {K:.3g} m away)")
+    else:
+        ax.plot(cp[:, 0], cp[:, 1], "k:", lw=1, label="CP path")
     ax.plot(x, y, color="0.6", lw=0.8, label="joint path")
     ax.set(xlabel="x [m]", ylabel="y [m]", title=title, aspect="equal")
     ax.grid(True, alpha=0.3)

@@ -8,14 +8,18 @@ limits.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from passive_arm.flat import LinkState
 from passive_arm.model import Arm, _build_arm
-from passive_arm.simulation import Plant
+from passive_arm.simulation import Event, Plant
+from passive_arm.tracking import track
+from passive_arm.trajectory import Plan
 
 
 def perturbed_arm(arm: Arm, mass_scale: float = 1.0, K_scale: float = 1.0) -> Arm:
@@ -43,7 +47,8 @@ def perturbed_arm(arm: Arm, mass_scale: float = 1.0, K_scale: float = 1.0) -> Ar
     change = (new_I3 - mass_scale * arm.I3) * np.outer(axis, axis)
     rotational = np.asarray(inertia.inertia) + change
     model.inertias[passive_id] = pin.Inertia(inertia.mass, inertia.lever, rotational)
-    return _build_arm(f"{arm.name}-perturbed", arm.urdf_path, model)
+    efforts = tuple(float(e) for e in arm.effort_limits)
+    return _build_arm(f"{arm.name}-perturbed", arm.urdf_path, model, arm.joint_names, efforts)
 
 
 @dataclass(frozen=True)
@@ -87,3 +92,52 @@ def robustness_scenarios(arm: Arm, peak_torques: ArrayLike) -> tuple[Scenario, .
             Plant(torque_limits=(float(limits[0]), float(limits[1]))),
         ),
     )
+
+
+@dataclass(frozen=True)
+class ScenarioResult:
+    """One row of the robustness table: the scenario and what its run measured."""
+
+    scenario: Scenario
+    initial_error: float
+    final_error: float
+    max_error: float
+    events: tuple[Event, ...]
+
+    def markdown_row(self) -> str:
+        """The row as Markdown: name, description, errors [m], first event."""
+        first = self.events[0] if self.events else None
+        event = "none" if first is None else f"{first.kind} at t = {first.time:.3f} s"
+        return (
+            f"| {self.scenario.name} | {self.scenario.description} | {self.initial_error:.3g} | "
+            f"{self.final_error:.3g} | {self.max_error:.3g} | {event} |"
+        )
+
+
+MARKDOWN_HEADER = (
+    "| scenario | plant | CP error at t = 0 [m] | at the end [m] | largest [m] | first event |\n"
+    "|---|---|---|---|---|---|"
+)
+
+
+def run_robustness(
+    plan: Plan,
+    initial: LinkState,
+    dt: float = 1e-3,
+    control_period: float | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> tuple[ScenarioResult, ...]:
+    """Track ``plan`` from ``initial`` on every scenario of :func:`robustness_scenarios`."""
+    peaks = np.abs(plan.torques(plan.times(2001))[:, :2]).max(axis=0)
+    rows = []
+    for scenario in robustness_scenarios(plan.arm, peaks):
+        if progress is not None:
+            progress(f"scenario '{scenario.name}': {scenario.description}")
+        result = track(plan, initial, dt=dt, control_period=control_period, plant=scenario.plant)
+        norm = np.linalg.norm(result.cp_error, axis=1)
+        rows.append(
+            ScenarioResult(
+                scenario, float(norm[0]), float(norm[-1]), float(norm.max()), result.events
+            )
+        )
+    return tuple(rows)
