@@ -126,3 +126,42 @@ def test_track_bad_arguments(argv, message, capsys) -> None:  # type: ignore[no-
     assert main(["track", *argv]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err, err
+
+
+def test_ur5_demo(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+    assert main(["ur5", "--out", str(tmp_path)]) == 0
+    names = sorted(p.name for p in tmp_path.iterdir())
+    assert "ur5_rest_to_rest.csv" in names and "ur5_braking.csv" in names
+    for name in ("ur5_rest_to_rest.csv", "ur5_braking.csv"):
+        table = np.loadtxt(tmp_path / name, delimiter=",", skiprows=1)
+        assert np.max(np.abs(table[:, PLAN_COLUMNS.index("tau3")])) < 1e-8
+    assert "K = 13.56 m" in capsys.readouterr().out
+
+
+def test_plan_on_a_urdf_with_locked_joints(capsys) -> None:  # type: ignore[no-untyped-def]
+    from passive_arm.ur5 import ur5_urdf
+
+    argv = ["plan", "--urdf", str(ur5_urdf()), "--actuated", "shoulder_lift_joint", "elbow_joint"]
+    argv += ["--passive", "wrist_1_joint", "--lock", "shoulder_pan_joint=0.3"]
+    argv += ["--start", "0.6", "0.37", "-90", "--goal", "0.46", "0.47", "-90"]
+    argv += ["--xi", "-9.81", "-9.81", "--duration", "4"]
+    assert main(argv) == 0
+    assert "largest passive torque (wrist_1_joint)" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["--passive", "nope"], "unknown passive joint 'nope'; the candidates are joint1, joint2"),
+        (["--lock", "joint9"], "argument --lock: expected NAME=VALUE"),
+        (["--lock", "joint9=1"], "unknown locked joint 'joint9'"),
+        (["--actuated", "joint2", "joint3"], "must come after the actuated joint 'joint3'"),
+        (["--gravity", "sideways"], "argument --gravity: invalid choice"),
+    ],
+)
+def test_urdf_options_bad_arguments(argv, message, capsys) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(SystemExit) as info:
+        raise SystemExit(main(["plan", *argv]))
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err, err

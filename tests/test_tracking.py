@@ -3,6 +3,7 @@ plan, the singularity guard, robustness scenarios and bad input."""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 
 import numpy as np
@@ -18,8 +19,9 @@ from passive_arm import (
     WorkspaceError,
     plan_motion,
 )
+from passive_arm.controller import ControlOutput
 from passive_arm.robustness import perturbed_arm, robustness_scenarios
-from passive_arm.simulation import TRACK_COLUMNS
+from passive_arm.simulation import TRACK_COLUMNS, _compensator_step
 from passive_arm.tasks import TRACKING_START
 from passive_arm.tracking import track
 
@@ -42,17 +44,21 @@ def test_sampled_data_error_shrinks_with_the_control_period(plan) -> None:  # ty
         assert 1.5 < coarse / fine < 3.0
 
 
-def test_euler_compensator_is_no_better_than_rk4(plan) -> None:  # type: ignore[no-untyped-def]
-    rk4 = track(plan, TRACKING_START, dt=2e-3, control_period=2e-3, t_end=2.0)
-    euler = track(
-        plan,
-        TRACKING_START,
-        dt=2e-3,
-        control_period=2e-3,
-        t_end=2.0,
-        compensator_integrator="euler",
-    )
-    assert rk4.error_at(2.0) <= euler.error_at(2.0) * (1 + 1e-6)
+def test_compensator_step_integrates_the_held_inputs() -> None:
+    """Between samples eta' = alpha1 and xi' = eta - 2 thetad alpha2 with held inputs: RK4 is
+    exact (quadratic in time), Euler misses the alpha1 h^2 / 2 term."""
+    held = ControlOutput(
+        tau=np.zeros(2), xid=0.0, etad=0.0, flags=np.zeros((4, 2)), reference=np.zeros((5, 2)),
+        gamma=-0.1, v=np.zeros(2), alpha=np.array([0.3, -0.2]), thetad=0.5, mode="track",
+    )  # fmt: skip
+    h, xi, eta = 0.01, -0.1, 0.05
+    exact_eta = eta + 0.3 * h
+    exact_xi = xi + (eta - 2 * 0.5 * -0.2) * h + 0.5 * 0.3 * h**2
+    assert _compensator_step(held, xi, eta, h, "rk4") == pytest.approx((exact_xi, exact_eta))
+    euler = _compensator_step(held, xi, eta, h, "euler")
+    assert euler[0] == pytest.approx(exact_xi - 0.5 * 0.3 * h**2) and euler[1] == exact_eta
+    hold = dataclasses.replace(held, mode="hold")
+    assert _compensator_step(hold, xi, eta, h, "rk4") == (xi, eta)
 
 
 def test_hold_mode_keeps_the_arm_at_rest_after_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]

@@ -320,7 +320,7 @@ def _build_arm(
             f"the passive joint '{names[2]}' is prismatic; it must be revolute or continuous"
         )
     normal = spatial[3:, 2] / np.linalg.norm(spatial[3:, 2])
-    placement = data.oMi[passive_id]
+    placement = data.oMi[passive_id].copy()
     plane = _plane_frame(normal, placement.translation, np.asarray(model.gravity.linear))
     normal = plane.rotation[:, 2]
 
@@ -358,6 +358,7 @@ def _build_arm(
         raise ArmStructureError(
             f"the passive link of '{names[2]}' has mass {m3} kg; it must be > 0"
         )
+    _check_actuation(name, model, passive_id, plane)
     M = pin.crba(model, data, pin.neutral(model))
     if np.linalg.eigvalsh(np.triu(M) + np.triu(M, 1).T).min() <= 1e-12:
         raise ArmStructureError(
@@ -396,6 +397,21 @@ def _build_arm(
         effort_limits=np.array([e if e is not None else np.inf for e in efforts[:2]] + [0.0]),
         missing_meshes=missing_meshes,
         _data=data,
+    )
+
+
+def _check_actuation(name: str, model: pin.Model, passive_id: int, plane: Plane) -> None:
+    """The actuated pair must move the passive joint in two independent directions somewhere."""
+    data = model.createData()
+    rng = np.random.default_rng(0)
+    for v in rng.uniform(-np.pi, np.pi, (8, model.nv)):
+        pin.computeJointJacobians(model, data, pin.integrate(model, pin.neutral(model), v))
+        J = pin.getJointJacobian(model, data, passive_id, pin.LOCAL_WORLD_ALIGNED)[:3, :2]
+        if abs(np.linalg.det(plane.vector_to_plane(np.asarray(J).T))) > 1e-9:
+            return
+    raise ArmStructureError(
+        f"the actuated joints of '{name}' cannot move the passive joint in two directions "
+        "(e.g. two parallel prismatic axes); choose joints that span the plane"
     )
 
 

@@ -169,7 +169,10 @@ def _minimum_gamma(
     D2 = polynomial.derivative_matrix(2, duration)
     w = [Polynomial(coefficients[i] @ D2.T) - gravity[i] for i in (0, 1)]
     squared = w[0] ** 2 + w[1] ** 2
-    roots = squared.deriv().roots()
+    slope = squared.deriv()
+    scale = float(np.max(np.abs(slope.coef))) if slope.coef.size else 0.0
+    slope = slope.trim(1e-14 * scale) if scale > 0.0 else Polynomial([0.0])
+    roots = slope.roots() if slope.degree() > 0 else np.array([], dtype=complex)
     lam = np.concatenate([[0.0, 1.0], roots[np.abs(roots.imag) < 1e-9].real])
     lam = lam[(lam >= 0.0) & (lam <= 1.0)]
     values = squared(lam)
