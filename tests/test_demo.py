@@ -17,7 +17,7 @@ def test_demo_writes_csvs_figures_and_summaries(tmp_path: Path) -> None:
     result = run_demo(tmp_path / "out", progress=lines.append)
     names = sorted(p.name for p in result.figure_files)
     numbers = [int(n[3:5]) for n in names]
-    assert numbers == [1, 2, 4, 5, 6, 7, 9, 10, 11, 12, 13]
+    assert numbers == list(range(1, 14))  # the paper's twelve figures and the CP error
     for path in result.figure_files:
         data = path.read_bytes()
         assert data.startswith(PNG_SIGNATURE) and len(data) > 20_000

@@ -12,13 +12,14 @@ from typing import NoReturn
 from passive_arm.exceptions import PassiveArmError
 from passive_arm.export import write_plan_csv
 from passive_arm.flat import LinkState
-from passive_arm.model import load_arm
+from passive_arm.model import Arm, load_arm
 from passive_arm.planner import plan_motion
 from passive_arm.robots import BUNDLED_ROBOTS
 from passive_arm.summary import summarize
 from passive_arm.tasks import REST_TO_REST, TRACKING_START
 from passive_arm.tracking import track, tracking_summary
 from passive_arm.trajectory import Plan
+from passive_arm.viewer import ArmViewer, Motion, plan_motion_of, tracking_motion_of
 
 EXIT_USAGE = 2
 
@@ -49,6 +50,9 @@ def _build_parser() -> argparse.ArgumentParser:
         help="number of samples in [0, T] (default: 1001)",
     )
     plan.add_argument("--out", type=Path, metavar="FILE.csv", help="write the samples as CSV")
+    plan.add_argument(
+        "--html", type=Path, metavar="FILE.html", help="write the animated 3D scene (offline)"
+    )
 
     track = commands.add_parser(
         "track", help="simulate the closed-loop tracking of a plan (Section 5 of the paper)"
@@ -77,6 +81,9 @@ def _build_parser() -> argparse.ArgumentParser:
     track.add_argument("--integrator", choices=("rk4", "rk45"), default="rk4")
     track.add_argument("--t-end", type=float, metavar="T_END", help="end time [s] (default: T)")
     track.add_argument("--out", type=Path, metavar="FILE.csv", help="write the run as CSV")
+    track.add_argument(
+        "--html", type=Path, metavar="FILE.html", help="write the animated 3D scene (offline)"
+    )
 
     robustness = commands.add_parser(
         "robustness",
@@ -236,6 +243,8 @@ def _run_plan(args: argparse.Namespace) -> None:
     if args.out is not None:
         write_plan_csv(sample, args.out)
         print(f"wrote {sample.t.size} samples to {args.out}")
+    if args.html is not None:
+        _write_html(arm, plan_motion_of(sample), args.html)
     print(f"{arm.name} ({arm.kind}), T = {plan.duration:g} s")
     for line in summarize(plan, sample).lines():
         print(f"  {line}")
@@ -264,6 +273,8 @@ def _run_track(args: argparse.Namespace, argv: Sequence[str]) -> None:
     if args.out is not None:
         result.write_csv(args.out)
         print(f"wrote {result.t.size} samples to {args.out}")
+    if args.html is not None:
+        _write_html(plan.arm, tracking_motion_of(result), args.html)
     setting = "continuous" if args.control_period is None else f"period {args.control_period:g} s"
     print(f"{plan.arm.name} ({plan.arm.kind}), T = {plan.duration:g} s, controller {setting}")
     for line in tracking_summary(result, plan):
@@ -284,6 +295,16 @@ def _run_robustness(args: argparse.Namespace) -> None:
     print(MARKDOWN_HEADER)
     for row in rows:
         print(row.markdown_row())
+
+
+def _write_html(arm: Arm, motion: Motion, path: Path) -> None:
+    with ArmViewer(arm) as viewer:
+        viewer.animate(motion)
+        viewer.save_html(path)
+        missing = viewer.missing
+    print(f"wrote the animated scene to {path} (open it in a browser; it needs no network)")
+    if missing:
+        print(f"  meshes not found, left out of the scene: {'; '.join(missing)}")
 
 
 def _progress_bar(label: str) -> Callable[[float], None]:

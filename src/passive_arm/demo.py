@@ -25,10 +25,12 @@ DEFAULT_OUTPUT = Path("passive-arm-demo")
 _FIGURES: tuple[tuple[MotionTask, int, str, str], ...] = (
     (REST_TO_REST, 1, "cp", "Rest-to-rest planning: $y_1$ (solid), $y_2$ (dashed)"),
     (REST_TO_REST, 2, "link3", "Rest-to-rest planning: third link motion"),
+    (REST_TO_REST, 3, "arm", "Rest-to-rest planning: 3R arm motion"),
     (REST_TO_REST, 4, "joints", "Rest-to-rest planning: joint angles"),
     (REST_TO_REST, 5, "torques", r"Rest-to-rest planning: $\tau_1$, $\tau_2$"),
     (MOTION_TO_REST, 6, "cp", "Motion-to-rest planning: $y_1$ (solid), $y_2$ (dashed)"),
     (MOTION_TO_REST, 7, "link3", "Motion-to-rest planning: third link motion"),
+    (MOTION_TO_REST, 8, "arm", "Motion-to-rest planning: 3R arm motion"),
     (MOTION_TO_REST, 9, "joints", "Motion-to-rest planning: joint angles"),
 )
 
@@ -76,6 +78,8 @@ def run_demo(
             fig = plots.cp_outputs(sample, title)
         elif kind == "link3":
             fig = plots.link_motion(sample, arm.K, title)
+        elif kind == "arm":
+            fig = plots.arm_motion(sample, arm, title)
         elif kind == "joints":
             fig = plots.joint_angles(sample, arm.joint_names, title)
         else:

@@ -12,6 +12,7 @@ stores a continuous joint as (cos, sin).
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -95,6 +96,8 @@ class Arm:
     upper_limits: NDArray[np.float64] = field(repr=False)
     effort_limits: NDArray[np.float64] = field(repr=False)
     missing_meshes: tuple[MeshFile, ...] = field(repr=False)
+    locked: tuple[tuple[int, ...], NDArray[np.float64]] | None = field(repr=False)
+    """Joints of the URDF's full model locked to make this one, and their configuration."""
     _data: pin.Data = field(repr=False, compare=False)
 
     @property
@@ -211,7 +214,8 @@ def load_arm(
     if not gravity:
         model.gravity = pin.Motion.Zero()
     efforts = tuple(description.joint(n).effort for n in joints)
-    return _build_arm(name, path, model, joints, efforts, description.missing_meshes)
+    arm = _build_arm(name, path, model, joints, efforts, description.missing_meshes)
+    return dataclasses.replace(arm, locked=(tuple(locked), reference) if locked else None)
 
 
 _REVOLUTE = ("revolute", "continuous")
@@ -396,6 +400,7 @@ def _build_arm(
         upper_limits=upper,
         effort_limits=np.array([e if e is not None else np.inf for e in efforts[:2]] + [0.0]),
         missing_meshes=missing_meshes,
+        locked=None,
         _data=data,
     )
 

@@ -7,6 +7,7 @@ headless and in notebooks alike (``display(fig)`` or ``fig.savefig(...)``).
 from __future__ import annotations
 
 import numpy as np
+import pinocchio as pin
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
@@ -164,4 +165,28 @@ def cp_error(result: TrackingResult, title: str, pole: float = -2.0) -> Figure:
     bottom.set(xlabel="time [s]", ylabel="|CP error| [m]")
     bottom.grid(True, alpha=0.3, which="both")
     bottom.legend()
+    return fig
+
+
+def arm_motion(sample: PlanSample, arm: Arm, title: str, poses: int = 12) -> Figure:
+    """Stroboscopic view of the whole arm, as Figs. 3 and 8: the joints' positions by
+    Pinocchio's frame kinematics, joined by straight links, and the passive link to its CP."""
+    fig = Figure(figsize=(5.6, 5.6), layout="constrained")
+    ax = fig.add_subplot()
+    model, data = arm.model, arm.model.createData()
+    ids = [model.getJointId(name) for name in arm.joint_names]
+    index = np.linspace(0, sample.t.size - 1, poses).round().astype(int)
+    for k, i in enumerate(index):
+        pin.forwardKinematics(model, data, arm.configuration(sample.joints.q[i]))
+        points = [arm.plane.to_plane(data.oMi[j].translation) for j in [ids[0], *ids]]
+        points[0] = arm.plane.to_plane(data.oMi[model.parents[ids[0]]].translation)
+        points.append(sample.flat[i, 0])  # the CP, on the passive link's line
+        xy = np.array(points)
+        colour = (0.95 * k / poses, 0.35, 1.0 - 0.9 * k / poses)
+        ax.plot(xy[:, 0], xy[:, 1], "-o", color=colour, lw=1.5, markersize=3)
+    ax.plot(sample.flat[:, 0, 0], sample.flat[:, 0, 1], "k:", lw=1, label="CP path")
+    ax.plot([], [], "-o", color="tab:blue", markersize=3, label="arm (joints, CP)")
+    ax.set(xlabel="x [m]", ylabel="y [m]", title=title, aspect="equal")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
     return fig

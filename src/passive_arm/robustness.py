@@ -8,6 +8,7 @@ limits.
 
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -48,7 +49,8 @@ def perturbed_arm(arm: Arm, mass_scale: float = 1.0, K_scale: float = 1.0) -> Ar
     rotational = np.asarray(inertia.inertia) + change
     model.inertias[passive_id] = pin.Inertia(inertia.mass, inertia.lever, rotational)
     efforts = tuple(float(e) for e in arm.effort_limits)
-    return _build_arm(f"{arm.name}-perturbed", arm.urdf_path, model, arm.joint_names, efforts)
+    perturbed = _build_arm(f"{arm.name}-perturbed", arm.urdf_path, model, arm.joint_names, efforts)
+    return dataclasses.replace(perturbed, locked=arm.locked, missing_meshes=arm.missing_meshes)
 
 
 @dataclass(frozen=True)

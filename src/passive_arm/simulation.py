@@ -167,11 +167,13 @@ def simulate(
             held = loop.control(now, x, noise, mode)
             if mode == "track" and held.mode == "hold":
                 mode = "hold"
+                crossed = held.gamma * controller.sign <= 0.0
                 loop.event(
                     now,
                     "singularity",
-                    f"gamma = {held.gamma:.3g} m/s^2 came within {controller.gamma_threshold:g} "
-                    "of the singularity gamma = 0: switched to hold",
+                    f"gamma = {held.gamma:.3g} m/s^2 "
+                    + ("changed sign" if crossed else f"came within {controller.gamma_threshold:g}")
+                    + " of the singularity gamma = 0: switched to hold",
                 )
         records.append((x.copy(), loop.saturate(held.tau, now), loop.true_cp(x), mode))
         if k == steps:
