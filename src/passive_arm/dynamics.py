@@ -6,6 +6,8 @@ trajectory of N samples costs one Python call.
 
 from __future__ import annotations
 
+import os
+
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
@@ -15,20 +17,30 @@ from passive_arm.model import Arm
 Array = NDArray[np.float64]
 
 
+PARALLEL_SAMPLES = 5000
+"""From this many samples on, batched calls use two threads where the machine has them."""
+
+
+def default_threads(samples: int) -> int:
+    """Threads for a batched Pinocchio call over ``samples`` samples."""
+    return min(2, os.cpu_count() or 1) if samples >= PARALLEL_SAMPLES else 1
+
+
 def inverse_dynamics(
-    arm: Arm, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, threads: int = 1
+    arm: Arm, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, threads: int | None = None
 ) -> Array:
     """Joint torques tau = M(q) qdd + h(q, qd) (N, 3) [N m or N] for samples (N, 3), by RNEA.
 
     The third column is the torque the passive joint would need: zero along a feasible motion.
+    ``threads`` defaults to two for long trajectories (the result does not depend on it).
     """
     config = arm.configuration(np.atleast_2d(np.asarray(q, dtype=float)))
     velocity = np.atleast_2d(np.asarray(qd, dtype=float))
     acceleration = np.atleast_2d(np.asarray(qdd, dtype=float))
-    pool = pin.ModelPool(arm.model, threads)
+    threads = default_threads(config.shape[0]) if threads is None else threads
     tau = pin.rneaInParallel(
         threads,
-        pool,
+        arm.model_pool(threads),
         np.asfortranarray(config.T),
         np.asfortranarray(velocity.T),
         np.asfortranarray(acceleration.T),

@@ -23,14 +23,18 @@ _J = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 def _rotate(angle: Array, points: Array) -> Array:
     c, s = np.cos(angle), np.sin(angle)
-    return np.stack(
-        [c * points[..., 0] - s * points[..., 1], s * points[..., 0] + c * points[..., 1]], -1
-    )
+    out = np.empty(np.broadcast_shapes(points.shape, (*np.shape(angle), 2)))
+    out[..., 0] = c * points[..., 0] - s * points[..., 1]
+    out[..., 1] = s * points[..., 0] + c * points[..., 1]
+    return out
 
 
 def _perp(vectors: Array) -> Array:
     """J v: the vectors rotated by +90 deg."""
-    return np.stack([-vectors[..., 1], vectors[..., 0]], axis=-1)
+    out = np.empty(np.shape(vectors))
+    out[..., 0] = -vectors[..., 0 + 1]
+    out[..., 1] = vectors[..., 0]
+    return out
 
 
 def _cross(a: Array, b: Array) -> Array:
@@ -58,34 +62,38 @@ def base_position(arm: Arm, qa: Array) -> Array:
 
 
 def _second_twist(arm: Arm, q1: Array) -> tuple[Array, Array, Array]:
-    """World twist of joint 2 after joint 1 moved by q1: (v2', origin t1 of g1, rotation angle)."""
+    """Joint 2's twist after joint 1 moved by q1: (v2', origin t1 of exp(xi1 q1), R(q1) v2)."""
     t1, t2, _ = arm.twists
     t_1 = _apply(t1, q1, np.zeros((*q1.shape, 2)))
-    angle = t1.omega * q1
-    v2 = _rotate(angle, np.broadcast_to(t2.v, (*q1.shape, 2))) - t2.omega * _perp(t_1)
-    return v2, t_1, angle
+    turned = _rotate(t1.omega * q1, np.broadcast_to(t2.v, (*q1.shape, 2)))
+    return turned - t2.omega * _perp(t_1), t_1, turned
 
 
-def jacobian(arm: Arm, qa: Array) -> Array:
-    """Jacobian dp/dqa (N, 2, 2) of the link-3 base position [m/rad or 1]."""
+def _columns(arm: Arm, q1: Array, p: Array) -> tuple[Array, Array]:
+    """The Jacobian's columns (N, 2) at actuated coordinates with first entry q1, base at p."""
     t1, t2, _ = arm.twists
-    p = base_position(arm, qa)
-    v2, _, _ = _second_twist(arm, qa[..., 0])
-    col1 = t1.v + t1.omega * _perp(p)
-    col2 = v2 + t2.omega * _perp(p)
-    return np.stack([col1, col2], axis=-1)
+    v2, _, _ = _second_twist(arm, q1)
+    return t1.v + t1.omega * _perp(p), v2 + t2.omega * _perp(p)
 
 
-def bias_acceleration(arm: Arm, qa: Array, qda: Array) -> Array:
+def jacobian(arm: Arm, qa: Array, p: Array | None = None) -> Array:
+    """Jacobian dp/dqa (N, 2, 2) of the link-3 base position [m/rad or 1].
+
+    ``p``, the base position at qa, saves its computation when it is known.
+    """
+    p = base_position(arm, qa) if p is None else p
+    return np.stack(_columns(arm, qa[..., 0], p), axis=-1)
+
+
+def bias_acceleration(arm: Arm, qa: Array, qda: Array, p: Array | None = None) -> Array:
     """Jdot(qa, qda) qda (N, 2) [m/s^2]: the base acceleration at zero joint acceleration."""
     t1, t2, _ = arm.twists
-    J = jacobian(arm, qa)
-    pd = np.einsum("...ij,...j->...i", J, qda)
-    _, t_1, angle = _second_twist(arm, qa[..., 0])
+    p = base_position(arm, qa) if p is None else p
+    col1, col2 = _columns(arm, qa[..., 0], p)
+    pd = col1 * qda[..., 0:1] + col2 * qda[..., 1:2]
+    _, t_1, turned = _second_twist(arm, qa[..., 0])
     t_1_dot = (t1.v + t1.omega * _perp(t_1)) * qda[..., 0:1]
-    v2_dot = t1.omega * qda[..., 0:1] * _perp(
-        _rotate(angle, np.broadcast_to(t2.v, (*angle.shape, 2)))
-    ) - t2.omega * _perp(t_1_dot)
+    v2_dot = t1.omega * qda[..., 0:1] * _perp(turned) - t2.omega * _perp(t_1_dot)
     return np.asarray(
         t1.omega * _perp(pd) * qda[..., 0:1] + (v2_dot + t2.omega * _perp(pd)) * qda[..., 1:2]
     )
@@ -178,10 +186,10 @@ def solve_positions(arm: Arm, p: Array) -> InverseKinematics:
             roots_list.append(np.column_stack([q1, phi / t2.omega]))
         roots = np.stack(roots_list)
     roots = np.stack([_wrap_revolute(arm, r) for r in roots])
-    J = jacobian(arm, roots.reshape(-1, 2)).reshape(2, n, 2, 2)
-    det = np.linalg.det(J)
-    norms = np.linalg.norm(J, axis=-2)
-    conditioning = np.abs(det) / np.maximum(norms[..., 0] * norms[..., 1], 1e-300)
+    col1, col2 = _columns(arm, roots[..., 0], np.broadcast_to(p, roots.shape))
+    det = _cross(col1, col2)
+    norms = np.linalg.norm(col1, axis=-1) * np.linalg.norm(col2, axis=-1)
+    conditioning = np.abs(det) / np.maximum(norms, 1e-300)
     return InverseKinematics(roots, reachable, det, conditioning)
 
 
@@ -189,7 +197,7 @@ def _wrap_revolute(arm: Arm, qa: Array) -> Array:
     wrapped = qa.copy()
     for k in range(2):
         if arm.joint_types[k] == "R":
-            wrapped[:, k] = np.angle(np.exp(1j * qa[:, k]))
+            wrapped[:, k] = np.remainder(qa[:, k] + np.pi, 2.0 * np.pi) - np.pi
     return wrapped
 
 
@@ -198,11 +206,18 @@ def actuated_rates(arm: Arm, qa: Array, pd: Array, pdd: Array) -> tuple[Array, A
 
     qd = J^-1 pd and qdd = J^-1 (pdd - Jdot qd), with J from :func:`jacobian`.
     """
-    J = jacobian(arm, qa)
-    qda = np.asarray(np.linalg.solve(J, pd[..., None])[..., 0], dtype=np.float64)
-    rhs = np.asarray(pdd - bias_acceleration(arm, qa, qda), dtype=np.float64)
-    qdda = np.asarray(np.linalg.solve(J, rhs[..., None])[..., 0], dtype=np.float64)
-    return qda, qdda
+    p = base_position(arm, qa)
+    col1, col2 = _columns(arm, qa[..., 0], p)
+    det = _cross(col1, col2)[..., None]
+
+    def solve(rhs: Array) -> Array:  # Cramer's rule for the 2x2 systems
+        return (
+            np.concatenate([_cross(rhs, col2)[..., None], _cross(col1, rhs)[..., None]], -1) / det
+        )
+
+    qda = solve(pd)
+    qdda = solve(pdd - bias_acceleration(arm, qa, qda, p))
+    return np.asarray(qda, dtype=np.float64), np.asarray(qdda, dtype=np.float64)
 
 
 def joint_positions(arm: Arm, x: float, y: float, theta: float, branch: int) -> Array:

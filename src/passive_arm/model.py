@@ -99,6 +99,13 @@ class Arm:
     locked: tuple[tuple[int, ...], NDArray[np.float64]] | None = field(repr=False)
     """Joints of the URDF's full model locked to make this one, and their configuration."""
     _data: pin.Data = field(repr=False, compare=False)
+    _pools: dict[int, pin.ModelPool] = field(default_factory=dict, repr=False, compare=False)
+
+    def model_pool(self, threads: int) -> pin.ModelPool:
+        """Pinocchio's pool of model copies for batched calls with ``threads`` threads (cached)."""
+        if threads not in self._pools:
+            self._pools[threads] = pin.ModelPool(self.model, threads)
+        return self._pools[threads]
 
     @property
     def actuated_joints(self) -> tuple[str, str]:

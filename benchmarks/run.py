@@ -1,0 +1,250 @@
+"""Benchmarks of passive-arm, measured side by side in one process on the same inputs.
+
+    python benchmarks/run.py            # full run, rewrites benchmarks/README.md and results.json
+    python benchmarks/run.py --quick    # smoke run (small sizes), prints only
+
+Every table gives the median over repeats of microseconds per sample (or per call) and ratios to a
+reference row of the same table: only ratios are stable on a noisy machine.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+from passive_arm import REST_TO_REST, TRACKING_START, Plant, inverse_dynamics, load_arm, track  # noqa: E402
+from passive_arm.controller import FlatTrackingController  # noqa: E402
+from passive_arm.flat import flat_outputs, link_from_flat  # noqa: E402
+from passive_arm.linearization import measure, torques_for_acceleration  # noqa: E402
+from passive_arm.robustness import perturbed_arm  # noqa: E402
+
+Row = dict[str, object]
+
+
+def median_seconds(run: Callable[[], object], repeats: int) -> float:
+    """Median wall time [s] of ``run()`` over ``repeats`` calls, after one warm-up call."""
+    run()
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times)
+
+
+def torque_table(n: int, repeats: int) -> tuple[list[Row], dict[str, float]]:
+    """Torques along the paper's rest-to-rest plan for n samples, every method on the same input."""
+    arm = load_arm("rrr")
+    plan = REST_TO_REST.plan(arm)
+    times = plan.times(n)
+    joints = plan.joints(times)
+    q, qd, qdd = joints.q, joints.qd, joints.qdd
+    config = arm.configuration(q)
+    model, data = arm.model, arm.model.createData()
+    reference = inverse_dynamics(arm, q, qd, qdd)
+    checks: dict[str, float] = {}
+
+    def rnea_loop() -> np.ndarray:
+        return np.array(
+            [pin.rnea(model, data, c, v, a) for c, v, a in zip(config, qd, qdd, strict=True)]
+        )
+
+    def crba_loop() -> np.ndarray:
+        out = np.empty((n, 3))
+        for k in range(n):
+            M = pin.crba(model, data, config[k])
+            M = np.triu(M) + np.triu(M, 1).T
+            out[k] = M @ qdd[k] + pin.nonLinearEffects(model, data, config[k], qd[k])
+        return out
+
+    pools = {threads: pin.ModelPool(model, threads) for threads in (1, 2)}
+    Q, V, A = config.T, qd.T, qdd.T
+
+    def batched(threads: int) -> Callable[[], np.ndarray]:
+        return lambda: np.asarray(pin.rneaInParallel(threads, pools[threads], Q, V, A)).T
+
+    methods: list[tuple[str, Callable[[], np.ndarray]]] = [
+        ("Pinocchio rnea, Python loop", rnea_loop),
+        ("Pinocchio crba + nonLinearEffects, Python loop", crba_loop),
+        ("Pinocchio rneaInParallel, 1 thread", batched(1)),
+        ("Pinocchio rneaInParallel, 2 threads", batched(2)),
+        ("passive_arm.inverse_dynamics (batched RNEA)", lambda: inverse_dynamics(arm, q, qd, qdd)),
+    ]
+    try:
+        import mujoco
+
+        from mjcf import mjcf
+
+        mj_model = mujoco.MjModel.from_xml_string(mjcf(arm))
+        mj_data = mujoco.MjData(mj_model)
+
+        def mujoco_loop() -> np.ndarray:
+            out = np.empty((n, 3))
+            for k in range(n):
+                mj_data.qpos[:] = q[k]
+                mj_data.qvel[:] = qd[k]
+                mj_data.qacc[:] = qdd[k]
+                mujoco.mj_inverse(mj_model, mj_data)
+                out[k] = mj_data.qfrc_inverse
+            return out
+
+        methods.append(("MuJoCo mj_inverse, Python loop", mujoco_loop))
+    except ImportError:
+        print("MuJoCo not installed (pip install -e '.[bench]'): its row is left out")
+    try:
+        from closed_form import inverse_dynamics as closed
+        from closed_form import parameters
+
+        p = parameters(arm)
+        methods.append(("closed form, numba (the limit)", lambda: closed(p, q, qd, qdd)))
+    except ImportError:
+        print("numba not installed (pip install -e '.[bench]'): the limit row is left out")
+    methods.append(
+        ("end to end: plan.sample (flat maps, IK, RNEA)", lambda: plan.sample(times).tau)
+    )
+
+    rows = []
+    for name, method in methods:
+        result = method()
+        checks[name] = float(np.max(np.abs(np.asarray(result) - reference)))
+        seconds = median_seconds(method, repeats)
+        rows.append({"method": name, "us_per_sample": 1e6 * seconds / n})
+    return rows, checks
+
+
+def control_table(repeats: int) -> list[Row]:
+    """One evaluation of the tracking controller and its parts, at the paper's initial state."""
+    arm = load_arm("rrr")
+    plan = REST_TO_REST.plan(arm)
+    controller = FlatTrackingController(arm, plan)
+    q = plan.joints([1.0]).q[0] + 0.01
+    qd = plan.joints([1.0]).qd[0]
+    data = arm.model.createData()
+    m = measure(arm, q, qd, data)
+    flags = flat_outputs(m.link, -0.1, 0.0, arm.K)
+    desired = plan.flat(np.array([1.0]))[0]
+    motion = link_from_flat(np.vstack([flags, desired[4]]), arm.K, -1.0)
+    calls = 2000
+    law_input = np.vstack([flags, desired[4]])
+    parts: list[tuple[str, Callable[[], object]]] = [
+        ("whole controller call", lambda: controller(1.0, q, qd, -0.1, 0.0)),
+        ("Pinocchio: kinematics, Jacobian, crba, nle", lambda: measure(arm, q, qd, data)),
+        ("flat outputs, eqs. (4), (5), (8), (11)", lambda: flat_outputs(m.link, -0.1, 0.0, arm.K)),
+        ("reference: plan.flat at one time", lambda: plan.flat(np.array([1.0]))),
+        ("the law: eq. (14), inversion (12)", lambda: link_from_flat(law_input, arm.K, -1.0)),
+        (
+            "partial linearization: torques",
+            lambda: torques_for_acceleration(m, motion.base_acceleration),
+        ),
+    ]
+    rows = []
+    for name, part in parts:
+        seconds = median_seconds(lambda part=part: [part() for _ in range(calls)], repeats)
+        rows.append({"part": name, "us_per_call": 1e6 * seconds / calls})
+    return rows
+
+
+def simulation_table(t_end: float, batch: int) -> list[Row]:
+    """Real-time factor of the paper's tracking case: controller at 1 kHz, RK4 at 1 ms."""
+    arm = load_arm("rrr")
+    plan = REST_TO_REST.plan(arm)
+    start = time.perf_counter()
+    track(plan, TRACKING_START, dt=1e-3, control_period=1e-3, t_end=t_end)
+    single = time.perf_counter() - start
+    rng = np.random.default_rng(0)
+    start = time.perf_counter()
+    for scale in rng.uniform(0.999, 1.001, batch):
+        plant = Plant(arm=perturbed_arm(arm, mass_scale=float(scale)))
+        track(plan, TRACKING_START, dt=1e-3, control_period=1e-3, t_end=t_end, plant=plant)
+    many = time.perf_counter() - start
+    return [
+        {"case": f"one run, {t_end:g} s", "wall_s": single, "real_time_factor": t_end / single},
+        {
+            "case": f"{batch} runs, mass errors within 0.1 %, one after another",
+            "wall_s": many,
+            "real_time_factor": batch * t_end / many,
+        },
+    ]
+
+
+def markdown(results: dict[str, object]) -> str:
+    """The tables as Markdown, with ratios to each table's reference row."""
+    lines = [f"Measured on {results['machine']}.", ""]
+    for size, table in results["torques"].items():  # type: ignore[attr-defined]
+        ref = next(r for r in table if r["method"].startswith("Pinocchio rneaInParallel, 1"))
+        lines += [f"### Torques along the rest-to-rest plan, N = {size}", ""]
+        lines += [
+            "| method | µs per sample | × rneaInParallel (1 thread) | max |Δτ| vs Pinocchio [N m] |"
+        ]
+        lines += ["|---|---|---|---|"]
+        for r in table:
+            ratio = r["us_per_sample"] / ref["us_per_sample"]
+            error = results["agreement"][size][r["method"]]  # type: ignore[index]
+            lines.append(
+                f"| {r['method']} | {r['us_per_sample']:.3g} | {ratio:.2f} | {error:.1e} |"
+            )
+        lines.append("")
+    lines += [
+        "### The control step",
+        "",
+        "| part | µs per call | share of the call |",
+        "|---|---|---|",
+    ]
+    whole = results["control"][0]["us_per_call"]  # type: ignore[index]
+    for r in results["control"]:  # type: ignore[attr-defined]
+        lines.append(f"| {r['part']} | {r['us_per_call']:.3g} | {r['us_per_call'] / whole:.2f} |")
+    lines += ["", "### Closed-loop simulation", "", "| case | wall time [s] | real-time factor |"]
+    lines += ["|---|---|---|"]
+    for r in results["simulation"]:  # type: ignore[attr-defined]
+        lines.append(f"| {r['case']} | {r['wall_s']:.3g} | {r['real_time_factor']:.3g} |")
+    return "\n".join(lines) + "\n"
+
+
+def machine() -> str:
+    return (
+        f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
+        f"Pinocchio {pin.__version__}, numpy {np.__version__}"
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--quick", action="store_true", help="small sizes; print, write nothing")
+    args = parser.parse_args(argv)
+    sizes = (1_000,) if args.quick else (1_000, 10_000, 100_000)
+    repeats = 3 if args.quick else 7
+    results: dict[str, object] = {"machine": machine(), "torques": {}, "agreement": {}}
+    for n in sizes:
+        print(f"torques, N = {n} ...", flush=True)
+        rows, checks = torque_table(n, repeats)
+        results["torques"][str(n)] = rows  # type: ignore[index]
+        results["agreement"][str(n)] = checks  # type: ignore[index]
+    print("control step ...", flush=True)
+    results["control"] = control_table(repeats)
+    print("closed-loop simulation ...", flush=True)
+    results["simulation"] = simulation_table(1.0 if args.quick else 10.0, 2 if args.quick else 10)
+    text = markdown(results)
+    print(text)
+    if not args.quick:
+        (HERE / "results.json").write_text(json.dumps(results, indent=2))
+        readme = HERE / "README.md"
+        head = readme.read_text().split("<!-- results -->")[0] if readme.exists() else ""
+        readme.write_text(head + "<!-- results -->\n" + text)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,33 @@
+"""The benchmark runner works (a quick run) and every method it times computes the same torques."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+from pathlib import Path
+
+BENCHMARKS = Path(__file__).resolve().parents[1] / "benchmarks"
+sys.path.insert(0, str(BENCHMARKS))
+
+import run  # noqa: E402
+
+
+def test_every_method_agrees_with_pinocchio() -> None:
+    rows, checks = run.torque_table(200, repeats=1)
+    names = {row["method"] for row in rows}
+    assert "closed form, numba (the limit)" in names
+    assert "MuJoCo mj_inverse, Python loop" in names
+    assert all(error < 1e-9 for error in checks.values()), checks
+
+
+def test_quick_run_prints_the_tables() -> None:
+    result = subprocess.run(
+        [sys.executable, str(BENCHMARKS / "run.py"), "--quick"],
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=600,
+    )
+    assert result.returncode == 0, result.stderr
+    for heading in ("### Torques along", "### The control step", "### Closed-loop simulation"):
+        assert heading in result.stdout
