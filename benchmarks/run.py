@@ -26,10 +26,12 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 from passive_arm import REST_TO_REST, TRACKING_START, Plant, inverse_dynamics, load_arm, track  # noqa: E402
+from passive_arm.batch import simulate_batch  # noqa: E402
 from passive_arm.controller import FlatTrackingController  # noqa: E402
 from passive_arm.flat import flat_outputs, link_from_flat  # noqa: E402
 from passive_arm.linearization import measure, torques_for_acceleration  # noqa: E402
 from passive_arm.robustness import perturbed_arm  # noqa: E402
+from passive_arm.tracking import initial_joints  # noqa: E402
 
 Row = dict[str, object]
 
@@ -161,23 +163,42 @@ def simulation_table(t_end: float, batch: int) -> list[Row]:
     """Real-time factor of the paper's tracking case: controller at 1 kHz, RK4 at 1 ms."""
     arm = load_arm("rrr")
     plan = REST_TO_REST.plan(arm)
-    start = time.perf_counter()
-    track(plan, TRACKING_START, dt=1e-3, control_period=1e-3, t_end=t_end)
-    single = time.perf_counter() - start
-    rng = np.random.default_rng(0)
-    start = time.perf_counter()
-    for scale in rng.uniform(0.999, 1.001, batch):
-        plant = Plant(arm=perturbed_arm(arm, mass_scale=float(scale)))
-        track(plan, TRACKING_START, dt=1e-3, control_period=1e-3, t_end=t_end, plant=plant)
-    many = time.perf_counter() - start
-    return [
-        {"case": f"one run, {t_end:g} s", "wall_s": single, "real_time_factor": t_end / single},
-        {
-            "case": f"{batch} runs, mass errors within 0.1 %, one after another",
-            "wall_s": many,
-            "real_time_factor": batch * t_end / many,
-        },
-    ]
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    scales = np.random.default_rng(0).uniform(0.999, 1.001, batch)
+    rows: list[Row] = []
+
+    def add(case: str, run: Callable[[], object], runs: int) -> None:
+        start = time.perf_counter()
+        run()
+        wall = time.perf_counter() - start
+        rows.append({"case": case, "wall_s": wall, "real_time_factor": runs * t_end / wall})
+
+    add(
+        "one run: track(control_period=1e-3)",
+        lambda: track(plan, TRACKING_START, dt=1e-3, control_period=1e-3, t_end=t_end),
+        1,
+    )
+    serial = max(2, batch // 10)
+    add(
+        f"{serial} runs with mass errors, one track() after another",
+        lambda: [
+            track(plan, TRACKING_START, control_period=1e-3, t_end=t_end,
+                  plant=Plant(arm=perturbed_arm(arm, mass_scale=float(s))))
+            for s in scales[:serial]
+        ],
+        serial,
+    )  # fmt: skip
+    for runs, threads in ((1, 1), (batch, 1), (batch, 2), (10 * batch, 2)):
+        scale = np.resize(scales, runs)
+        add(
+            f"simulate_batch: {runs} runs with mass errors, {threads} thread(s)",
+            lambda runs=runs, threads=threads, scale=scale: simulate_batch(
+                plan, np.repeat(q0[None], runs, 0), np.repeat(qd0[None], runs, 0), -0.1, 0.0,
+                mass_scale=scale, t_end=t_end, threads=threads,
+            ),
+            runs,
+        )  # fmt: skip
+    return rows
 
 
 def markdown(results: dict[str, object]) -> str:
@@ -235,7 +256,7 @@ def main(argv: list[str] | None = None) -> int:
     print("control step ...", flush=True)
     results["control"] = control_table(repeats)
     print("closed-loop simulation ...", flush=True)
-    results["simulation"] = simulation_table(1.0 if args.quick else 10.0, 2 if args.quick else 10)
+    results["simulation"] = simulation_table(0.5 if args.quick else 10.0, 4 if args.quick else 100)
     text = markdown(results)
     print(text)
     if not args.quick:

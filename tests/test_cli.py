@@ -165,3 +165,16 @@ def test_urdf_options_bad_arguments(argv, message, capsys) -> None:  # type: ign
     assert info.value.code == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err, err
+
+
+def test_plan_with_optimized_compensator(capsys) -> None:  # type: ignore[no-untyped-def]
+    assert main(["plan", "--optimize", "torque", "--margin", "0.05", "--samples", "101"]) == 0
+    out = capsys.readouterr().out
+    match = re.search(r"min \|gamma\| 0.02531 -> (\S+) m/s\^2, peak \|tau\| (\S+) -> (\S+)", out)
+    assert match, out
+    assert float(match.group(1)) >= 0.05 and float(match.group(3)) < float(match.group(2))
+
+
+def test_plan_bad_margin(capsys) -> None:  # type: ignore[no-untyped-def]
+    assert main(["plan", "--optimize", "torque", "--margin", "0"]) == 2
+    assert "margin on |gamma| must be a positive number" in capsys.readouterr().err

@@ -13,6 +13,7 @@ from passive_arm.exceptions import PassiveArmError
 from passive_arm.export import write_plan_csv
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
+from passive_arm.optimize import optimize_compensator
 from passive_arm.planner import plan_motion
 from passive_arm.robots import BUNDLED_ROBOTS
 from passive_arm.summary import summarize
@@ -120,6 +121,7 @@ def _build_parser() -> argparse.ArgumentParser:
 PLAN_OPTIONS = (
     "--robot", "--urdf", "--actuated", "--passive", "--lock", "--gravity", "--start",
     "--start-velocity", "--goal", "--goal-velocity", "--duration", "--xi", "--eta", "--branch",
+    "--optimize", "--margin",
 )  # fmt: skip
 
 
@@ -198,6 +200,18 @@ def _add_plan_arguments(parser: argparse.ArgumentParser) -> None:
         default="auto",
         help="inverse-kinematics branch: sign of the actuated Jacobian determinant",
     )
+    parser.add_argument(
+        "--optimize",
+        choices=("margin", "torque"),
+        help="choose xi and eta (starting from --xi, --eta): 'margin' maximizes min |gamma|, "
+        "'torque' minimizes the peak torque keeping |gamma| >= --margin",
+    )
+    parser.add_argument(
+        "--margin",
+        type=float,
+        default=0.05,
+        help="smallest |gamma| [m/s^2] allowed with --optimize torque (default: 0.05)",
+    )
 
 
 def _lock_value(text: str) -> tuple[str, float]:
@@ -225,15 +239,20 @@ def _plan(args: argparse.Namespace) -> Plan:
         lock=dict(args.lock),
         gravity=args.gravity == "on",
     )
-    return plan_motion(
-        arm,
-        _state(args.start, args.start_velocity),
-        _state(args.goal, args.goal_velocity),
-        args.duration,
-        xi=args.xi,
-        eta=args.eta,
-        branch=None if args.branch == "auto" else int(args.branch),
+    start, goal = _state(args.start, args.start_velocity), _state(args.goal, args.goal_velocity)
+    branch = None if args.branch == "auto" else int(args.branch)
+    if args.optimize is None:
+        return plan_motion(arm, start, goal, args.duration, args.xi, args.eta, branch)
+    found = optimize_compensator(
+        arm, start, goal, args.duration, args.xi, args.eta, args.optimize, args.margin, branch
     )
+    print(
+        f"optimized for {args.optimize}: xi = ({found.plan.xi[0]:.4g}, {found.plan.xi[1]:.4g}) "
+        f"m/s^2, eta = ({found.plan.eta[0]:.4g}, {found.plan.eta[1]:.4g}) m/s^3; min |gamma| "
+        f"{found.initial_min_gamma:.4g} -> {found.min_gamma:.4g} m/s^2, peak |tau| "
+        f"{found.initial_peak_torque:.4g} -> {found.peak_torque:.4g}"
+    )
+    return found.plan
 
 
 def _run_plan(args: argparse.Namespace) -> None:

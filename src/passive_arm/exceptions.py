@@ -180,3 +180,11 @@ class UnknownJointError(PassiveArmError, ValueError):
         super().__init__(
             f"unknown {role} joint '{name}'; the candidates are {', '.join(choices) or 'none'}"
         )
+
+
+class InvalidMarginError(PassiveArmError, ValueError):
+    """A singularity margin that is not a positive acceleration."""
+
+    def __init__(self, margin: float) -> None:
+        self.margin = margin
+        super().__init__(f"the margin on |gamma| must be a positive number of m/s^2, got {margin}")

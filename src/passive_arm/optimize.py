@@ -1,0 +1,153 @@
+"""Choosing the compensator's boundary values: the paper leaves xi_s, xi_g, eta_s, eta_g free.
+
+:func:`optimize_compensator` picks them for a start, a goal and a duration, either to keep the plan
+as far as possible from the singularity gamma = 0 (``objective="margin"``: maximize min |gamma|
+over [0, T], which the planner computes exactly) or to lower the peak actuated torque while
+staying at least ``margin`` away from it (``objective="torque"``). The search is a Nelder-Mead
+simplex over (log |xi_s|, log |xi_g|, eta_s, eta_g) with the sign of gamma fixed, restarted from
+the user's values; infeasible plans (out of the workspace, singular) are simply worse.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from passive_arm.exceptions import InvalidMarginError, PassiveArmError, SingularityError
+from passive_arm.flat import LinkState, gamma
+from passive_arm.model import Arm
+from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, GAMMA_THRESHOLD, plan_motion
+from passive_arm.trajectory import Plan
+
+Objective = Literal["margin", "torque"]
+
+
+@dataclass(frozen=True)
+class OptimizedPlan:
+    """The chosen plan, with what it improved: min |gamma| [m/s^2] and peak |tau| before/after."""
+
+    plan: Plan
+    objective: str
+    initial_min_gamma: float
+    min_gamma: float
+    initial_peak_torque: float
+    peak_torque: float
+    evaluations: int
+
+
+def optimize_compensator(
+    arm: Arm,
+    start: LinkState,
+    goal: LinkState,
+    duration: float,
+    xi: Sequence[float] = DEFAULT_XI,
+    eta: Sequence[float] = DEFAULT_ETA,
+    objective: Objective = "margin",
+    margin: float = 0.05,
+    branch: int | None = None,
+    samples: int = 401,
+    max_evaluations: int = 400,
+) -> OptimizedPlan:
+    """The plan from ``start`` to ``goal`` in ``duration`` [s] with the best compensator values.
+
+    ``xi`` and ``eta`` are the starting guess (and fix the sign of gamma). With
+    ``objective="torque"`` the peak |tau| over ``samples`` times is minimized among plans whose
+    |gamma| stays above ``margin`` [m/s^2]; a :class:`SingularityError` says so when none does.
+    """
+    if objective not in ("margin", "torque"):
+        raise ValueError(f"unknown objective '{objective}'; choose 'margin' or 'torque'")
+    if not (math.isfinite(margin) and margin > 0.0):
+        raise InvalidMarginError(margin)
+    sign = math.copysign(1.0, float(gamma(xi[0], start.thetad, arm.K)) or -1.0)
+    counter = {"n": 0}
+
+    def build(x: NDArray[np.float64]) -> Plan | None:
+        xi_pair = (sign * math.exp(x[0]) + arm.K * start.thetad**2,
+                   sign * math.exp(x[1]) + arm.K * goal.thetad**2)  # fmt: skip
+        try:
+            return plan_motion(arm, start, goal, duration, xi_pair, (x[2], x[3]), branch)
+        except PassiveArmError:
+            return None
+
+    def peak(plan: Plan) -> float:
+        return float(np.max(np.abs(plan.torques(plan.times(samples))[:, :2])))
+
+    def cost(x: NDArray[np.float64]) -> float:
+        counter["n"] += 1
+        plan = build(x)
+        if plan is None:
+            return math.inf
+        margin_now = abs(plan.min_gamma[1])
+        if objective == "margin":
+            return -margin_now
+        return peak(plan) * (1.0 + 1e3 * max(0.0, margin - margin_now) / margin)
+
+    gamma_s = abs(float(gamma(xi[0], start.thetad, arm.K))) or 0.1
+    gamma_g = abs(float(gamma(xi[1], goal.thetad, arm.K))) or 0.1
+    x0 = np.array([math.log(gamma_s), math.log(gamma_g), float(eta[0]), float(eta[1])])
+    initial = build(x0)
+    best = _nelder_mead(cost, x0, scale=np.array([0.7, 0.7, 0.5, 0.5]), budget=max_evaluations)
+    plan = build(best)
+    if plan is None:  # nothing feasible was found: the user's own values say why
+        plan_motion(arm, start, goal, duration, xi, eta, branch)
+        raise SingularityError(0.0, 0.0, GAMMA_THRESHOLD)  # pragma: no cover - raised above
+    if objective == "torque" and abs(plan.min_gamma[1]) < margin:
+        raise SingularityError(plan.min_gamma[0], abs(plan.min_gamma[1]), margin)
+    return OptimizedPlan(
+        plan=plan,
+        objective=objective,
+        initial_min_gamma=abs(initial.min_gamma[1]) if initial is not None else 0.0,
+        min_gamma=abs(plan.min_gamma[1]),
+        initial_peak_torque=peak(initial) if initial is not None else math.inf,
+        peak_torque=peak(plan),
+        evaluations=counter["n"],
+    )
+
+
+def _nelder_mead(
+    f: Callable[[NDArray[np.float64]], float],
+    x0: NDArray[np.float64],
+    scale: NDArray[np.float64],
+    budget: int,
+) -> NDArray[np.float64]:
+    """Minimize f from x0 with the standard Nelder-Mead simplex (reflect, expand, contract,
+    shrink), within ``budget`` evaluations; infinite values mark infeasible points."""
+    n = x0.size
+    simplex = np.vstack([x0] + [x0 + scale[i] * np.eye(n)[i] for i in range(n)])
+    values = np.array([f(x) for x in simplex])
+    evaluations = n + 1
+    while evaluations < budget:
+        order = np.argsort(values)
+        simplex, values = simplex[order], values[order]
+        if np.isfinite(values[0]) and abs(values[-1] - values[0]) <= 1e-9 * (1 + abs(values[0])):
+            break
+        centroid = simplex[:-1].mean(axis=0)
+        reflected = centroid + (centroid - simplex[-1])
+        f_reflected = f(reflected)
+        evaluations += 1
+        if f_reflected < values[0]:
+            expanded = centroid + 2.0 * (centroid - simplex[-1])
+            f_expanded = f(expanded)
+            evaluations += 1
+            if f_expanded < f_reflected:
+                simplex[-1], values[-1] = expanded, f_expanded
+            else:
+                simplex[-1], values[-1] = reflected, f_reflected
+        elif f_reflected < values[-2]:
+            simplex[-1], values[-1] = reflected, f_reflected
+        else:
+            contracted = centroid + 0.5 * (simplex[-1] - centroid)
+            f_contracted = f(contracted)
+            evaluations += 1
+            if f_contracted < values[-1]:
+                simplex[-1], values[-1] = contracted, f_contracted
+            else:
+                simplex[1:] = simplex[0] + 0.5 * (simplex[1:] - simplex[0])
+                values[1:] = [f(x) for x in simplex[1:]]
+                evaluations += n
+    return np.asarray(simplex[int(np.argmin(values))])
