@@ -178,22 +178,19 @@ def _add_plan_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="T",
         help="duration T [s] (default: 10)",
     )
-    parser.add_argument(
-        "--xi",
-        nargs=2,
-        type=float,
-        default=list(REST_TO_REST.xi),
-        metavar=("XI_S", "XI_G"),
-        help="compensator xi at start and goal [m/s^2]",
-    )
-    parser.add_argument(
-        "--eta",
-        nargs=2,
-        type=float,
-        default=list(REST_TO_REST.eta),
-        metavar=("ETA_S", "ETA_G"),
-        help="compensator eta at start and goal [m/s^3]",
-    )
+    for name, values, unit in (
+        ("xi", REST_TO_REST.xi, "m/s^2"),
+        ("eta", REST_TO_REST.eta, "m/s^3"),
+    ):
+        parser.add_argument(
+            f"--{name}",
+            nargs=2,
+            type=float,
+            default=list(values),
+            metavar=(f"{name.upper()}_S", f"{name.upper()}_G"),
+            help=f"compensator {name} at start and goal [{unit}] (default: "
+            f"{' '.join(f'{v:g}' for v in values)})",
+        )
     parser.add_argument(
         "--branch",
         choices=("auto", "+1", "-1"),

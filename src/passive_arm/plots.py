@@ -116,33 +116,35 @@ def tracking_joints(
     result: TrackingResult, plan: Plan, title: str, names: tuple[str, str, str]
 ) -> Figure:
     """Actual (solid) against nominal (dashed) joint coordinates, as Fig. 11."""
-    fig = Figure(figsize=_SIZE, layout="constrained")
-    ax = fig.add_subplot()
     t = result.t[result.t <= plan.duration]
-    nominal = plan.joints(t).q
-    for k in range(3):
-        (line,) = ax.plot(result.t, result.q[:, k], label=f"$q_{k + 1}$ ({names[k]})")
-        ax.plot(t, nominal[:, k], "--", color=line.get_color(), lw=1)
-    ax.plot([], [], "k--", lw=1, label="nominal (plan)")
-    ax.set(xlabel="time [s]", ylabel="joint coordinate [rad or m]", title=title)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize="small")
-    return fig
+    labels = [f"$q_{k + 1}$ ({names[k]})" for k in range(3)]
+    return _actual_vs_nominal(
+        result.t, result.q, t, plan.joints(t).q, labels, "joint coordinate [rad or m]", title
+    )
 
 
 def tracking_torques(
     result: TrackingResult, plan: Plan, title: str, names: tuple[str, str, str]
 ) -> Figure:
     """Actual (solid) against nominal (dashed) actuated torques, as Fig. 12."""
+    t = result.t[result.t <= plan.duration]
+    labels = [rf"$\tau_{k + 1}$ ({names[k]})" for k in range(2)]
+    return _actual_vs_nominal(
+        result.t, result.tau, t, plan.torques(t)[:, :2], labels, "torque [N m] or force [N]", title
+    )
+
+
+def _actual_vs_nominal(
+    t: Array, actual: Array, t_nominal: Array, nominal: Array, labels: list[str], ylabel: str,
+    title: str,
+) -> Figure:  # fmt: skip
     fig = Figure(figsize=_SIZE, layout="constrained")
     ax = fig.add_subplot()
-    t = result.t[result.t <= plan.duration]
-    nominal = plan.torques(t)
-    for k in range(2):
-        (line,) = ax.plot(result.t, result.tau[:, k], label=rf"$\tau_{k + 1}$ ({names[k]})")
-        ax.plot(t, nominal[:, k], "--", color=line.get_color(), lw=1)
+    for k, label in enumerate(labels):
+        (line,) = ax.plot(t, actual[:, k], label=label)
+        ax.plot(t_nominal, nominal[:, k], "--", color=line.get_color(), lw=1)
     ax.plot([], [], "k--", lw=1, label="nominal (plan)")
-    ax.set(xlabel="time [s]", ylabel="torque [N m] or force [N]", title=title)
+    ax.set(xlabel="time [s]", ylabel=ylabel, title=title)
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize="small")
     return fig
