@@ -178,3 +178,15 @@ def test_plan_with_optimized_compensator(capsys) -> None:  # type: ignore[no-unt
 def test_plan_bad_margin(capsys) -> None:  # type: ignore[no-untyped-def]
     assert main(["plan", "--optimize", "torque", "--margin", "0"]) == 2
     assert "margin on |gamma| must be a positive number" in capsys.readouterr().err
+
+
+def test_plan_with_limits_picks_the_duration(capsys) -> None:  # type: ignore[no-untyped-def]
+    assert main(["plan", "--torque-limit", "100", "30", "--velocity-limit", "3"]) == 0
+    out = capsys.readouterr().out
+    match = re.search(r"shortest duration within the limits: T = (\S+) s", out)
+    assert match and 10.0 < float(match.group(1)) < 120.0
+
+
+def test_plan_with_bad_limits(capsys) -> None:  # type: ignore[no-untyped-def]
+    assert main(["plan", "--torque-limit", "100", "-1"]) == 2
+    assert "limits must be positive numbers" in capsys.readouterr().err

@@ -1,4 +1,4 @@
-"""Command line: ``passive-arm plan`` and ``passive-arm demo``, thin layers over the public API."""
+"""Command line: plan, track, demo, ur5 and robustness, thin layers over the public API."""
 
 from __future__ import annotations
 
@@ -18,6 +18,7 @@ from passive_arm.planner import plan_motion
 from passive_arm.robots import BUNDLED_ROBOTS
 from passive_arm.summary import summarize
 from passive_arm.tasks import REST_TO_REST, TRACKING_START
+from passive_arm.timing import TimingOptionsError, shortest_duration
 from passive_arm.tracking import track, tracking_summary
 from passive_arm.trajectory import Plan
 from passive_arm.viewer import ArmViewer, Motion, plan_motion_of, tracking_motion_of
@@ -121,7 +122,7 @@ def _build_parser() -> argparse.ArgumentParser:
 PLAN_OPTIONS = (
     "--robot", "--urdf", "--actuated", "--passive", "--lock", "--gravity", "--start",
     "--start-velocity", "--goal", "--goal-velocity", "--duration", "--xi", "--eta", "--branch",
-    "--optimize", "--margin",
+    "--optimize", "--margin", "--torque-limit", "--velocity-limit",
 )  # fmt: skip
 
 
@@ -204,6 +205,19 @@ def _add_plan_arguments(parser: argparse.ArgumentParser) -> None:
         "'torque' minimizes the peak torque keeping |gamma| >= --margin",
     )
     parser.add_argument(
+        "--torque-limit",
+        nargs=2,
+        type=float,
+        metavar=("TAU1", "TAU2"),
+        help="choose the shortest duration whose actuated torques stay within these [N m or N]",
+    )
+    parser.add_argument(
+        "--velocity-limit",
+        type=float,
+        metavar="QD",
+        help="choose the shortest duration whose joint speeds stay within this [rad/s or m/s]",
+    )
+    parser.add_argument(
         "--margin",
         type=float,
         default=0.05,
@@ -238,6 +252,17 @@ def _plan(args: argparse.Namespace) -> Plan:
     )
     start, goal = _state(args.start, args.start_velocity), _state(args.goal, args.goal_velocity)
     branch = None if args.branch == "auto" else int(args.branch)
+    if args.torque_limit is not None or args.velocity_limit is not None:
+        if args.optimize is not None:
+            raise TimingOptionsError("--optimize and the limits cannot be combined yet")
+        timed = shortest_duration(
+            arm, start, goal, args.torque_limit, args.velocity_limit, args.xi, args.eta
+        )
+        print(
+            f"shortest duration within the limits: T = {timed.plan.duration:.4g} s "
+            f"({timed.evaluations} plans tried)"
+        )
+        return timed.plan
     if args.optimize is None:
         return plan_motion(arm, start, goal, args.duration, args.xi, args.eta, branch)
     found = optimize_compensator(

@@ -1,0 +1,120 @@
+"""The shortest duration T that respects joint torque and velocity limits.
+
+A plan's torques and joint speeds grow as T shrinks (roughly like 1/T^2 and 1/T), but not
+monotonically: a shorter T can also move the singularity gamma = 0 into the motion. So
+:func:`shortest_duration` scans T upwards on a geometric grid until a plan is feasible, then
+bisects between the last infeasible and the first feasible duration.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from passive_arm.exceptions import PassiveArmError
+from passive_arm.flat import LinkState
+from passive_arm.model import Arm
+from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, plan_motion
+from passive_arm.trajectory import Plan
+
+
+class TimingOptionsError(PassiveArmError, ValueError):
+    """Limits that are missing, not positive, or asked for with options they do not combine with."""
+
+
+class InfeasibleTimingError(PassiveArmError, ValueError):
+    """No duration up to the longest tried meets the limits."""
+
+    def __init__(self, longest: float, reason: str) -> None:
+        self.longest = longest
+        self.reason = reason
+        super().__init__(
+            f"no duration up to {longest:g} s meets the limits ({reason}); loosen the limits, "
+            "allow a longer duration, or change xi and eta (--optimize torque)"
+        )
+
+
+@dataclass(frozen=True)
+class TimedPlan:
+    """The plan with the shortest feasible duration, and the peaks it reaches at its samples."""
+
+    plan: Plan
+    peak_torque: np.ndarray
+    peak_velocity: np.ndarray
+    evaluations: int
+
+
+def check_limits(
+    plan: Plan, torque_limit: ArrayLike | None, velocity_limit: ArrayLike | None, samples: int
+) -> tuple[bool, np.ndarray, np.ndarray]:
+    """Whether the plan's actuated torques and all joint speeds stay within the limits."""
+    sample = plan.sample(plan.times(samples))
+    torque = np.max(np.abs(sample.tau[:, :2]), axis=0)
+    velocity = np.max(np.abs(sample.joints.qd), axis=0)
+    ok = True
+    if torque_limit is not None:
+        ok &= bool(np.all(torque <= np.broadcast_to(np.asarray(torque_limit, float), (2,))))
+    if velocity_limit is not None:
+        ok &= bool(np.all(velocity <= np.broadcast_to(np.asarray(velocity_limit, float), (3,))))
+    return ok, torque, velocity
+
+
+def shortest_duration(
+    arm: Arm,
+    start: LinkState,
+    goal: LinkState,
+    torque_limit: ArrayLike | None = None,
+    velocity_limit: ArrayLike | None = None,
+    xi: Sequence[float] = DEFAULT_XI,
+    eta: Sequence[float] = DEFAULT_ETA,
+    shortest: float = 0.2,
+    longest: float = 120.0,
+    step: float = 0.02,
+    tolerance: float = 0.002,
+    samples: int = 1001,
+) -> TimedPlan:
+    """The shortest T in [shortest, longest] [s] whose plan meets the limits at every sample.
+
+    ``torque_limit`` (2,) [N m or N] bounds |tau| of the actuated joints, ``velocity_limit`` (3,)
+    [rad/s or m/s] |qd| of all joints (a scalar applies to each). T is found to ``tolerance``
+    (relative); the grid's relative ``step`` bounds how narrow a feasible window it may miss.
+    """
+    if torque_limit is None and velocity_limit is None:
+        raise TimingOptionsError("give a torque limit, a velocity limit or both")
+    for limit in (torque_limit, velocity_limit):
+        if limit is not None and not np.all(np.asarray(limit, float) > 0.0):
+            raise TimingOptionsError(f"limits must be positive numbers, got {limit}")
+    count = {"n": 0}
+
+    def feasible(duration: float) -> TimedPlan | None:
+        count["n"] += 1
+        try:
+            plan = plan_motion(arm, start, goal, duration, xi, eta)
+        except PassiveArmError:
+            return None
+        ok, torque, velocity = check_limits(plan, torque_limit, velocity_limit, samples)
+        return TimedPlan(plan, torque, velocity, count["n"]) if ok else None
+
+    durations = np.exp(np.arange(np.log(shortest), np.log(longest) + step, step))
+    previous = None
+    for duration in durations:
+        found = feasible(float(duration))
+        if found is not None:
+            break
+        previous = float(duration)
+    else:
+        raise InfeasibleTimingError(longest, "every duration tried breaks a limit or is singular")
+    if previous is None:
+        return found
+    low, high = previous, found.plan.duration
+    while high / low - 1.0 > tolerance:
+        middle = float(np.sqrt(low * high))
+        candidate = feasible(middle)
+        if candidate is None:
+            low = middle
+        else:
+            high, found = middle, candidate
+    return TimedPlan(found.plan, found.peak_torque, found.peak_velocity, count["n"])

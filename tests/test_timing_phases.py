@@ -1,0 +1,85 @@
+"""Timing under limits (no shorter duration works, checked by brute force) and phased plans."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from passive_arm import REST_TO_REST, LinkState, PassiveArmError, SingularityError, plan_motion
+from passive_arm.phases import Segment, plan_phases, pure_translation
+from passive_arm.timing import InfeasibleTimingError, check_limits, shortest_duration
+
+TORQUE, VELOCITY = (100.0, 30.0), 3.0
+
+
+def test_shortest_duration_meets_the_limits_and_nothing_shorter_does(rrr) -> None:  # type: ignore[no-untyped-def]
+    task = REST_TO_REST
+    timed = shortest_duration(rrr, task.start, task.goal, TORQUE, VELOCITY)
+    T = timed.plan.duration
+    sample = timed.plan.sample(timed.plan.times(4001))  # denser than the routine's own check
+    assert np.all(np.abs(sample.tau[:, :2]) <= np.array(TORQUE) * (1 + 1e-3))
+    assert np.all(np.abs(sample.joints.qd) <= VELOCITY * (1 + 1e-3))
+    for duration in np.linspace(0.2, 0.99 * T, 120):  # brute force below the answer
+        try:
+            plan = plan_motion(rrr, task.start, task.goal, float(duration))
+        except PassiveArmError:
+            continue
+        assert not check_limits(plan, TORQUE, VELOCITY, 1001)[0], duration
+
+
+def test_impossible_limits(rrr) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(InfeasibleTimingError, match="no duration up to 12 s meets the limits"):
+        shortest_duration(
+            rrr, REST_TO_REST.start, REST_TO_REST.goal, torque_limit=(0.01, 0.01), longest=12.0
+        )
+
+
+def test_pure_translation_needs_two_phases(rrr) -> None:  # type: ignore[no-untyped-def]
+    start, goal = LinkState(0.5, 1.0, 0.0), LinkState(1.5, 1.0, 0.0)
+    with pytest.raises(SingularityError, match="split the motion in two phases"):
+        plan_motion(rrr, start, goal, 10.0)
+    phased = pure_translation(rrr, start, goal, 10.0)
+    parts = phased.sample(phased.times(1001))
+    assert len(parts) == 2
+    for _, sample in parts:
+        assert np.max(np.abs(sample.tau[:, 2])) < 1e-8
+        assert np.allclose(sample.link.theta, 0.0)  # the link only translates
+        assert np.allclose(np.abs(sample.link.gamma), 0.04)  # 4 d / T^2, far from zero
+    (_, first), (_, second) = parts
+    assert first.link.x[0] == pytest.approx(0.5) and second.link.x[-1] == pytest.approx(1.5)
+    assert second.link.xd[-1] == pytest.approx(0.0, abs=1e-12)
+    # positions and velocities continue across the junction; xi changes sign there
+    junction = phased.plans[0].joints([5.0]), phased.plans[1].joints([0.0])
+    assert np.allclose(junction[0].q, junction[1].q) and np.allclose(junction[0].qd, junction[1].qd)
+    assert np.sign(phased.plans[0].xi[1]) == -np.sign(phased.plans[1].xi[0])
+
+
+def test_via_point_on_a_plan_reproduces_it(rrr) -> None:  # type: ignore[no-untyped-def]
+    """Split at t = 5 s with the plan's own state and (xi, eta) there, the two degree-7 segments
+    meet the same boundary conditions as the plan's restrictions, so they are the same curves."""
+    plan = REST_TO_REST.plan(rrr)
+    link = plan.link([5.0])
+    via = LinkState(
+        float(link.x[0]), float(link.y[0]), float(link.theta[0]),
+        float(link.xd[0]), float(link.yd[0]), float(link.thetad[0]),
+    )  # fmt: skip
+    xi, eta = float(link.xi[0]), float(link.eta[0])
+    phased = plan_phases(
+        rrr,
+        [
+            Segment(REST_TO_REST.start, via, 5.0, (plan.xi[0], xi), (plan.eta[0], eta)),
+            Segment(via, REST_TO_REST.goal, 5.0, (xi, plan.xi[1]), (eta, plan.eta[1])),
+        ],
+    )
+    times = np.linspace(0.0, 10.0, 2001)
+    parts = phased.sample(times)
+    q = np.vstack([sample.joints.q for _, sample in parts])
+    tau = np.vstack([sample.tau for _, sample in parts])
+    whole = plan.sample(times)
+    assert np.allclose(q, whole.joints.q, atol=1e-8)  # angles continue across the via point
+    assert np.allclose(tau, whole.tau, atol=1e-6)
+
+
+def test_pure_translation_must_be_along_the_link(rrr) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(ValueError, match="along its own axis"):
+        pure_translation(rrr, LinkState(0.5, 1.0, 0.0), LinkState(0.5, 2.0, 0.0), 10.0)
