@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from passive_arm import REST_TO_REST, LinkState, PassiveArmError, SingularityError, plan_motion
+from passive_arm.exceptions import InfeasibleTimingError
 from passive_arm.phases import Segment, plan_phases, pure_translation
-from passive_arm.timing import InfeasibleTimingError, check_limits, shortest_duration
+from passive_arm.timing import check_limits, shortest_duration
 
 TORQUE, VELOCITY = (100.0, 30.0), 3.0
 

@@ -16,7 +16,8 @@ import pytest
 from PIL import Image
 
 from passive_arm import REST_TO_REST, load_arm
-from passive_arm.viewer import ArmViewer, ViewerUnavailableError, plan_motion_of
+from passive_arm.exceptions import ViewerUnavailableError
+from passive_arm.viewer import ArmViewer, plan_motion_of
 
 CHROMIUM_FLAGS = (
     "--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",

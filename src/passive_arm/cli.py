@@ -9,7 +9,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
-from passive_arm.exceptions import PassiveArmError
+from passive_arm.exceptions import PassiveArmError, TimingOptionsError
 from passive_arm.export import write_plan_csv
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
@@ -18,7 +18,7 @@ from passive_arm.planner import plan_motion
 from passive_arm.robots import BUNDLED_ROBOTS
 from passive_arm.summary import summarize
 from passive_arm.tasks import REST_TO_REST, TRACKING_START
-from passive_arm.timing import TimingOptionsError, shortest_duration
+from passive_arm.timing import shortest_duration
 from passive_arm.tracking import track, tracking_summary
 from passive_arm.trajectory import Plan
 from passive_arm.viewer import ArmViewer, Motion, plan_motion_of, tracking_motion_of

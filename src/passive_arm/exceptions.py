@@ -188,3 +188,23 @@ class InvalidMarginError(PassiveArmError, ValueError):
     def __init__(self, margin: float) -> None:
         self.margin = margin
         super().__init__(f"the margin on |gamma| must be a positive number of m/s^2, got {margin}")
+
+
+class TimingOptionsError(PassiveArmError, ValueError):
+    """Limits that are missing, not positive, or asked for with options they do not combine with."""
+
+
+class InfeasibleTimingError(PassiveArmError, ValueError):
+    """No duration up to the longest tried meets the limits."""
+
+    def __init__(self, longest: float, reason: str) -> None:
+        self.longest = longest
+        self.reason = reason
+        super().__init__(
+            f"no duration up to {longest:g} s meets the limits ({reason}); loosen the limits, "
+            "allow a longer duration, or change xi and eta (--optimize torque)"
+        )
+
+
+class ViewerUnavailableError(PassiveArmError, ImportError):
+    """meshcat (or its viewer server) cannot be used here."""

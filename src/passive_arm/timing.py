@@ -14,27 +14,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from passive_arm.exceptions import PassiveArmError
+from passive_arm.exceptions import InfeasibleTimingError, PassiveArmError, TimingOptionsError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
 from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, plan_motion
 from passive_arm.trajectory import Plan
-
-
-class TimingOptionsError(PassiveArmError, ValueError):
-    """Limits that are missing, not positive, or asked for with options they do not combine with."""
-
-
-class InfeasibleTimingError(PassiveArmError, ValueError):
-    """No duration up to the longest tried meets the limits."""
-
-    def __init__(self, longest: float, reason: str) -> None:
-        self.longest = longest
-        self.reason = reason
-        super().__init__(
-            f"no duration up to {longest:g} s meets the limits ({reason}); loosen the limits, "
-            "allow a longer duration, or change xi and eta (--optimize torque)"
-        )
 
 
 @dataclass(frozen=True)

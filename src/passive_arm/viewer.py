@@ -23,7 +23,7 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm import kinematics
-from passive_arm.exceptions import OutputPathError, PassiveArmError
+from passive_arm.exceptions import OutputPathError, ViewerUnavailableError
 from passive_arm.model import Arm
 from passive_arm.simulation import TrackingResult
 from passive_arm.trajectory import PlanSample
@@ -33,10 +33,6 @@ Array = NDArray[np.float64]
 
 FRAME_RATE = 30
 """Animation frames per second of motion time: the animation plays at real speed."""
-
-
-class ViewerUnavailableError(PassiveArmError, ImportError):
-    """meshcat (or its viewer server) cannot be used here."""
 
 
 @dataclass(frozen=True)
