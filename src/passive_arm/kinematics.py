@@ -220,6 +220,32 @@ def actuated_rates(arm: Arm, qa: Array, pd: Array, pdd: Array) -> tuple[Array, A
     return np.asarray(qda, dtype=np.float64), np.asarray(qdda, dtype=np.float64)
 
 
+def joint_motion(
+    arm: Arm,
+    qa: Array,
+    pd: Array,
+    pdd: Array,
+    theta: Array,
+    thetad: Array,
+    thetadd: Array,
+) -> tuple[Array, Array, Array]:
+    """Joint coordinates, velocities and accelerations (N, 3) of a passive-link motion.
+
+    ``qa`` (N, 2) are the actuated coordinates already solved for the base positions, ``pd`` and
+    ``pdd`` the base velocity and acceleration, theta and its rates the link's angle [rad].
+    """
+    qda, qdda = actuated_rates(arm, qa, pd, pdd)
+    t1, t2, t3 = arm.twists
+    q3 = (theta - arm.theta_zero - t1.omega * qa[:, 0] - t2.omega * qa[:, 1]) / t3.omega
+    qd3 = (thetad - t1.omega * qda[:, 0] - t2.omega * qda[:, 1]) / t3.omega
+    qdd3 = (thetadd - t1.omega * qdda[:, 0] - t2.omega * qdda[:, 1]) / t3.omega
+    return (
+        np.column_stack([qa, q3]),
+        np.column_stack([qda, qd3]),
+        np.column_stack([qdda, qdd3]),
+    )
+
+
 def joint_positions(arm: Arm, x: float, y: float, theta: float, branch: int) -> Array:
     """Joint coordinates (3,) putting the link-3 base at (x, y) [m] with link angle theta [rad].
 

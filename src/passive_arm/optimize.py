@@ -29,7 +29,8 @@ Objective = Literal["margin", "torque"]
 
 @dataclass(frozen=True)
 class OptimizedPlan:
-    """The chosen plan, with what it improved: min |gamma| [m/s^2] and peak |tau| before/after."""
+    """The chosen plan, with what it improved: min |gamma| [m/s^2] and peak |tau| before/after
+    (over 4001 samples)."""
 
     plan: Plan
     objective: str
@@ -50,7 +51,7 @@ def optimize_compensator(
     objective: Objective = "margin",
     margin: float = 0.05,
     branch: int | None = None,
-    samples: int = 401,
+    samples: int = 1001,
     max_evaluations: int = 400,
 ) -> OptimizedPlan:
     """The plan from ``start`` to ``goal`` in ``duration`` [s] with the best compensator values.
@@ -58,6 +59,7 @@ def optimize_compensator(
     ``xi`` and ``eta`` are the starting guess (and fix the sign of gamma). With
     ``objective="torque"`` the peak |tau| over ``samples`` times is minimized among plans whose
     |gamma| stays above ``margin`` [m/s^2]; a :class:`SingularityError` says so when none does.
+    Either way, plans whose torques exceed the URDF's effort limits are not considered.
     """
     if objective not in ("margin", "torque"):
         raise ValueError(f"unknown objective '{objective}'; choose 'margin' or 'torque'")
@@ -74,18 +76,23 @@ def optimize_compensator(
         except PassiveArmError:
             return None
 
-    def peak(plan: Plan) -> float:
-        return float(np.max(np.abs(plan.torques(plan.times(samples))[:, :2])))
+    limits = arm.effort_limits[:2]
+
+    def peaks(plan: Plan, count: int = samples) -> NDArray[np.float64]:
+        return np.asarray(np.max(np.abs(plan.torques(plan.times(count))[:, :2]), axis=0))
 
     def cost(x: NDArray[np.float64]) -> float:
         counter["n"] += 1
         plan = build(x)
         if plan is None:
             return math.inf
+        peak = peaks(plan)
+        if np.any(peak > limits):  # beyond the URDF's effort limits: not a usable plan
+            return math.inf
         margin_now = abs(plan.min_gamma[1])
         if objective == "margin":
             return -margin_now
-        return peak(plan) * (1.0 + 1e3 * max(0.0, margin - margin_now) / margin)
+        return float(np.max(peak)) * (1.0 + 1e3 * max(0.0, margin - margin_now) / margin)
 
     gamma_s = abs(float(gamma(xi[0], start.thetad, arm.K))) or 0.1
     gamma_g = abs(float(gamma(xi[1], goal.thetad, arm.K))) or 0.1
@@ -103,8 +110,10 @@ def optimize_compensator(
         objective=objective,
         initial_min_gamma=abs(initial.min_gamma[1]) if initial is not None else 0.0,
         min_gamma=abs(plan.min_gamma[1]),
-        initial_peak_torque=peak(initial) if initial is not None else math.inf,
-        peak_torque=peak(plan),
+        initial_peak_torque=float(np.max(peaks(initial, 4001)))
+        if initial is not None
+        else math.inf,
+        peak_torque=float(np.max(peaks(plan, 4001))),
         evaluations=counter["n"],
     )
 

@@ -152,17 +152,11 @@ class Plan:
             if arm.joint_types[k] == "R":
                 qa[:, k] = self._align(t, qa[:, k], ref.qa[:, k])
         pd = np.column_stack([link.xd, link.yd])
-        qda, qdda = kinematics.actuated_rates(arm, qa, pd, link.base_acceleration)
-        t1, t2, t3 = arm.twists
-        q3 = (link.theta - arm.theta_zero - t1.omega * qa[:, 0] - t2.omega * qa[:, 1]) / t3.omega
-        qd3 = (link.thetad - t1.omega * qda[:, 0] - t2.omega * qda[:, 1]) / t3.omega
-        qdd3 = (link.thetadd - t1.omega * qdda[:, 0] - t2.omega * qdda[:, 1]) / t3.omega
-        q3 = q3 + self._passive_offset()
-        return JointMotion(
-            q=np.column_stack([qa, q3]),
-            qd=np.column_stack([qda, qd3]),
-            qdd=np.column_stack([qdda, qdd3]),
+        q, qd, qdd = kinematics.joint_motion(
+            arm, qa, pd, link.base_acceleration, link.theta, link.thetad, link.thetadd
         )
+        q[:, 2] += self._passive_offset()
+        return JointMotion(q=q, qd=qd, qdd=qdd)
 
     def _passive_offset(self) -> float:
         """Whole turns removed from q3 so that it starts in (-pi, pi] (its joint has no stop)."""
