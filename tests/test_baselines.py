@@ -51,9 +51,25 @@ def test_flatsys_plan_is_exact(rrr, task) -> None:  # type: ignore[no-untyped-de
     _ends(motion, task)
 
 
+def test_crocoddyl_reaches_the_goal_within_the_limits(rrr) -> None:  # type: ignore[no-untyped-def]
+    from passive_arm.baselines.crocoddyl_ocp import crocoddyl_plan
+
+    motion = crocoddyl_plan(rrr, REST_TO_REST.start, REST_TO_REST.goal, 10.0)
+    link = motion.link
+    assert np.allclose(link.p[-1], [REST_TO_REST.goal.x, REST_TO_REST.goal.y], atol=1e-3)
+    assert math.remainder(link.theta[-1] - REST_TO_REST.goal.theta, 2 * math.pi) == pytest.approx(
+        0.0, abs=1e-3
+    )
+    assert np.all(np.abs(motion.tau[:, :2]) <= rrr.effort_limits[:2])
+    # the knots obey the arm's dynamics: what their finite-difference accelerations would ask of
+    # the passive joint is small against the actuated torques
+    assert np.max(np.abs(motion.tau[:, 2])) < 0.05 * np.max(np.abs(motion.tau[:, :2]))
+
+
 def test_comparison_table(rrr) -> None:  # type: ignore[no-untyped-def]
     rows = compare(rrr, REST_TO_REST, samples=801)
     planners = [r.planner for r in rows]
-    assert len(planners) == 5 and "Arai et al. (3 phases)" in planners
-    assert all(r.passive_torque < 1e-8 for r in rows)
+    assert len(planners) == 6 and "Arai et al. (3 phases)" in planners
+    assert any(p.startswith("Crocoddyl") for p in planners)
+    assert all(r.passive_torque < 1e-8 for r in rows if not r.planner.startswith("Crocoddyl"))
     assert HEADER.count("|") > 8 and rows[0].markdown_row().startswith("| rest_to_rest |")

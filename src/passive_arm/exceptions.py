@@ -102,7 +102,8 @@ class SingularityError(PassiveArmError, ValueError):
         super().__init__(
             f"the plan reaches the singularity gamma = 0 at t = {time:.4g} s "
             f"(|gamma| = {gamma:.3g} m/s^2, below {threshold:.3g}); change xi_s, xi_g, eta_s, "
-            "eta_g or the duration, or split the motion in two phases with a reset of xi"
+            "eta_g or the duration (--optimize margin), or split the motion in two phases with "
+            "a reset of xi (passive_arm.phases; pure_translation for a move along the link)"
         )
 
 

@@ -80,6 +80,14 @@ def compare(arm: Arm, task: MotionTask, samples: int = 3001) -> list[Comparison]
         arai = arai_plan(arm, task.start, task.goal, task.duration, samples)
         rows.append(_row(arai.name, task, arai.link.t, arai.tau, arai.link.stops,
                          arai.planning_time))  # fmt: skip
+    if rest:
+        try:
+            from passive_arm.baselines.crocoddyl_ocp import crocoddyl_plan
+
+            ocp = crocoddyl_plan(arm, task.start, task.goal, task.duration)
+            rows.append(_row(ocp.name, task, ocp.link.t, ocp.tau, 0, ocp.planning_time))
+        except ImportError:
+            pass
     try:
         from passive_arm.baselines.flatsys import flatsys_plan
 
