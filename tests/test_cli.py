@@ -190,3 +190,11 @@ def test_plan_with_limits_picks_the_duration(capsys) -> None:  # type: ignore[no
 def test_plan_with_bad_limits(capsys) -> None:  # type: ignore[no-untyped-def]
     assert main(["plan", "--torque-limit", "100", "-1"]) == 2
     assert "limits must be positive numbers" in capsys.readouterr().err
+
+
+def test_plan_keep_path_retimes(capsys) -> None:  # type: ignore[no-untyped-def]
+    argv = ["plan", "--torque-limit", "100", "30", "--velocity-limit", "3", "--keep-path"]
+    assert main(argv) == 0
+    match = re.search(r"T = (\S+) s", capsys.readouterr().out)
+    # the paper's 10 s plan breaks the 100 N m limit, so the re-timed one is slower
+    assert match and float(match.group(1)) > 10.0

@@ -8,7 +8,7 @@ import pytest
 from passive_arm import REST_TO_REST, LinkState, PassiveArmError, SingularityError, plan_motion
 from passive_arm.exceptions import InfeasibleTimingError
 from passive_arm.phases import Segment, plan_phases, pure_translation
-from passive_arm.timing import check_limits, shortest_duration
+from passive_arm.timing import check_limits, scale_to_limits, shortest_duration, time_scaled
 
 TORQUE, VELOCITY = (100.0, 30.0), 3.0
 
@@ -84,3 +84,45 @@ def test_via_point_on_a_plan_reproduces_it(rrr) -> None:  # type: ignore[no-unty
 def test_pure_translation_must_be_along_the_link(rrr) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(ValueError, match="along its own axis"):
         pure_translation(rrr, LinkState(0.5, 1.0, 0.0), LinkState(0.5, 2.0, 0.0), 10.0)
+
+
+def test_time_scaling_keeps_the_path_and_scales_torques_by_k_squared(rrr) -> None:  # type: ignore[no-untyped-def]
+    plan = REST_TO_REST.plan(rrr)
+    scaled = time_scaled(plan, 14.0)
+    k = 10.0 / 14.0
+    t = np.linspace(0.0, 10.0, 401)
+    before, after = plan.sample(t), scaled.sample(t / k)
+    assert np.allclose(after.flat[:, 0], before.flat[:, 0], atol=1e-12)  # the same CP path
+    assert np.allclose(after.tau, k**2 * before.tau, atol=1e-9)  # no gravity: tau ~ k^2
+    assert np.allclose(after.joints.qd, k * before.joints.qd, atol=1e-12)
+    assert np.allclose(after.link.gamma, k**2 * before.link.gamma, atol=1e-12)
+
+
+def test_scale_to_limits_makes_the_binding_limit_tight(rrr) -> None:  # type: ignore[no-untyped-def]
+    timed = scale_to_limits(REST_TO_REST.plan(rrr), TORQUE, VELOCITY)
+    sample = timed.plan.sample(timed.plan.times(4001))
+    speed = np.max(np.abs(sample.joints.qd))
+    torque = np.max(np.abs(sample.tau[:, :2]) / np.array(TORQUE))
+    assert speed <= VELOCITY * (1 + 1e-9) and torque <= 1 + 1e-9
+    assert max(speed / VELOCITY, torque) == pytest.approx(1.0, rel=1e-6)
+    # re-timing the path beats re-planning with the same xi here
+    assert (
+        timed.plan.duration
+        < shortest_duration(
+            rrr, REST_TO_REST.start, REST_TO_REST.goal, TORQUE, VELOCITY
+        ).plan.duration
+    )
+
+
+def test_time_scaling_refuses_gravity(tmp_path) -> None:  # type: ignore[no-untyped-def]
+    from pathlib import Path
+
+    from passive_arm import TimingOptionsError, load_arm
+
+    text = (Path(__file__).parents[1] / "urdf" / "rrr.urdf").read_text()
+    path = tmp_path / "vertical.urdf"
+    path.write_text(text.replace('<axis xyz="0 0 1"/>', '<axis xyz="0 1 0"/>'))
+    arm = load_arm(path)
+    plan = plan_motion(arm, LinkState(1.0, 1.0, -1.2), LinkState(1.5, 0.8, -1.8), 3.0, (-9, -9))
+    with pytest.raises(TimingOptionsError, match="only without gravity"):
+        scale_to_limits(plan, TORQUE)

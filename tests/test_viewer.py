@@ -114,3 +114,4 @@ def test_viewer_leaves_out_missing_meshes(tmp_path: Path) -> None:
     with ArmViewer(load_arm(path)) as viewer:
         assert viewer.missing == ("link3: package://nowhere/knob.stl",)
         viewer.show(np.zeros(3))
+        assert viewer.url in viewer.live_in_notebook().data  # the live viewer's iframe

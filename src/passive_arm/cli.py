@@ -18,7 +18,7 @@ from passive_arm.planner import plan_motion
 from passive_arm.robots import BUNDLED_ROBOTS
 from passive_arm.summary import summarize
 from passive_arm.tasks import REST_TO_REST, TRACKING_START
-from passive_arm.timing import shortest_duration
+from passive_arm.timing import scale_to_limits, shortest_duration
 from passive_arm.tracking import track, tracking_summary
 from passive_arm.trajectory import Plan
 from passive_arm.viewer import ArmViewer, Motion, plan_motion_of, tracking_motion_of
@@ -122,7 +122,7 @@ def _build_parser() -> argparse.ArgumentParser:
 PLAN_OPTIONS = (
     "--robot", "--urdf", "--actuated", "--passive", "--lock", "--gravity", "--start",
     "--start-velocity", "--goal", "--goal-velocity", "--duration", "--xi", "--eta", "--branch",
-    "--optimize", "--margin", "--torque-limit", "--velocity-limit",
+    "--optimize", "--margin", "--torque-limit", "--velocity-limit", "--keep-path",
 )  # fmt: skip
 
 
@@ -218,6 +218,12 @@ def _add_plan_arguments(parser: argparse.ArgumentParser) -> None:
         help="choose the shortest duration whose joint speeds stay within this [rad/s or m/s]",
     )
     parser.add_argument(
+        "--keep-path",
+        action="store_true",
+        help="with limits: re-time the CP path planned in --duration instead of re-planning "
+        "(exact without gravity; xi and eta scale with the timing)",
+    )
+    parser.add_argument(
         "--margin",
         type=float,
         default=0.05,
@@ -255,9 +261,13 @@ def _plan(args: argparse.Namespace) -> Plan:
     if args.torque_limit is not None or args.velocity_limit is not None:
         if args.optimize is not None:
             raise TimingOptionsError("--optimize and the limits cannot be combined yet")
-        timed = shortest_duration(
-            arm, start, goal, args.torque_limit, args.velocity_limit, args.xi, args.eta
-        )
+        if args.keep_path:
+            base = plan_motion(arm, start, goal, args.duration, args.xi, args.eta, branch)
+            timed = scale_to_limits(base, args.torque_limit, args.velocity_limit)
+        else:
+            timed = shortest_duration(
+                arm, start, goal, args.torque_limit, args.velocity_limit, args.xi, args.eta
+            )
         print(
             f"shortest duration within the limits: T = {timed.plan.duration:.4g} s "
             f"({timed.evaluations} plans tried)"

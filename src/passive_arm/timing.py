@@ -102,3 +102,66 @@ def shortest_duration(
         else:
             high, found = middle, candidate
     return TimedPlan(found.plan, found.peak_torque, found.peak_velocity, count["n"])
+
+
+def time_scaled(plan: Plan, duration: float) -> Plan:
+    """The same CP path run in ``duration`` [s] instead of ``plan.duration``: a pure timing law.
+
+    With k = plan.duration / duration, every CP derivative of order n scales by k^n, so the
+    compensator ends scale with it (xi by k^2, eta by k^3) and so do the boundary velocities.
+    Without gravity in the plane, torques scale exactly by k^2 and joint speeds by k.
+    """
+    if not (np.isfinite(duration) and duration > 0.0):
+        raise TimingOptionsError(f"duration must be a positive number of seconds, got {duration}")
+    k = plan.duration / duration
+
+    def faster(state: LinkState) -> LinkState:
+        return LinkState(
+            state.x, state.y, state.theta, k * state.xd, k * state.yd, k * state.thetad
+        )
+
+    xi = (k**2 * plan.xi[0], k**2 * plan.xi[1])
+    eta = (k**3 * plan.eta[0], k**3 * plan.eta[1])
+    return plan_motion(
+        plan.arm, faster(plan.start), faster(plan.goal), duration, xi, eta, plan.branch
+    )
+
+
+def scale_to_limits(
+    plan: Plan,
+    torque_limit: ArrayLike | None = None,
+    velocity_limit: ArrayLike | None = None,
+    samples: int = 4001,
+) -> TimedPlan:
+    """The shortest uniform re-timing of ``plan``'s path that meets the limits (no gravity).
+
+    Torques scale with k^2 and speeds with k, so the binding limit gives k in closed form; the
+    result is checked on ``samples`` times. Separating the path from its timing this way keeps
+    the CP path, and the ratio of gamma to its own peak, unchanged.
+    """
+    if np.linalg.norm(plan.arm.gravity) > 0.0:
+        raise TimingOptionsError(
+            "uniform time scaling is exact only without gravity in the plane of motion; use "
+            "shortest_duration() for this arm"
+        )
+    if torque_limit is None and velocity_limit is None:
+        raise TimingOptionsError("give a torque limit, a velocity limit or both")
+    _, torque, velocity = check_limits(plan, None, None, samples)
+    ratios = []
+    if torque_limit is not None:
+        limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (2,))
+        if not np.all(limit > 0.0):
+            raise TimingOptionsError(f"limits must be positive numbers, got {torque_limit}")
+        ratios.append(np.sqrt(np.max(torque / limit)))
+    if velocity_limit is not None:
+        limit = np.broadcast_to(np.asarray(velocity_limit, dtype=float), (3,))
+        if not np.all(limit > 0.0):
+            raise TimingOptionsError(f"limits must be positive numbers, got {velocity_limit}")
+        ratios.append(np.max(velocity / limit))
+    k = 1.0 / max(ratios)  # the speed-up factor that makes the binding limit tight
+    scaled = time_scaled(plan, plan.duration / k)
+    ok, torque, velocity = check_limits(scaled, torque_limit, velocity_limit, samples)
+    if not ok:  # rounding at the binding limit: back off by a hair
+        scaled = time_scaled(plan, plan.duration / k * (1.0 + 1e-9))
+        ok, torque, velocity = check_limits(scaled, torque_limit, velocity_limit, samples)
+    return TimedPlan(scaled, torque, velocity, 1)

@@ -3,7 +3,8 @@
 Built on Pinocchio's ``MeshcatVisualizer`` and meshcat from PyPI. The viewer runs meshcat's local
 server (on 127.0.0.1) and can export the animated scene as one self-contained HTML file, which
 plays in any browser with no server and no network (meshcat's page carries its own scripts).
-In a notebook, ``viewer.show_in_notebook()`` embeds that scene in the cell.
+In a notebook, ``viewer.live_in_notebook()`` shows the live viewer, and
+``viewer.show_in_notebook()`` embeds the exported scene in the cell (self-contained).
 
 meshcat is imported when a viewer is made, so the rest of passive-arm works without it.
 """
@@ -167,6 +168,11 @@ class ArmViewer:
         except OSError as error:
             raise OutputPathError(path, error.strerror or str(error)) from None
         return path
+
+    def live_in_notebook(self, height: int = 450) -> Any:
+        """meshcat's live viewer in a notebook cell: it follows later ``show`` and ``animate``
+        calls (the browser must reach the kernel's 127.0.0.1, as on a local Jupyter)."""
+        return self._meshcat.jupyter_cell(height=height)
 
     def show_in_notebook(self, height: int = 450) -> Any:
         """An HTML object embedding the scene (self-contained) for a notebook cell."""
