@@ -50,3 +50,13 @@ def test_pure_translation_has_no_plan_with_a_margin(rrr) -> None:  # type: ignor
 def test_bad_margin(rrr) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(InvalidMarginError, match="positive number of m/s"):
         optimize_compensator(rrr, REST_TO_REST.start, REST_TO_REST.goal, 10.0, margin=0.0)
+
+
+def test_no_plan_within_the_effort_limits(rrr) -> None:  # type: ignore[no-untyped-def]
+    """In 1 s the rest-to-rest task needs far more than the URDF's 500 and 300 N m."""
+    from passive_arm.exceptions import OptimizationError
+
+    with pytest.raises(OptimizationError, match="within the URDF's effort limits"):
+        optimize_compensator(
+            rrr, REST_TO_REST.start, REST_TO_REST.goal, 1.0, objective="torque", max_evaluations=60
+        )

@@ -191,6 +191,10 @@ class InvalidMarginError(PassiveArmError, ValueError):
         super().__init__(f"the margin on |gamma| must be a positive number of m/s^2, got {margin}")
 
 
+class OptimizationError(PassiveArmError, ValueError):
+    """The compensator optimizer found no usable plan."""
+
+
 class TimingOptionsError(PassiveArmError, ValueError):
     """Limits that are missing, not positive, or asked for with options they do not combine with."""
 

@@ -18,10 +18,15 @@ from typing import Literal
 import numpy as np
 from numpy.typing import NDArray
 
-from passive_arm.exceptions import InvalidMarginError, PassiveArmError, SingularityError
+from passive_arm.exceptions import (
+    InvalidMarginError,
+    OptimizationError,
+    PassiveArmError,
+    SingularityError,
+)
 from passive_arm.flat import LinkState, gamma
 from passive_arm.model import Arm
-from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, GAMMA_THRESHOLD, plan_motion
+from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, plan_motion
 from passive_arm.trajectory import Plan
 
 Objective = Literal["margin", "torque"]
@@ -100,9 +105,13 @@ def optimize_compensator(
     initial = build(x0)
     best = _nelder_mead(cost, x0, scale=np.array([0.7, 0.7, 0.5, 0.5]), budget=max_evaluations)
     plan = build(best)
-    if plan is None:  # nothing feasible was found: the user's own values say why
+    if plan is None or not math.isfinite(cost(best)):
+        # nothing feasible was found: the planner's own error says why, if it has one
         plan_motion(arm, start, goal, duration, xi, eta, branch)
-        raise SingularityError(0.0, 0.0, GAMMA_THRESHOLD)  # pragma: no cover - raised above
+        raise OptimizationError(
+            "no compensator values were found whose plan keeps the actuated torques within the "
+            f"URDF's effort limits {arm.effort_limits[:2].tolist()}; allow a longer duration"
+        )
     if objective == "torque" and abs(plan.min_gamma[1]) < margin:
         raise SingularityError(plan.min_gamma[0], abs(plan.min_gamma[1]), margin)
     return OptimizedPlan(
