@@ -18,6 +18,7 @@ from passive_arm import (
     LinkState,
     PassiveArmError,
     URDFParseError,
+    WorkspaceError,
     load_arm,
     plan_motion,
 )
@@ -292,3 +293,24 @@ def test_yourdfpy_rejects_a_broken_robot(tmp_path: Path) -> None:
     path = _write(tmp_path, '<robot name="x"><joint name="j" type="revolute"/></robot>')
     with pytest.raises(URDFParseError, match="cannot read URDF"):
         load_arm(path)
+
+
+def test_passive_joint_with_stops(tmp_path: Path) -> None:
+    """A revolute passive joint has limits: the rest-to-rest swing (about -315 deg) breaks them."""
+    text = (
+        _rrr_text()
+        .replace('<joint name="joint3" type="continuous">', '<joint name="joint3" type="revolute">')
+        .replace(
+            '<limit effort="0" velocity="100"/>',
+            '<limit lower="-3.1" upper="3.1" effort="0" velocity="100"/>',
+        )
+    )
+    arm = load_arm(_write(tmp_path, text))
+    assert arm.upper_limits[2] == pytest.approx(3.1)
+    with pytest.raises(WorkspaceError, match=r"^at t = .*passive joint 'joint3' reaches"):
+        REST_TO_REST.plan(arm)
+    wide = load_arm(
+        _write(tmp_path, text.replace('lower="-3.1" upper="3.1"', 'lower="-8" upper="8"'))
+    )
+    q3 = REST_TO_REST.plan(wide).joints(np.linspace(0.0, 10.0, 501)).q[:, 2]
+    assert np.all((q3 >= -8.0) & (q3 <= 8.0)) and q3.min() < -6.0  # the swing is kept whole

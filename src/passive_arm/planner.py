@@ -25,7 +25,14 @@ from passive_arm.exceptions import (
 )
 from passive_arm.flat import LinkState, flat_outputs, gamma
 from passive_arm.model import Arm
-from passive_arm.trajectory import Plan, RawMotion, Reference, continuous_angles, select_branch
+from passive_arm.trajectory import (
+    Plan,
+    RawMotion,
+    Reference,
+    continuous_angles,
+    preferred_turn,
+    select_branch,
+)
 
 DEFAULT_XI: tuple[float, float] = (-0.1, -0.1)
 DEFAULT_ETA: tuple[float, float] = (0.0, 0.0)
@@ -99,7 +106,10 @@ def plan_motion(
         min_gamma=(t_min, sign * gamma_min),
         reference=None,
     )
-    return plan.with_reference(_reference(plan))
+    reference = _reference(plan)
+    plan = plan.with_reference(reference)
+    _check_passive_limits(plan, reference.times)
+    return plan
 
 
 def _pair(name: str, values: Sequence[float]) -> tuple[float, float]:
@@ -244,8 +254,23 @@ def _checked_motion(plan: Plan, t: np.ndarray) -> tuple[RawMotion, np.ndarray, n
 
 def _preferred_start(arm: Arm, k: int, value: float) -> float:
     """Representative of a revolute coordinate modulo 2 pi: inside the limits, nearest to 0."""
-    lo, hi = arm.lower_limits[k], arm.upper_limits[k]
-    candidates = value + 2.0 * math.pi * np.arange(-3, 4)
-    inside = candidates[(candidates >= lo - 1e-12) & (candidates <= hi + 1e-12)]
-    pool = inside if inside.size else candidates
-    return float(pool[np.argmin(np.abs(pool))])
+    return preferred_turn(value, arm.lower_limits[k], arm.upper_limits[k])
+
+
+def _check_passive_limits(plan: Plan, grid: np.ndarray) -> None:
+    """A passive joint with stops (revolute, not continuous) must stay between them."""
+    arm = plan.arm
+    lo, hi = arm.lower_limits[2], arm.upper_limits[2]
+    if not (np.isfinite(lo) or np.isfinite(hi)):
+        return
+    q3 = plan.joints(grid).q[:, 2]
+    outside = (q3 < lo - 1e-12) | (q3 > hi + 1e-12)
+    if outside.any():
+        k = int(np.argmax(outside))
+        link = plan.link(grid[k : k + 1])
+        raise WorkspaceError(
+            f"at t = {grid[k]:.4g} s",
+            (float(link.x[0]), float(link.y[0])),
+            f"the passive joint '{arm.joint_names[2]}' reaches {q3[k]:.4g}, outside its limits "
+            f"[{lo:.4g}, {hi:.4g}]",
+        )

@@ -159,13 +159,15 @@ class Plan:
         return JointMotion(q=q, qd=qd, qdd=qdd)
 
     def _passive_offset(self) -> float:
-        """Whole turns removed from q3 so that it starts in (-pi, pi] (its joint has no stop)."""
+        """Whole turns added to q3 so that it starts nearest to 0 (within its limits, if any)."""
         arm, ref = self.arm, self._ref()
         t1, t2, t3 = arm.twists
         q3_start = (
             ref.theta[0] - arm.theta_zero - t1.omega * ref.qa[0, 0] - t2.omega * ref.qa[0, 1]
         ) / t3.omega
-        return float(-_TWO_PI * np.round(q3_start / _TWO_PI))
+        return preferred_turn(float(q3_start), arm.lower_limits[2], arm.upper_limits[2]) - float(
+            q3_start
+        )
 
     def _align(self, t: ArrayLike, raw: Array, reference: Array) -> Array:
         ref = np.interp(np.asarray(t, dtype=float).reshape(-1), self._ref().times, reference)
@@ -200,3 +202,11 @@ def continuous_angles(raw: Array, start: float) -> Array:
     """Unwrap angles sampled finely along a motion, the first one shifted to equal ``start``."""
     out = np.asarray(np.unwrap(raw), dtype=np.float64)
     return np.asarray(out + _TWO_PI * np.round((start - out[0]) / _TWO_PI), dtype=np.float64)
+
+
+def preferred_turn(value: float, lower: float, upper: float) -> float:
+    """The angle value + 2 pi k within [lower, upper] nearest to 0 (nearest to 0 if none is)."""
+    candidates = value + _TWO_PI * np.arange(-4, 5)
+    inside = candidates[(candidates >= lower - 1e-12) & (candidates <= upper + 1e-12)]
+    pool = inside if inside.size else candidates
+    return float(pool[np.argmin(np.abs(pool))])
