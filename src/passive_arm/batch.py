@@ -90,7 +90,7 @@ def simulate_batch(
     period = per_sample * dt
     samples = round(t_end / period)
     threads = default_threads(runs * 10) if threads is None else threads
-    loop = _BatchLoop(arm, plan, Gains.from_poles([float(p) for p in np.ravel(poles)]).F, threads)
+    loop = _BatchLoop(arm, plan, Gains.from_poles([float(p) for p in np.ravel(poles)]), threads)
     loop.gamma_threshold, loop.hold_damping = gamma_threshold, hold_damping
 
     errors = np.empty((samples + 1, runs, 2))
@@ -117,7 +117,7 @@ def simulate_batch(
 class _BatchLoop:
     """The controller vectorized across runs, and the batched plant."""
 
-    def __init__(self, arm: Arm, plan: Plan, gains: Array, threads: int) -> None:
+    def __init__(self, arm: Arm, plan: Plan, gains: Gains, threads: int) -> None:
         self.arm, self.plan, self.gains, self.threads = arm, plan, gains, threads
         self.pool = arm.model_pool(threads)
         self.gamma_threshold = 1e-3
@@ -138,9 +138,7 @@ class _BatchLoop:
         state = np.column_stack([base, theta, base_velocity, thetad])
         flags = flat_outputs(state, xi, eta, arm.K, arm.gravity)
         desired = plan.flat(np.array([min(t, plan.duration)]))[0]
-        f3, f2, f1, f0 = self.gains
-        v = desired[4] + f3 * (desired[3] - flags[:, 3]) + f2 * (desired[2] - flags[:, 2])
-        v = v + f1 * (desired[1] - flags[:, 1]) + f0 * (desired[0] - flags[:, 0])
+        v = self.gains.auxiliary_input(desired, flags)
         gamma = xi - arm.K * thetad**2
         ok = gamma * plan.sign >= self.gamma_threshold
         if self._held is None:

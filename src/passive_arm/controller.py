@@ -59,6 +59,14 @@ class Gains:
         coefficients = np.poly(p)  # s^4 + f3 s^3 + f2 s^2 + f1 s + f0
         return cls(F=np.asarray(coefficients[1:], dtype=float))
 
+    def auxiliary_input(self, desired: Array, flags: Array) -> Array:
+        """v of eq. (14): desired CP derivatives 0..4 (5, 2) against measured 0..3 (..., 4, 2)."""
+        f3, f2, f1, f0 = self.F
+        v = desired[4] + f3 * (desired[3] - flags[..., 3, :]) + f2 * (desired[2] - flags[..., 2, :])
+        return np.asarray(
+            v + f1 * (desired[1] - flags[..., 1, :]) + f0 * (desired[0] - flags[..., 0, :])
+        )
+
 
 @dataclass(frozen=True)
 class ControlOutput:
@@ -135,9 +143,7 @@ class FlatTrackingController:
             return ControlOutput(tau, 0.0, 0.0, flags, desired, gam, zero, zero, m.link[5], mode)
         if mode != "track":
             raise ValueError(f"unknown mode '{mode}'; modes are 'track' and 'hold'")
-        f3, f2, f1, f0 = self.gains.F
-        v = desired[4] + f3 * (desired[3] - flags[3]) + f2 * (desired[2] - flags[2])
-        v = v + f1 * (desired[1] - flags[1]) + f0 * (desired[0] - flags[0])
+        v = self.gains.auxiliary_input(desired, flags)
         link = link_from_flat(np.vstack([flags, v]), arm.K, self.sign, arm.gravity)
         tau = torques_for_acceleration(m, link.base_acceleration).tau
         return ControlOutput(
