@@ -24,9 +24,9 @@ from numpy.typing import ArrayLike, NDArray
 from passive_arm import kinematics
 from passive_arm.controller import DEFAULT_POLES, Gains
 from passive_arm.dynamics import default_threads
-from passive_arm.exceptions import InvalidTimeStepError
 from passive_arm.flat import flat_outputs, link_from_flat
 from passive_arm.model import Arm
+from passive_arm.simulation import check_steps
 from passive_arm.trajectory import Plan
 
 Array = NDArray[np.float64]
@@ -79,14 +79,8 @@ def simulate_batch(
     eta = np.broadcast_to(np.asarray(eta0, dtype=float), (runs,)).copy()
     scale = np.broadcast_to(np.asarray(mass_scale, dtype=float), (runs,)).copy()
     t_end = plan.duration if t_end is None else float(t_end)
-    for what, value in (("dt", dt), ("control period", control_period), ("t_end", t_end)):
-        if not (np.isfinite(value) and value > 0.0):
-            raise InvalidTimeStepError(what, value)
+    check_steps(dt, t_end, control_period)
     per_sample = max(1, round(control_period / dt))
-    if control_period < dt * (1 - 1e-9):
-        raise InvalidTimeStepError(
-            f"control period (at least dt = {dt} s, a multiple of it)", control_period
-        )
     period = per_sample * dt
     samples = round(t_end / period)
     threads = default_threads(runs * 10) if threads is None else threads

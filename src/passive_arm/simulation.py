@@ -138,14 +138,7 @@ def simulate(
     ``progress`` is called with the fraction done, about a hundred times.
     """
     plant = plant or Plant()
-    _check_positive("dt", dt)
-    _check_positive("t_end", t_end)
-    if control_period is not None:
-        _check_positive("control period", control_period)
-        if control_period < dt * (1 - 1e-9):
-            raise InvalidTimeStepError(
-                f"control period (at least dt = {dt} s, a multiple of it)", control_period
-            )
+    check_steps(dt, t_end, control_period)
     if integrator not in ("rk4", "rk45"):
         raise ValueError(f"unknown integrator '{integrator}'; choose 'rk4' or 'rk45'")
     loop = _ClosedLoop(controller, plant)
@@ -226,8 +219,7 @@ def simulate_plant(
     ``torques`` returns the two actuated torques; the passive joint gets only the friction
     -``passive_friction`` * qd3. This is the plant of :func:`simulate`, for checks and experiments.
     """
-    _check_positive("dt", dt)
-    _check_positive("t_end", t_end)
+    check_steps(dt, t_end)
     plant = _ClosedLoop(None, Plant(arm=arm, passive_friction=passive_friction))
 
     def rates(t: float, state: Array) -> Array:
@@ -308,9 +300,16 @@ class _ClosedLoop:
         return np.asarray(base + self.arm.K * np.array([np.cos(theta), np.sin(theta)]))
 
 
-def _check_positive(what: str, value: float) -> None:
-    if not (np.isfinite(value) and value > 0.0):
-        raise InvalidTimeStepError(what, value)
+def check_steps(dt: float, t_end: float, control_period: float | None = None) -> None:
+    """Refuse a step, horizon or control period that is not a positive number of seconds, or a
+    control period shorter than the step."""
+    for what, value in (("dt", dt), ("t_end", t_end), ("control period", control_period)):
+        if value is not None and not (np.isfinite(value) and value > 0.0):
+            raise InvalidTimeStepError(what, value)
+    if control_period is not None and control_period < dt * (1 - 1e-9):
+        raise InvalidTimeStepError(
+            f"control period (at least dt = {dt} s, a multiple of it)", control_period
+        )
 
 
 def _compensator_step(

@@ -14,10 +14,10 @@ import numpy as np
 
 from passive_arm import kinematics
 from passive_arm.controller import DEFAULT_POLES, FlatTrackingController, Gains
-from passive_arm.exceptions import InitialStateError, InvalidTimeStepError, WorkspaceError
+from passive_arm.exceptions import InitialStateError, WorkspaceError
 from passive_arm.flat import LinkState, gamma
 from passive_arm.planner import CONDITIONING_THRESHOLD
-from passive_arm.simulation import Integrator, Plant, TrackingResult, simulate
+from passive_arm.simulation import Integrator, Plant, TrackingResult, check_steps, simulate
 from passive_arm.trajectory import Plan
 
 
@@ -74,8 +74,7 @@ def track(
     if not np.all(np.isfinite(values)):
         raise InitialStateError(f"the initial state must be finite numbers, got {values.tolist()}")
     t_end = plan.duration if t_end is None else t_end
-    if not (np.isfinite(t_end) and t_end > 0.0):
-        raise InvalidTimeStepError("t_end", t_end)
+    check_steps(dt, t_end, control_period)
     gains = Gains.from_poles(poles)
     q0, qd0 = initial_joints(plan, initial)
     xi_start = plan.xi[0] if xi0 is None else float(xi0)
