@@ -120,13 +120,18 @@ class Plan:
 
     def link(self, t: ArrayLike) -> LinkMotion:
         """Passive-link and compensator motion at times t, with theta continuous."""
-        flags = self.flat(t)
+        return self._flat_and_link(self._check_times(t))[1]
+
+    def _flat_and_link(self, times: Array) -> tuple[Array, LinkMotion]:
+        flags = self.flat(times)
         link = link_from_flat(flags, self.arm.K, self.sign, self.arm.gravity)
-        return dataclasses.replace(link, theta=self._align(t, link.theta, self._ref().theta))
+        theta = self._align(times, link.theta, self._ref().theta)
+        return flags, dataclasses.replace(link, theta=theta)
 
     def joints(self, t: ArrayLike) -> JointMotion:
         """Joint positions, velocities and accelerations (N, 3) by inverse kinematics."""
-        return self._joints(np.asarray(t, dtype=float).reshape(-1), self.link(t))
+        times = self._check_times(t)
+        return self._joints(times, self._flat_and_link(times)[1])
 
     def torques(self, t: ArrayLike) -> Array:
         """Joint torques (N, 3) [N m or N] along the plan by Pinocchio's RNEA."""
@@ -136,9 +141,7 @@ class Plan:
     def sample(self, t: ArrayLike) -> PlanSample:
         """Everything at times t [s] in [0, T]; see :class:`PlanSample`."""
         times = self._check_times(t)
-        flags = self.flat(times)
-        link = link_from_flat(flags, self.arm.K, self.sign, self.arm.gravity)
-        link = dataclasses.replace(link, theta=self._align(times, link.theta, self._ref().theta))
+        flags, link = self._flat_and_link(times)
         joints = self._joints(times, link)
         tau = inverse_dynamics(self.arm, joints.q, joints.qd, joints.qdd)
         return PlanSample(t=times, flat=flags, link=link, joints=joints, tau=tau)
