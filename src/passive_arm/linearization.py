@@ -53,20 +53,14 @@ def measure(arm: Arm, q: ArrayLike, qd: ArrayLike, data: pin.Data | None = None)
     joint_id = arm.passive_joint_id
     plane = arm.plane
     pin.forwardKinematics(model, data, config, velocity, np.zeros(model.nv))
-    placement = data.oMi[joint_id]
-    base = plane.to_plane(placement.translation)
-    com = plane.vector_to_plane(placement.rotation @ model.inertias[joint_id].lever)
-    twist = pin.getVelocity(model, data, joint_id, pin.LOCAL_WORLD_ALIGNED)
-    base_velocity = plane.vector_to_plane(twist.linear)
-    thetad = float(plane.rotation[:, 2] @ twist.angular)
+    base, theta = arm.pose_in(data)
+    base_velocity, thetad = arm.velocity_in(data)
     bias = pin.getClassicalAcceleration(model, data, joint_id, pin.LOCAL_WORLD_ALIGNED).linear
     pin.computeJointJacobians(model, data, config)
     J = pin.getJointJacobian(model, data, joint_id, pin.LOCAL_WORLD_ALIGNED)[:3]
     M = pin.crba(model, data, config)
     h = pin.nonLinearEffects(model, data, config, velocity)
-    link = np.array(
-        [base[0], base[1], np.arctan2(com[1], com[0]), base_velocity[0], base_velocity[1], thetad]
-    )
+    link = np.array([base[0], base[1], theta, base_velocity[0], base_velocity[1], thetad])
     return Measurement(
         link=link,
         J=plane.vector_to_plane(np.asarray(J).T).T,

@@ -156,18 +156,25 @@ class Arm:
         theta is the angle of the line from the passive joint to the passive link's centre of mass,
         in (-pi, pi].
         """
-        joint_id = self.passive_joint_id
         pin.forwardKinematics(self.model, self._data, self.configuration(q))
-        placement = self._data.oMi[joint_id]
+        return self.pose_in(self._data)
+
+    def link_velocity(self, q: ArrayLike, qd: ArrayLike) -> tuple[NDArray[np.float64], float]:
+        """Link-3 base velocity (xd, yd) [m/s] and angular rate thetad [rad/s], by Pinocchio."""
+        pin.forwardKinematics(self.model, self._data, self.configuration(q), np.asarray(qd, float))
+        return self.velocity_in(self._data)
+
+    def pose_in(self, data: pin.Data) -> tuple[NDArray[np.float64], float]:
+        """Link-3 base position and theta from ``data`` after Pinocchio's forward kinematics."""
+        joint_id = self.passive_joint_id
+        placement = data.oMi[joint_id]
         base = self.plane.to_plane(placement.translation)
         com = self.plane.vector_to_plane(placement.rotation @ self.model.inertias[joint_id].lever)
         return base, float(np.arctan2(com[1], com[0]))
 
-    def link_velocity(self, q: ArrayLike, qd: ArrayLike) -> tuple[NDArray[np.float64], float]:
-        """Link-3 base velocity (xd, yd) [m/s] and angular rate thetad [rad/s], by Pinocchio."""
-        joint_id = self.passive_joint_id
-        pin.forwardKinematics(self.model, self._data, self.configuration(q), np.asarray(qd, float))
-        twist = pin.getVelocity(self.model, self._data, joint_id, pin.LOCAL_WORLD_ALIGNED)
+    def velocity_in(self, data: pin.Data) -> tuple[NDArray[np.float64], float]:
+        """Link-3 base velocity and thetad from ``data`` after forward kinematics with qd."""
+        twist = pin.getVelocity(self.model, data, self.passive_joint_id, pin.LOCAL_WORLD_ALIGNED)
         normal = self.plane.rotation[:, 2]
         return self.plane.vector_to_plane(twist.linear), float(normal @ twist.angular)
 
