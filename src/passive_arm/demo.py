@@ -60,11 +60,10 @@ def run_demo(
     arm = load_arm(robot)
     say(f"loaded '{robot}' ({arm.kind}, K = {arm.K:.4g} m) from {arm.urdf_path}")
     csv_files, figures, summaries = [], [], []
-    samples_of = {}
+    samples_of, plans_of = {}, {}
     for task in (REST_TO_REST, MOTION_TO_REST):
-        plan = task.plan(arm)
-        sample = plan.sample(plan.times(samples))
-        samples_of[task.name] = sample
+        plan = plans_of[task.name] = task.plan(arm)
+        sample = samples_of[task.name] = plan.sample(plan.times(samples))
         csv_files.append(write_plan_csv(sample, out / f"{task.name}.csv"))
         summary = summarize(plan, sample)
         summaries.append((task.name, summary))
@@ -89,7 +88,7 @@ def run_demo(
         figures.append(path)
         say(f"wrote {path}")
 
-    plan = REST_TO_REST.plan(arm)
+    plan = plans_of[REST_TO_REST.name]
     start = TRACKING_START
     say(
         f"tracking the rest-to-rest plan from ({start.x:g} m, {start.y:g} m, "

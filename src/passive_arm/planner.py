@@ -221,7 +221,8 @@ def _reference(plan: Plan) -> Reference:
     qa = qa.copy()
     for k in range(2):
         if arm.joint_types[k] == "R":
-            qa[:, k] = continuous_angles(qa[:, k], _preferred_start(arm, k, qa[0, k]))
+            start = preferred_turn(qa[0, k], arm.lower_limits[k], arm.upper_limits[k])
+            qa[:, k] = continuous_angles(qa[:, k], start)
     outside = (qa < arm.lower_limits[:2] - 1e-12) | (qa > arm.upper_limits[:2] + 1e-12)
     if outside.any():
         i, k = np.argwhere(outside)[0]
@@ -250,11 +251,6 @@ def _checked_motion(plan: Plan, t: np.ndarray) -> tuple[RawMotion, np.ndarray, n
         k = int(np.argmax(bad))
         raise ArmSingularityError(f"at t = {t[k]:.4g} s", points[k], float(conditioning[k]))
     return raw, qa, points
-
-
-def _preferred_start(arm: Arm, k: int, value: float) -> float:
-    """Representative of a revolute coordinate modulo 2 pi: inside the limits, nearest to 0."""
-    return preferred_turn(value, arm.lower_limits[k], arm.upper_limits[k])
 
 
 def _check_passive_limits(plan: Plan, grid: np.ndarray) -> None:

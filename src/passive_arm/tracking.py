@@ -18,7 +18,7 @@ from passive_arm.exceptions import InitialStateError, WorkspaceError
 from passive_arm.flat import LinkState, gamma
 from passive_arm.planner import CONDITIONING_THRESHOLD
 from passive_arm.simulation import Integrator, Plant, TrackingResult, check_steps, simulate
-from passive_arm.trajectory import Plan
+from passive_arm.trajectory import Plan, preferred_turn, select_branch
 
 
 def initial_joints(plan: Plan, initial: LinkState) -> tuple[np.ndarray, np.ndarray]:
@@ -28,25 +28,22 @@ def initial_joints(plan: Plan, initial: LinkState) -> tuple[np.ndarray, np.ndarr
     ik = kinematics.solve_positions(arm, point[None])
     if not ik.reachable[0]:
         raise WorkspaceError("initial state", point, "beyond the reach of the actuated joints")
-    try:
-        q = kinematics.joint_positions(arm, initial.x, initial.y, initial.theta, plan.branch)
-    except ValueError:
+    if plan.branch not in np.sign(ik.det[:, 0]):
         raise WorkspaceError(
             "initial state", point, f"not reachable on the plan's branch {plan.branch:+d}"
-        ) from None
+        )
+    qa, conditioning = select_branch(ik, plan.branch)
     lower, upper = arm.lower_limits[:2], arm.upper_limits[:2]
-    if np.any(q[:2] < lower - 1e-12) or np.any(q[:2] > upper + 1e-12):
-        raise WorkspaceError("initial state", point, f"joints {q[:2]} outside their limits")
-    J = kinematics.jacobian(arm, q[None, :2])
-    conditioning = abs(np.linalg.det(J[0])) / np.prod(np.linalg.norm(J[0], axis=0))
-    if conditioning < CONDITIONING_THRESHOLD:
+    if np.any(qa[0] < lower - 1e-12) or np.any(qa[0] > upper + 1e-12):
+        raise WorkspaceError("initial state", point, f"joints {qa[0]} outside their limits")
+    if conditioning[0] < CONDITIONING_THRESHOLD:
         raise WorkspaceError("initial state", point, "the arm is at a kinematic singularity")
-    qda, _ = kinematics.actuated_rates(
-        arm, q[None, :2], np.array([[initial.xd, initial.yd]]), np.zeros((1, 2))
-    )
-    t1, t2, t3 = arm.twists
-    qd3 = (initial.thetad - t1.omega * qda[0, 0] - t2.omega * qda[0, 1]) / t3.omega
-    return q, np.array([qda[0, 0], qda[0, 1], qd3])
+    q, qd, _ = kinematics.joint_motion(
+        arm, qa, np.array([[initial.xd, initial.yd]]), np.zeros((1, 2)),
+        np.array([initial.theta]), np.array([initial.thetad]), np.zeros(1),
+    )  # fmt: skip
+    q[0, 2] = preferred_turn(float(q[0, 2]), arm.lower_limits[2], arm.upper_limits[2])
+    return q[0], qd[0]
 
 
 def track(
