@@ -201,12 +201,15 @@ def _wrap_revolute(arm: Arm, qa: Array) -> Array:
     return wrapped
 
 
-def actuated_rates(arm: Arm, qa: Array, pd: Array, pdd: Array) -> tuple[Array, Array]:
+def actuated_rates(
+    arm: Arm, qa: Array, pd: Array, pdd: Array, p: Array | None = None
+) -> tuple[Array, Array]:
     """Actuated joint velocities and accelerations (N, 2) from base velocity and acceleration.
 
-    qd = J^-1 pd and qdd = J^-1 (pdd - Jdot qd), with J from :func:`jacobian`.
+    qd = J^-1 pd and qdd = J^-1 (pdd - Jdot qd), with J from :func:`jacobian`; ``p``, the base
+    positions at qa, saves their computation when known.
     """
-    p = base_position(arm, qa)
+    p = base_position(arm, qa) if p is None else p
     col1, col2 = _columns(arm, qa[..., 0], p)
     det = _cross(col1, col2)[..., None]
 
@@ -228,13 +231,15 @@ def joint_motion(
     theta: Array,
     thetad: Array,
     thetadd: Array,
+    p: Array | None = None,
 ) -> tuple[Array, Array, Array]:
     """Joint coordinates, velocities and accelerations (N, 3) of a passive-link motion.
 
-    ``qa`` (N, 2) are the actuated coordinates already solved for the base positions, ``pd`` and
-    ``pdd`` the base velocity and acceleration, theta and its rates the link's angle [rad].
+    ``qa`` (N, 2) are the actuated coordinates already solved for the base positions ``p``
+    (computed when not given), ``pd`` and ``pdd`` the base velocity and acceleration, theta and
+    its rates the link's angle [rad].
     """
-    qda, qdda = actuated_rates(arm, qa, pd, pdd)
+    qda, qdda = actuated_rates(arm, qa, pd, pdd, p)
     t1, t2, t3 = arm.twists
     q3 = (theta - arm.theta_zero - t1.omega * qa[:, 0] - t2.omega * qa[:, 1]) / t3.omega
     qd3 = (thetad - t1.omega * qda[:, 0] - t2.omega * qda[:, 1]) / t3.omega
