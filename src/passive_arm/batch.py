@@ -143,11 +143,7 @@ class _BatchLoop:
             np.concatenate([flags, v[:, None]], axis=1), arm.K, plan.sign, arm.gravity
         )
         a = np.where(track[:, None], link.base_acceleration, -self.hold_damping * base_velocity)
-        bias = kinematics.bias_acceleration(arm, qa, qda, base)
-        rhs = a - bias
-        det = kinematics._cross(col1, col2)
-        qdda = np.column_stack([kinematics._cross(rhs, col2), kinematics._cross(col1, rhs)])
-        qdda /= det[:, None]
+        _, qdda = kinematics.actuated_rates(arm, qa, base_velocity, a, base)
         config = arm.configuration(q).T
         zero = np.column_stack([qdda, np.zeros(len(q))])
         unit = np.column_stack([qdda, np.ones(len(q))])
