@@ -125,8 +125,7 @@ class _BatchLoop:
         arm, plan = self.arm, self.plan
         qa, qda = q[:, :2], qd[:, :2]
         base = kinematics.base_position(arm, qa)
-        col1, col2 = kinematics._columns(arm, qa[:, 0], base)
-        base_velocity = col1 * qda[:, 0:1] + col2 * qda[:, 1:2]
+        base_velocity = np.einsum("nij,nj->ni", kinematics.jacobian(arm, qa, base), qda)
         theta = kinematics.link_angle(arm, q)
         thetad = kinematics.link_rate(arm, qd)
         state = np.column_stack([base, theta, base_velocity, thetad])

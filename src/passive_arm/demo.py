@@ -10,6 +10,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
+from matplotlib.figure import Figure
+
 from passive_arm import plots
 from passive_arm.exceptions import OutputPathError
 from passive_arm.export import write_plan_csv
@@ -83,10 +85,7 @@ def run_demo(
             fig = plots.joint_angles(sample, arm.joint_names, title)
         else:
             fig = plots.torques(sample, arm.joint_names, title)
-        path = out / f"fig{number:02d}_{task.name}_{kind}.png"
-        fig.savefig(path, dpi=110)
-        figures.append(path)
-        say(f"wrote {path}")
+        figures.append(_save(fig, out / f"fig{number:02d}_{task.name}_{kind}.png", say))
 
     plan = plans_of[REST_TO_REST.name]
     start = TRACKING_START
@@ -106,10 +105,7 @@ def run_demo(
         (13, "cp_error", plots.cp_error(result, "CP tracking error (poles at -2)")),
     )
     for number, kind, fig in tracking_figures:
-        path = out / f"fig{number:02d}_tracking_{kind}.png"
-        fig.savefig(path, dpi=110)
-        figures.append(path)
-        say(f"wrote {path}")
+        figures.append(_save(fig, out / f"fig{number:02d}_tracking_{kind}.png", say))
     return DemoResult(tuple(csv_files), tuple(figures), tuple(summaries), result)
 
 
@@ -160,11 +156,14 @@ def run_ur5_demo(
             ("link3", plots.link_motion(sample, arm.K, f"{task.name}: passive link (wrist)")),
             ("torques", plots.torques(sample, arm.joint_names, f"{task.name}: torques")),
         ):
-            path = out / f"{task.name}_{kind}.png"
-            fig.savefig(path, dpi=110)
-            figures.append(path)
-            say(f"wrote {path}")
+            figures.append(_save(fig, out / f"{task.name}_{kind}.png", say))
     return DemoResult(tuple(csv_files), tuple(figures), tuple(summaries), None)
+
+
+def _save(fig: Figure, path: Path, say: Callable[[str], None]) -> Path:
+    fig.savefig(path, dpi=110)
+    say(f"wrote {path}")
+    return path
 
 
 def _output_folder(out: str | Path) -> Path:
