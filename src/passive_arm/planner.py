@@ -81,9 +81,9 @@ def plan_motion(
         raise CompensatorSignError(gamma_s, gamma_g)
     sign = 1.0 if gamma_s > 0.0 else -1.0
 
-    for where, state in (("start", start), ("goal", goal)):
-        _check_reachable(arm, where, np.array([state.x, state.y]))
-    branch = _choose_branch(arm, np.array([start.x, start.y]), branch)
+    start_ik = _check_reachable(arm, "start", np.array([start.x, start.y]))
+    _check_reachable(arm, "goal", np.array([goal.x, goal.y]))
+    branch = _choose_branch(arm, start_ik, np.array([start.x, start.y]), branch)
 
     flags_s = flat_outputs(start.as_array(), xi_s, eta_s, arm.K, arm.gravity)
     flags_g = flat_outputs(goal.as_array(), xi_g, eta_g, arm.K, arm.gravity)
@@ -125,7 +125,8 @@ def _check_finite(what: str, values: np.ndarray) -> None:
         raise NonFiniteInputError(what, values.tolist())
 
 
-def _check_reachable(arm: Arm, where: str, point: np.ndarray) -> None:
+def _check_reachable(arm: Arm, where: str, point: np.ndarray) -> kinematics.InverseKinematics:
+    """The actuated pair's solutions at ``point``, refused if none is usable."""
     ik = kinematics.solve_positions(arm, point[None])
     if not ik.reachable[0]:
         raise WorkspaceError(where, point, "beyond the reach of the actuated joints")
@@ -134,6 +135,7 @@ def _check_reachable(arm: Arm, where: str, point: np.ndarray) -> None:
         raise WorkspaceError(where, point, _limit_reason(arm, ik.candidates[0, 0]))
     if ik.conditioning[within, 0].max() < CONDITIONING_THRESHOLD:
         raise ArmSingularityError(where, point, float(ik.conditioning[:, 0].max()))
+    return ik
 
 
 def _within_limits(arm: Arm, qa: np.ndarray) -> np.ndarray:
@@ -156,8 +158,10 @@ def _limit_reason(arm: Arm, qa: np.ndarray) -> str:
     return "no solution of the actuated pair lies within the joint limits"
 
 
-def _choose_branch(arm: Arm, point: np.ndarray, branch: int | None) -> int:
-    ik = kinematics.solve_positions(arm, point[None])
+def _choose_branch(
+    arm: Arm, ik: kinematics.InverseKinematics, point: np.ndarray, branch: int | None
+) -> int:
+    """The branch (sign of det J_a) at the start: the given one if usable, else +1, else -1."""
     signs = np.sign(ik.det[:, 0])
     within = _within_limits(arm, ik.candidates[:, 0])
     if branch is not None:
