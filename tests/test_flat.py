@@ -2,12 +2,23 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from passive_arm.flat import flat_outputs, fourth_derivative, gamma, gamma_from_flat, link_from_flat
+from passive_arm.flat import (
+    MATH_TRIG,
+    cp_derivatives,
+    flat_outputs,
+    fourth_derivative,
+    gamma,
+    gamma_from_flat,
+    link_components,
+    link_from_flat,
+)
 
 K = 2.0 / 3.0
 finite = st.floats(-2.0, 2.0)
@@ -58,3 +69,22 @@ def test_base_acceleration_is_eq_6() -> None:
     # the passive link's equation (3) holds: K thetadd = s a_x - c a_y
     a = link.base_acceleration
     assert K * link.thetadd == pytest.approx(s * a[0] - c * a[1])
+
+
+@settings(max_examples=50, deadline=None)
+@given(state=states, xi=st.floats(-3.0, -0.2), eta=finite, v=st.tuples(finite, finite))
+def test_float_formulas_equal_the_array_ones(state, xi, eta, v) -> None:  # type: ignore[no-untyped-def]
+    """The controller runs the component formulas on floats with the math module: same numbers."""
+    g = (0.3, -9.81)
+    flags = flat_outputs(state, xi, eta, 0.7, g)
+    x, y, theta, xd, yd, thetad = state.tolist()
+    c, s = math.cos(theta), math.sin(theta)
+    values = cp_derivatives(x, y, c, s, xd, yd, thetad, xi, eta, 0.7, *g)
+    assert np.allclose(np.reshape(values, (4, 2)), flags, rtol=1e-13, atol=1e-13)
+    full = np.vstack([flags, v])
+    sign = float(np.sign(xi - 0.7 * thetad**2))  # gamma < 0 here: xi < 0
+    link = link_from_flat(full, 0.7, sign, g)
+    floats = link_components(full.ravel().tolist(), 0.7, sign, *g, MATH_TRIG)
+    arrays = [link.x, link.y, link.theta, link.xd, link.yd, link.thetad, link.xi, link.eta,
+              link.gamma, link.alpha1, link.alpha2, *link.base_acceleration]  # fmt: skip
+    assert np.allclose(floats, arrays, rtol=1e-12, atol=1e-12)

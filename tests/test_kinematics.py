@@ -72,3 +72,14 @@ def test_rates_invert_the_jacobian(arms) -> None:  # type: ignore[no-untyped-def
         pdd = np.einsum("nij,nj->ni", J, qdda) + kin.bias_acceleration(arm, qa, qda)
         got_qd, got_qdd = kin.actuated_rates(arm, qa, pd, pdd)
         assert np.allclose(got_qd, qda) and np.allclose(got_qdd, qdda)
+
+
+@pytest.mark.parametrize("name", BUNDLED_ROBOTS)
+def test_centre_of_percussion_from_frame_kinematics(arms, name) -> None:  # type: ignore[no-untyped-def]
+    """cp_position: the point at K from the passive joint towards the link's centre of mass."""
+    arm = arms[name]
+    q = np.random.default_rng(2).uniform(-1.0, 1.0, (5, 3))
+    for k in range(len(q)):
+        base, theta = arm.link_pose(q[k])
+        want = base + arm.K * np.array([np.cos(theta), np.sin(theta)])
+        assert np.allclose(kin.cp_position(arm, q[k : k + 1])[0], want, atol=1e-12)

@@ -10,7 +10,8 @@ from hypothesis import strategies as st
 
 from passive_arm import BUNDLED_ROBOTS, forward_dynamics, linearizing_torques
 from passive_arm import kinematics as kin
-from passive_arm.linearization import base_jacobian
+from passive_arm.linearization import base_jacobian, measure
+from passive_arm.ur5 import load_ur5_subarm
 
 triple = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).map(np.array)
 pair = st.lists(st.floats(-5.0, 5.0), min_size=2, max_size=2).map(np.array)
@@ -65,3 +66,23 @@ def test_rrr_matches_the_paper_schur_complement(rrr) -> None:  # type: ignore[no
         assert c[2] == pytest.approx(0.0, abs=1e-12), "third Coriolis component vanishes"
         # F = c_a + B_a-hat a, with B_a-hat the Schur complement of b33 (Section 2.1)
         assert np.allclose(F, c[:2] + B_hat @ a, atol=1e-9)
+
+
+@pytest.mark.parametrize("name", [*BUNDLED_ROBOTS, "ur5"])
+def test_one_pinocchio_pass_equals_the_separate_calls(arms, name) -> None:  # type: ignore[no-untyped-def]
+    """measure() (one computeAllTerms pass, plane by SE3) against frame kinematics, the PoE
+    Jacobian, CRBA and RNEA called one by one; the UR5 sub-arm's plane is not the world's xy."""
+    arm = load_ur5_subarm(gravity=True) if name == "ur5" else arms[name]
+    rng = np.random.default_rng(3)
+    for _ in range(5):
+        q, qd = rng.uniform(-1.0, 1.0, 3) + np.array([0.3, 0.6, 0.0]), rng.normal(size=3)
+        m = measure(arm, q, qd)
+        base, theta = arm.link_pose(q)
+        velocity, thetad = arm.link_velocity(q, qd)
+        assert np.allclose(m.link[:2], base, atol=1e-12)
+        assert np.exp(1j * m.link[2]) == pytest.approx(np.exp(1j * theta), abs=1e-12)
+        assert np.allclose(m.link[3:], [*velocity, thetad], atol=1e-12)
+        assert np.allclose(m.J[:, :2], kin.jacobian(arm, q[None, :2])[0], atol=1e-12)
+        assert np.allclose(m.bias, kin.bias_acceleration(arm, q[None, :2], qd[None, :2])[0])
+        assert np.allclose(m.M, arm.mass_matrix(q), atol=1e-12)
+        assert np.allclose(m.h, arm.nonlinear_effects(q, qd), atol=1e-12)

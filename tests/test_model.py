@@ -130,3 +130,14 @@ def test_axes_not_parallel(tmp_path: Path) -> None:
     path.write_text(text.replace('<axis xyz="0 0 1"/>', '<axis xyz="0 1 0"/>', 1))
     with pytest.raises(ArmStructureError, match="not parallel to the passive joint's axis"):
         load_arm(path)
+
+
+@pytest.mark.parametrize("name", BUNDLED_ROBOTS)
+def test_one_state_configuration_equals_the_vectorized_one(arms, name) -> None:  # type: ignore[no-untyped-def]
+    arm = arms[name]
+    q = np.random.default_rng(1).uniform(-3.0, 3.0, (4, 3))
+    rows = arm.configuration(q)
+    for k in range(len(q)):
+        assert np.array_equal(arm.configuration(q[k]), rows[k])
+        assert np.array_equal(arm.configuration(q[k].tolist()), rows[k])
+        assert np.array_equal(arm.configuration_of(*q[k].tolist()), rows[k])

@@ -123,6 +123,10 @@ def test_evaluation_does_not_depend_on_the_sampling(rrr) -> None:  # type: ignor
         assert np.allclose(alone.joints.q[0], together.joints.q[k])
         assert alone.link.theta[0] == pytest.approx(together.link.theta[k])
         assert np.allclose(alone.tau[0], together.tau[k])
+        assert np.allclose(plan.flat_at(tk), together.flat[k], rtol=1e-12, atol=1e-12)
+    # the controller's one-time reference is held at the ends outside [0, T]
+    assert np.array_equal(plan.flat_at(-1.0), plan.flat_at(0.0))
+    assert np.array_equal(plan.flat_at(plan.duration + 3.0), plan.flat_at(plan.duration))
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)

@@ -28,3 +28,14 @@ def test_fourth_derivative_is_the_papers_open_loop_command() -> None:
     lam = t / T
     v = (840 * a[7] * lam**3 + 360 * a[6] * lam**2 + 120 * a[5] * lam + 24 * a[4]) / T**4
     assert np.allclose(polynomial.evaluate(a, t, T, 5)[:, 4], v)
+
+
+@settings(max_examples=50, deadline=None)
+@given(a=st.lists(st.floats(-3.0, 3.0), min_size=8, max_size=8), duration=st.floats(0.5, 20.0))
+def test_derivatives_match_numpys_polynomial(a, duration) -> None:  # type: ignore[no-untyped-def]
+    """evaluate (one product with the derivative table) against numpy's Polynomial.deriv."""
+    p = np.polynomial.Polynomial(np.array(a) / duration ** np.arange(8))  # in t, not lambda
+    t = np.linspace(0.0, duration, 7)
+    got = polynomial.evaluate(a, t, duration, 5)
+    want = np.stack([p.deriv(k)(t) for k in range(5)], axis=1)
+    assert np.allclose(got, want, rtol=1e-10, atol=1e-10 * np.abs(want).max())

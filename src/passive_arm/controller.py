@@ -8,16 +8,18 @@ and velocities it computes the CP derivatives by Pinocchio's forward kinematics 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from passive_arm.exceptions import InvalidGainsError
-from passive_arm.flat import flat_outputs, link_from_flat
-from passive_arm.linearization import measure, torques_for_acceleration
+from passive_arm.exceptions import InvalidGainsError, NonFiniteInputError
+from passive_arm.flat import MATH_TRIG, Real, cp_derivatives, flat_outputs, link_components
+from passive_arm.linearization import measure, measured_values, partial_linearization
 from passive_arm.model import Arm
 
 Array = NDArray[np.float64]
@@ -26,12 +28,15 @@ DEFAULT_POLES: tuple[float, float, float, float] = (-2.0, -2.0, -2.0, -2.0)
 
 
 class FlatReference(Protocol):
-    """Anything that gives the desired CP and its derivatives 0..4, like a planned trajectory."""
+    """Anything that gives the desired CP and its derivatives 0..4, like a planned trajectory:
+    ``flat`` at an array of times, ``flat_at`` at one time (clamped to [0, T])."""
 
     @property
     def duration(self) -> float: ...
 
     def flat(self, t: ArrayLike, orders: int = 5) -> Array: ...
+
+    def flat_at(self, t: float) -> Array: ...
 
 
 @dataclass(frozen=True)
@@ -59,12 +64,29 @@ class Gains:
         coefficients = np.poly(p)  # s^4 + f3 s^3 + f2 s^2 + f1 s + f0
         return cls(F=np.asarray(coefficients[1:], dtype=float))
 
+    def law(self, desired: Sequence[Real], measured: Sequence[Real]) -> Real:
+        """Eq. (14) for one coordinate: desired derivatives 0..4 against measured 0..3.
+
+        Floats or arrays alike (the single controller and the batch use it).
+        """
+        f3, f2, f1, f0 = self._coefficients
+        d0, d1, d2, d3, d4 = desired
+        y0, y1, y2, y3 = measured
+        return d4 + f3 * (d3 - y3) + f2 * (d2 - y2) + f1 * (d1 - y1) + f0 * (d0 - y0)
+
+    @cached_property
+    def _coefficients(self) -> tuple[float, float, float, float]:
+        f3, f2, f1, f0 = self.F.tolist()
+        return f3, f2, f1, f0
+
     def auxiliary_input(self, desired: Array, flags: Array) -> Array:
         """v of eq. (14): desired CP derivatives 0..4 (5, 2) against measured 0..3 (..., 4, 2)."""
-        f3, f2, f1, f0 = self.F
-        v = desired[4] + f3 * (desired[3] - flags[..., 3, :]) + f2 * (desired[2] - flags[..., 2, :])
-        return np.asarray(
-            v + f1 * (desired[1] - flags[..., 1, :]) + f0 * (desired[0] - flags[..., 0, :])
+        return np.stack(
+            [
+                self.law([desired[k, i] for k in range(5)], [flags[..., k, i] for k in range(4)])
+                for i in range(2)
+            ],
+            axis=-1,
         )
 
 
@@ -119,6 +141,7 @@ class FlatTrackingController:
         self.gamma_threshold = float(gamma_threshold)
         self.hold_damping = float(hold_damping)
         self._data = arm.model.createData()
+        self._gravity = (float(arm.gravity[0]), float(arm.gravity[1]))
 
     def measured_flags(self, q: ArrayLike, qd: ArrayLike, xi: float, eta: float) -> Array:
         """CP derivatives 0..3 (4, 2) from joint measurements by Pinocchio's frame kinematics."""
@@ -128,33 +151,49 @@ class FlatTrackingController:
     def __call__(
         self, t: float, q: ArrayLike, qd: ArrayLike, xi: float, eta: float, mode: str = "track"
     ) -> ControlOutput:
-        """Torques and compensator rates at time t [s] for the measured state."""
-        arm = self.arm
-        m = measure(arm, q, qd, self._data)
-        flags = flat_outputs(m.link, xi, eta, arm.K, arm.gravity)
-        desired = self.reference.flat(np.array([min(max(t, 0.0), self.reference.duration)]))[0]
-        gam = float(xi - arm.K * m.link[5] ** 2)
+        """Torques and compensator rates at time t [s] for the measured state.
+
+        Runs on plain floats after one Pinocchio pass (``computeAllTerms``): a call costs tens of
+        microseconds, so that a simulation at 1 kHz runs many times faster than real time.
+        """
+        if mode not in ("track", "hold"):
+            raise ValueError(f"unknown mode '{mode}'; modes are 'track' and 'hold'")
+        arm, K, (gx, gy) = self.arm, self.arm.K, self._gravity
+        values = measured_values(arm, q, qd, self._data)
+        xi, eta = float(xi), float(eta)
+        if not math.isfinite(sum(values) + xi + eta):
+            raise NonFiniteInputError("the measured state and the compensator state", values[:6])
+        x, y, theta, xd, yd, thetad = values[:6]
+        flags = cp_derivatives(
+            x, y, math.cos(theta), math.sin(theta), xd, yd, thetad, xi, eta, K, gx, gy
+        )
+        desired = self.reference.flat_at(t)
+        flag_rows = np.array(flags).reshape(4, 2)
+        gam = xi - K * thetad * thetad
         if mode == "track" and gam * self.sign < self.gamma_threshold:
             mode = "hold"  # the singularity: never divide by a tiny gamma
         if mode == "hold":
-            a = -self.hold_damping * m.link[3:5]
-            tau = torques_for_acceleration(m, a).tau
+            tau1, tau2, *_ = partial_linearization(
+                values, -self.hold_damping * xd, -self.hold_damping * yd
+            )
             zero = np.zeros(2)
-            return ControlOutput(tau, 0.0, 0.0, flags, desired, gam, zero, zero, m.link[5], mode)
-        if mode != "track":
-            raise ValueError(f"unknown mode '{mode}'; modes are 'track' and 'hold'")
-        v = self.gains.auxiliary_input(desired, flags)
-        link = link_from_flat(np.vstack([flags, v]), arm.K, self.sign, arm.gravity)
-        tau = torques_for_acceleration(m, link.base_acceleration).tau
+            tau = np.array([tau1, tau2])
+            return ControlOutput(tau, 0.0, 0.0, flag_rows, desired, gam, zero, zero, thetad, mode)
+        dx, dy = desired.T.tolist()
+        v = (self.gains.law(dx, flags[0::2]), self.gains.law(dy, flags[1::2]))
+        *_, thetad_flat, _, eta_flat, _, alpha1, alpha2, ax, ay = link_components(
+            (*flags, *v), K, self.sign, gx, gy, MATH_TRIG
+        )
+        tau1, tau2, *_ = partial_linearization(values, ax, ay)
         return ControlOutput(
-            tau=tau,
-            xid=float(link.xid),
-            etad=float(link.alpha1),
-            flags=flags,
+            tau=np.array([tau1, tau2]),
+            xid=eta_flat - 2.0 * thetad_flat * alpha2,
+            etad=alpha1,
+            flags=flag_rows,
             reference=desired,
             gamma=gam,
-            v=v,
-            alpha=np.array([float(link.alpha1), float(link.alpha2)]),
-            thetad=float(m.link[5]),
+            v=np.array(v),
+            alpha=np.array([alpha1, alpha2]),
+            thetad=thetad,
             mode=mode,
         )

@@ -8,19 +8,25 @@ the CP derivatives up to the third are equivalent away from the singularity gamm
 * :func:`link_from_flat` is the inverse map of Section 3 (with the errata of NOTES.md, points 2
   and 3), which also gives theta_ddot and the base acceleration from the fourth derivative.
 
-All functions are vectorized: leading axes are samples. ``gravity`` is the in-plane gravity vector
+All functions are vectorized: leading axes are samples. The formulas themselves are written once,
+component by component (:func:`cp_derivatives`, :func:`link_components`), so that the controller
+can run them on plain floats at every control step. ``gravity`` is the in-plane gravity vector
 [m/s^2]; with gravity the CP obeys ``y_ddot - g = gamma (cos theta, sin theta)`` (NOTES.md, "Beyond
 the paper"), so a zero vector gives the paper's horizontal case.
 """
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any, NamedTuple, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 Array = NDArray[np.float64]
+Real = TypeVar("Real", float, Array)
 
 
 @dataclass(frozen=True)
@@ -72,6 +78,23 @@ def gamma(xi: ArrayLike, thetad: ArrayLike, K: float) -> Array:
     return np.asarray(np.asarray(xi) - K * np.asarray(thetad) ** 2)
 
 
+def cp_derivatives(
+    x: Real, y: Real, c: Real, s: Real, xd: Real, yd: Real, thetad: Real,
+    xi: Real, eta: Real, K: float, gx: float = 0.0, gy: float = 0.0,
+) -> tuple[Real, ...]:  # fmt: skip
+    """Eqs. (4), (5), (8), (11) component by component, for floats or arrays alike.
+
+    (c, s) = (cos theta, sin theta); returns the x and y components of y, y_dot, y_ddot, y^(3).
+    """
+    g = xi - K * thetad * thetad
+    return (
+        x + K * c, y + K * s,
+        xd - K * thetad * s, yd + K * thetad * c,
+        g * c + gx, g * s + gy,
+        eta * c - g * thetad * s, eta * s + g * thetad * c,
+    )  # fmt: skip
+
+
 def flat_outputs(
     state: ArrayLike, xi: ArrayLike, eta: ArrayLike, K: float, gravity: ArrayLike = (0.0, 0.0)
 ) -> Array:
@@ -79,22 +102,58 @@ def flat_outputs(
 
     ``state`` (..., 6) is (x, y, theta, xd, yd, thetad); eqs. (4), (5), (8) and (11).
     """
-    s = np.asarray(state, dtype=float)
-    theta, thetad = s[..., 2], s[..., 5]
-    e = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
-    n = np.stack([-np.sin(theta), np.cos(theta)], axis=-1)
-    g = gamma(xi, thetad, K)[..., None]
-    y0 = s[..., 0:2] + K * e
-    y1 = s[..., 3:5] + K * thetad[..., None] * n
-    y2 = g * e + np.asarray(gravity, dtype=float)
-    y3 = np.asarray(eta, dtype=float)[..., None] * e + g * thetad[..., None] * n
-    return np.stack([y0, y1, y2, y3], axis=-2)
+    x, y, theta, xd, yd, thetad = np.moveaxis(np.asarray(state, dtype=float), -1, 0)
+    gx, gy = np.asarray(gravity, dtype=float)
+    values = cp_derivatives(
+        x, y, np.cos(theta), np.sin(theta), xd, yd, thetad,
+        np.asarray(xi, dtype=float), np.asarray(eta, dtype=float), K, float(gx), float(gy),
+    )  # fmt: skip
+    flags = np.stack(np.broadcast_arrays(*values), axis=-1)
+    return flags.reshape(*flags.shape[:-1], 4, 2)
 
 
 def gamma_from_flat(ydd: ArrayLike, sign: float, gravity: ArrayLike = (0.0, 0.0)) -> Array:
     """gamma = sign |y_ddot - g| [m/s^2]: checkable before theta is known (Section 3)."""
     w = np.asarray(ydd, dtype=float) - np.asarray(gravity, dtype=float)
-    return np.asarray(sign * np.linalg.norm(w, axis=-1))
+    return np.asarray(sign * np.hypot(w[..., 0], w[..., 1]))
+
+
+class Trig(NamedTuple):
+    """The trigonometric functions the component formulas use: numpy's or the math module's."""
+
+    cos: Callable[[Any], Any]
+    sin: Callable[[Any], Any]
+    atan2: Callable[[Any, Any], Any]
+    hypot: Callable[[Any, Any], Any]
+
+
+NUMPY_TRIG = Trig(np.cos, np.sin, np.arctan2, np.hypot)
+MATH_TRIG = Trig(math.cos, math.sin, math.atan2, math.hypot)
+
+
+def link_components(
+    flags: Sequence[Real], K: float, sign: float, gx: float, gy: float, trig: Trig = NUMPY_TRIG
+) -> tuple[Real, ...]:
+    """The inverse flat map component by component, for floats (``MATH_TRIG``) or arrays.
+
+    ``flags`` are the x and y components of CP derivatives 0..4 (10 values); returns, in this
+    order, x, y, theta, xd, yd, thetad, xi, eta, gamma, alpha1, alpha2 and the base acceleration
+    (ax, ay) of eq. (6), with the errata of NOTES.md, points 2 and 3.
+    """
+    y0x, y0y, y1x, y1y, y2x, y2y, y3x, y3y, y4x, y4y = flags
+    wx, wy = y2x - gx, y2y - gy
+    g = sign * trig.hypot(wx, wy)
+    theta = trig.atan2(sign * wy, sign * wx)
+    c, s = trig.cos(theta), trig.sin(theta)
+    thetad = (c * y3y - s * y3x) / g
+    eta = c * y3x + s * y3y
+    xi = g + K * thetad * thetad
+    alpha1 = c * y4x + s * y4y + g * thetad * thetad
+    alpha2 = K * (2.0 * eta * thetad - (c * y4y - s * y4x)) / g
+    return (
+        y0x - K * c, y0y - K * s, theta, y1x + K * thetad * s, y1y - K * thetad * c, thetad,
+        xi, eta, g, alpha1, alpha2, xi * c - alpha2 * s + gx, xi * s + alpha2 * c + gy,
+    )  # fmt: skip
 
 
 def link_from_flat(
@@ -106,27 +165,17 @@ def link_from_flat(
     continuous along a motion with :func:`numpy.unwrap` or a reference. Singular where gamma = 0.
     """
     f = np.asarray(flags, dtype=float)
-    y, yd, ydd, y3, y4 = (f[..., k, :] for k in range(5))
-    g = gamma_from_flat(ydd, sign, gravity)
-    w = ydd - np.asarray(gravity, dtype=float)
-    theta = np.arctan2(sign * w[..., 1], sign * w[..., 0])
-    c, s = np.cos(theta), np.sin(theta)
-    e = np.stack([c, s], axis=-1)
-    n = np.stack([-s, c], axis=-1)
-    thetad = np.sum(n * y3, axis=-1) / g
-    eta = np.sum(e * y3, axis=-1)
-    xi = g + K * thetad**2
-    alpha1 = np.sum(e * y4, axis=-1) + g * thetad**2
-    alpha2 = K * (2.0 * eta * thetad - np.sum(n * y4, axis=-1)) / g
-    base = y - K * e
-    base_velocity = yd - K * thetad[..., None] * n
-    base_acceleration = xi[..., None] * e + alpha2[..., None] * n + np.asarray(gravity, dtype=float)
+    gx, gy = np.asarray(gravity, dtype=float)
+    columns = [f[..., k, i] for k in range(5) for i in range(2)]
+    x, y, theta, xd, yd, thetad, xi, eta, g, alpha1, alpha2, ax, ay = link_components(
+        columns, K, sign, float(gx), float(gy)
+    )
     return LinkMotion(
-        x=base[..., 0],
-        y=base[..., 1],
+        x=x,
+        y=y,
         theta=theta,
-        xd=base_velocity[..., 0],
-        yd=base_velocity[..., 1],
+        xd=xd,
+        yd=yd,
         thetad=thetad,
         thetadd=-alpha2 / K,
         xi=xi,
@@ -134,7 +183,7 @@ def link_from_flat(
         gamma=g,
         alpha1=alpha1,
         alpha2=alpha2,
-        base_acceleration=base_acceleration,
+        base_acceleration=np.stack([ax, ay], axis=-1),
     )
 
 

@@ -107,6 +107,13 @@ def link_angle(arm: Arm, q: Array) -> Array:
     )
 
 
+def cp_position(arm: Arm, q: Array) -> Array:
+    """Centre of percussion (..., 2) [m] of the passive link at joints q (..., 3), eq. (4)."""
+    theta = link_angle(arm, q)
+    offset = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+    return np.asarray(base_position(arm, q[..., :2]) + arm.K * offset)
+
+
 def link_rate(arm: Arm, qd: Array) -> Array:
     """Angular rate theta_dot [rad/s] of the passive link from joint velocities (..., 3)."""
     t1, t2, t3 = arm.twists

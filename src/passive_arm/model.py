@@ -13,8 +13,11 @@ stores a continuous joint as (cos, sin).
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping, Sequence
+import math
+import operator
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 from pathlib import Path
 from typing import Literal
 
@@ -54,6 +57,17 @@ class Plane:
     def vector_to_plane(self, vectors: NDArray[np.float64]) -> NDArray[np.float64]:
         """In-plane components (..., 2) of world vectors (..., 3)."""
         return np.asarray(vectors @ self.rotation[:, :2])
+
+    @cached_property
+    def frame(self) -> pin.SE3:
+        """The plane's frame as a placement in the world: ``frame.actInv`` maps world to plane."""
+        return pin.SE3(self.rotation, self.origin)
+
+    @cached_property
+    def axes(self) -> pin.SE3:
+        """The plane's axes alone (no origin shift): ``axes.actInv`` re-expresses world vectors,
+        spatial velocities and accelerations in plane components."""
+        return pin.SE3(self.rotation, np.zeros(3))
 
 
 @dataclass(frozen=True)
@@ -122,13 +136,25 @@ class Arm:
         """The arm's joint sequence as the paper names it: 'RRR', 'RPR', 'PRR' or 'PPR'."""
         return "".join(self.joint_types)
 
-    @property
+    @cached_property
     def passive_joint_id(self) -> int:
         """Pinocchio joint index of the passive joint."""
         return int(self.model.getJointId(self.passive_joint))
 
+    @cached_property
+    def _pick_configuration(self) -> Callable[[tuple[float, ...]], tuple[float, ...]]:
+        """Picks Pinocchio's configuration from (q1, cos q1, sin q1, q2, ..., sin q3)."""
+        index: list[int] = []
+        for k, joint_id in enumerate(self._joint_ids()):
+            index += [3 * k + 1, 3 * k + 2] if self.model.joints[joint_id].nq == 2 else [3 * k]
+        return operator.itemgetter(*index)
+
     def configuration(self, q: ArrayLike) -> NDArray[np.float64]:
         """Pinocchio configuration vectors (..., nq) of joint coordinates (..., 3)."""
+        if isinstance(q, np.ndarray) and q.shape == (3,):
+            return self.configuration_of(*q.tolist())
+        if isinstance(q, list) and len(q) == 3:
+            return self.configuration_of(*q)
         q = np.asarray(q, dtype=float)
         columns = []
         for k, joint_id in enumerate(self._joint_ids()):
@@ -137,6 +163,13 @@ class Arm:
             else:
                 columns.append(q[..., k])
         return np.stack(columns, axis=-1)
+
+    def configuration_of(self, q1: float, q2: float, q3: float) -> NDArray[np.float64]:
+        """Pinocchio configuration vector (nq,) of one state given as floats: the fast path that
+        the controller and every integrator stage take."""
+        cos, sin = math.cos, math.sin
+        trig = (q1, cos(q1), sin(q1), q2, cos(q2), sin(q2), q3, cos(q3), sin(q3))
+        return np.array(self._pick_configuration(trig), dtype=float)
 
     def joint_coordinates(self, configuration: ArrayLike) -> NDArray[np.float64]:
         """Joint coordinates (..., 3) of Pinocchio configuration vectors (..., nq)."""
@@ -166,11 +199,15 @@ class Arm:
 
     def pose_in(self, data: pin.Data) -> tuple[NDArray[np.float64], float]:
         """Link-3 base position and theta from ``data`` after Pinocchio's forward kinematics."""
-        joint_id = self.passive_joint_id
-        placement = data.oMi[joint_id]
+        placement = data.oMi[self.passive_joint_id]
         base = self.plane.to_plane(placement.translation)
-        com = self.plane.vector_to_plane(placement.rotation @ self.model.inertias[joint_id].lever)
+        com = self.plane.vector_to_plane(placement.rotation @ self.com_lever)
         return base, float(np.arctan2(com[1], com[0]))
+
+    @cached_property
+    def com_lever(self) -> NDArray[np.float64]:
+        """The passive link's centre of mass in its joint frame (3,) [m]; theta points at it."""
+        return np.array(self.model.inertias[self.passive_joint_id].lever)
 
     def velocity_in(self, data: pin.Data) -> tuple[NDArray[np.float64], float]:
         """Link-3 base velocity and thetad from ``data`` after forward kinematics with qd."""

@@ -67,16 +67,34 @@ def derivative_matrix(order: int, duration: float) -> Array:
     return D
 
 
-def evaluate(coefficients: ArrayLike, times: ArrayLike, duration: float, orders: int) -> Array:
-    """Derivatives 0..orders-1 at the given times: shape (N, orders) + coefficients.shape[:-1]."""
+def derivative_table(coefficients: ArrayLike, duration: float, orders: int) -> Array:
+    """Table C (8, orders, ...): derivative k at lambda is sum_j lambda^j C[j, k].
+
+    Built once per polynomial, it turns the evaluation of all derivatives at N times into one
+    product of the (N, 8) powers of lambda with C.
+    """
     a = np.asarray(coefficients, dtype=float)
-    lam = np.asarray(times, dtype=float).reshape(-1) / duration
-    powers = lam[:, None] ** np.arange(DEGREE + 1)
-    out = []
+    table = np.zeros((DEGREE + 1, orders, *a.shape[:-1]))
     for k in range(orders):
         D = derivative_matrix(k, duration)
-        out.append(np.einsum("nj,...j->n...", powers[:, : D.shape[0]], a @ D.T))
-    return np.stack(out, axis=1)
+        table[: D.shape[0], k] = np.moveaxis(a @ D.T, -1, 0)
+    return table
+
+
+def powers(times: ArrayLike, duration: float) -> Array:
+    """lambda^0..lambda^7 (N, 8) of lambda = t / T."""
+    lam = np.asarray(times, dtype=float).reshape(-1) / duration
+    out = np.empty((lam.size, DEGREE + 1))
+    out[:, 0] = 1.0
+    for j in range(1, DEGREE + 1):
+        np.multiply(out[:, j - 1], lam, out=out[:, j])
+    return out
+
+
+def evaluate(coefficients: ArrayLike, times: ArrayLike, duration: float, orders: int) -> Array:
+    """Derivatives 0..orders-1 at the given times: shape (N, orders) + coefficients.shape[:-1]."""
+    table = derivative_table(coefficients, duration, orders)
+    return np.tensordot(powers(times, duration), table, axes=1)
 
 
 def boundary_matrix(duration: float) -> Array:

@@ -16,6 +16,7 @@ and holds, instead of dividing by a tiny number.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from functools import partial
@@ -25,10 +26,10 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from passive_arm import kinematics
 from passive_arm.controller import ControlOutput, FlatTrackingController
 from passive_arm.exceptions import InvalidTimeStepError
 from passive_arm.export import write_csv
-from passive_arm.kinematics import link_rate
 from passive_arm.model import Arm
 
 Array = NDArray[np.float64]
@@ -144,11 +145,13 @@ def simulate(
     loop = _ClosedLoop(controller, plant)
     steps = round(t_end / dt)
     per_sample = 1 if control_period is None else max(1, round(control_period / dt))
-    x = np.concatenate([np.asarray(q0, float), np.asarray(qd0, float), [xi0, eta0]])
-    records: list[tuple[Array, Array, Array, str]] = []
+    x = [*np.asarray(q0, float).tolist(), *np.asarray(qd0, float).tolist(), float(xi0), float(eta0)]
+    states = np.empty((steps + 1, 8))
+    applied = np.empty((steps + 1, 2))
+    modes: list[str] = []
     mode = "track"
     held: ControlOutput | None = None
-    noise = np.zeros(6)
+    noise = loop.noise()
 
     for k in range(steps + 1):
         now = k * dt
@@ -168,17 +171,23 @@ def simulate(
                     + ("changed sign" if crossed else f"came within {controller.gamma_threshold:g}")
                     + " of the singularity gamma = 0: switched to hold",
                 )
-        records.append((x.copy(), loop.saturate(held.tau, now), loop.true_cp(x), mode))
+        tau = loop.saturate(held.tau, now)
+        states[k] = x
+        applied[k] = tau
+        modes.append(mode)
         if k == steps:
             break
         if progress is not None and k % max(1, steps // 100) == 0:
             progress(k / steps)
         if control_period is None:
-            rates = partial(loop.continuous_rates, mode=mode, noise=noise)
-        else:
-            rates = partial(loop.held_rates, tau=loop.saturate(held.tau, now))
-        x = _advance(rates, now, x, dt, integrator)
-        if not np.all(np.isfinite(x)) or np.max(np.abs(x[3:6])) > _DIVERGED_RATE:
+            x = _advance(
+                partial(loop.continuous_rates, mode=mode, noise=noise), now, x, dt, integrator
+            )
+        else:  # the compensator moves at the samples only
+            loop.hold(tau)
+            joints = _advance(loop.held_rates, now, x[:6], dt, integrator)
+            x = [*joints, x[6], x[7]]
+        if not math.isfinite(sum(x)) or max(map(abs, x[3:6])) > _DIVERGED_RATE:
             loop.event(now + dt, "diverged", "the state blew up: run stopped")
             break
         if control_period is not None and (k + 1) % per_sample == 0:
@@ -187,19 +196,21 @@ def simulate(
             )
     if progress is not None:
         progress(1.0)
-    t = np.arange(len(records), dtype=np.float64) * dt
-    states = np.array([r[0] for r in records])
+    count = len(modes)
+    t = np.arange(count, dtype=np.float64) * dt
+    states, applied = states[:count], applied[:count]
+    q, qd = states[:, :3], states[:, 3:6]
     return TrackingResult(
         t=t,
-        q=states[:, :3],
-        qd=states[:, 3:6],
-        tau=np.array([r[1] for r in records]),
-        cp=np.array([r[2] for r in records]),
+        q=q,
+        qd=qd,
+        tau=applied,
+        cp=kinematics.cp_position(loop.arm, q),
         cp_reference=controller.reference.flat(np.minimum(t, controller.reference.duration))[:, 0],
-        gamma=states[:, 6] - loop.arm.K * link_rate(loop.arm, states[:, 3:6]) ** 2,
+        gamma=states[:, 6] - loop.arm.K * kinematics.link_rate(loop.arm, qd) ** 2,
         xi=states[:, 6],
         eta=states[:, 7],
-        mode=tuple(r[3] for r in records),
+        mode=tuple(modes),
         events=tuple(loop.events),
     )
 
@@ -222,13 +233,13 @@ def simulate_plant(
     check_steps(dt, t_end)
     plant = _ClosedLoop(None, Plant(arm=arm, passive_friction=passive_friction))
 
-    def rates(t: float, state: Array) -> Array:
-        tau = np.asarray(torques(t, state[:3], state[3:6]), dtype=float)
-        qdd = plant.accelerations(state[:3], state[3:6], tau)
-        return np.concatenate([state[3:6], qdd])
+    def rates(t: float, state: list[float]) -> list[float]:
+        q, qd = np.array(state[:3]), np.array(state[3:6])
+        plant.hold(np.asarray(torques(t, q, qd), dtype=float))
+        return plant.held_rates(t, state)
 
     steps = round(t_end / dt)
-    x = np.concatenate([np.asarray(q0, float), np.asarray(qd0, float)])
+    x = [*np.asarray(q0, float).tolist(), *np.asarray(qd0, float).tolist()]
     states = [x]
     for k in range(steps):
         x = _advance(rates, k * dt, x, dt, integrator)
@@ -252,16 +263,18 @@ class _ClosedLoop:
         self.limits = None if plant.torque_limits is None else np.asarray(plant.torque_limits)
         self.events: list[Event] = []
         self._saturated = False
+        self._held = np.zeros(3)
 
     def event(self, time: float, kind: str, detail: str) -> None:
         self.events.append(Event(time, kind, detail))
 
-    def noise(self) -> Array:
+    def noise(self) -> list[float] | None:
+        """Measurement noise on (q, qd) for one sample, or None without noise."""
         p = self.plant
         if p.position_noise == 0.0 and p.velocity_noise == 0.0:
-            return np.zeros(6)
+            return None
         scale = np.r_[np.full(3, p.position_noise), np.full(3, p.velocity_noise)]
-        return np.asarray(self.rng.normal(0.0, 1.0, 6) * scale)
+        return list((self.rng.normal(0.0, 1.0, 6) * scale).tolist())
 
     @property
     def controller(self) -> FlatTrackingController:
@@ -269,9 +282,11 @@ class _ClosedLoop:
             raise RuntimeError("this plant runs open loop")
         return self._controller
 
-    def control(self, t: float, x: Array, noise: Array, mode: str) -> ControlOutput:
-        measured = x[:6] + noise
-        return self.controller(t, measured[:3], measured[3:], x[6], x[7], mode)
+    def control(
+        self, t: float, x: list[float], noise: list[float] | None, mode: str
+    ) -> ControlOutput:
+        measured = x[:6] if noise is None else [a + b for a, b in zip(x, noise, strict=False)]
+        return self.controller(t, measured[:3], measured[3:6], x[6], x[7], mode)
 
     def saturate(self, tau: Array, t: float | None = None) -> Array:
         if self.limits is None:
@@ -282,22 +297,34 @@ class _ClosedLoop:
             self.event(t, "torque_saturation", f"torques {np.round(tau, 3)} clipped to limits")
         return np.asarray(clipped)
 
-    def accelerations(self, q: Array, qd: Array, tau: Array) -> Array:
-        full = np.array([tau[0], tau[1], -self.plant.passive_friction * qd[2]])
-        return np.asarray(pin.aba(self.arm.model, self.data, self.arm.configuration(q), qd, full))
+    def accelerations(self, state: list[float], tau: Array) -> list[float]:
+        """Joint accelerations (3) by Pinocchio's ABA for the state (q, qd, ...) and the actuated
+        torques (2,); the passive joint gets its friction only."""
+        return self._aba(state, np.array([tau[0], tau[1], -self.plant.passive_friction * state[5]]))
 
-    def continuous_rates(self, t: float, state: Array, mode: str, noise: Array) -> Array:
+    def hold(self, tau: Array) -> None:
+        """Hold the actuated torques (2,) for :meth:`held_rates` (zero-order hold)."""
+        self._held = np.array([tau[0], tau[1], 0.0])
+
+    def held_rates(self, t: float, state: list[float]) -> list[float]:
+        """Rates of the joint state (q, qd) (6) under the held torques."""
+        applied = self._held
+        if self.plant.passive_friction:
+            applied = np.array([applied[0], applied[1], -self.plant.passive_friction * state[5]])
+        return [*state[3:6], *self._aba(state, applied)]
+
+    def _aba(self, state: list[float], applied: Array) -> list[float]:
+        q1, q2, q3, v1, v2, v3 = state[:6]
+        config = self.arm.configuration_of(q1, q2, q3)
+        qdd = pin.aba(self.arm.model, self.data, config, np.array((v1, v2, v3)), applied)
+        return list(qdd.tolist())
+
+    def continuous_rates(
+        self, t: float, state: list[float], mode: str, noise: list[float] | None
+    ) -> list[float]:
         c = self.control(t, state, noise, mode)
-        qdd = self.accelerations(state[:3], state[3:6], self.saturate(c.tau))
-        return np.concatenate([state[3:6], qdd, [c.xid, c.etad]])
-
-    def held_rates(self, t: float, state: Array, tau: Array) -> Array:
-        qdd = self.accelerations(state[:3], state[3:6], tau)
-        return np.concatenate([state[3:6], qdd, [0.0, 0.0]])
-
-    def true_cp(self, x: Array) -> Array:
-        base, theta = self.arm.link_pose(x[:3])
-        return np.asarray(base + self.arm.K * np.array([np.cos(theta), np.sin(theta)]))
+        qdd = self.accelerations(state, self.saturate(c.tau))
+        return [*state[3:6], *qdd, c.xid, c.etad]
 
 
 def check_steps(dt: float, t_end: float, control_period: float | None = None) -> None:
@@ -331,16 +358,29 @@ def _compensator_step(
 
 
 def _advance(
-    rates: Callable[[float, Array], Array], t: float, x: Array, h: float, method: str
-) -> Array:
-    """One output step of length h: a classical RK4 step, or adaptive Dormand-Prince 5(4)."""
+    rates: Callable[[float, list[float]], list[float]],
+    t: float,
+    x: list[float],
+    h: float,
+    method: str,
+) -> list[float]:
+    """One output step of length h: a classical RK4 step, or adaptive Dormand-Prince 5(4).
+
+    The state is a list of floats: a single arm's state is a handful of numbers, for which plain
+    Python arithmetic is several times faster than numpy's per-call overhead.
+    """
     if method == "rk4":
+        half = 0.5 * h
         k1 = rates(t, x)
-        k2 = rates(t + h / 2, x + h / 2 * k1)
-        k3 = rates(t + h / 2, x + h / 2 * k2)
-        k4 = rates(t + h, x + h * k3)
-        return np.asarray(x + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4))
-    return _dormand_prince(rates, t, x, t + h)
+        k2 = rates(t + half, [a + half * b for a, b in zip(x, k1, strict=True)])
+        k3 = rates(t + half, [a + half * b for a, b in zip(x, k2, strict=True)])
+        k4 = rates(t + h, [a + h * b for a, b in zip(x, k3, strict=True)])
+        sixth = h / 6.0
+        return [
+            a + sixth * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
+            for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4, strict=True)
+        ]
+    return list(_dormand_prince(rates, t, np.array(x), t + h).tolist())
 
 
 _DP_C = np.array([0.0, 1 / 5, 3 / 10, 4 / 5, 8 / 9, 1.0, 1.0])
@@ -358,7 +398,7 @@ _DP_B4 = np.array([5179 / 57600, 0.0, 7571 / 16695, 393 / 640, -92097 / 339200, 
 
 
 def _dormand_prince(
-    rates: Callable[[float, Array], Array],
+    rates: Callable[[float, list[float]], list[float]],
     t0: float,
     x0: Array,
     t1: float,
@@ -372,7 +412,7 @@ def _dormand_prince(
         k = np.empty((7, x.size))
         for i in range(7):
             increment = sum((a * k[j] for j, a in enumerate(_DP_A[i])), np.zeros_like(x))
-            k[i] = rates(t + _DP_C[i] * h, x + h * increment)
+            k[i] = rates(t + _DP_C[i] * h, (x + h * increment).tolist())
         x5 = x + h * (_DP_B5 @ k)
         error = h * ((_DP_B5 - _DP_B4) @ k)
         scale = atol + rtol * np.maximum(np.abs(x), np.abs(x5))

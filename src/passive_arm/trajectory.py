@@ -12,6 +12,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -25,6 +26,7 @@ from passive_arm.model import Arm
 Array = NDArray[np.float64]
 
 _TWO_PI = 2.0 * math.pi
+_ORDERS = 5  # CP derivatives 0..4: the flat flags and the input v
 
 
 @dataclass(frozen=True)
@@ -109,7 +111,28 @@ class Plan:
 
     def flat(self, t: ArrayLike, orders: int = 5) -> Array:
         """CP derivatives 0..orders-1 (N, orders, 2) at times t [s]."""
-        return polynomial.evaluate(self.coefficients, self._check_times(t), self.duration, orders)
+        times = self._check_times(t)
+        if orders > _ORDERS:
+            return polynomial.evaluate(self.coefficients, times, self.duration, orders)
+        table = self._derivatives[:, :orders]
+        return np.tensordot(polynomial.powers(times, self.duration), table, axes=1)
+
+    def flat_at(self, t: float) -> Array:
+        """CP derivatives 0..4 (5, 2) at one time t [s], clamped to [0, T]: the controller's
+        reference, cheap enough to call at every control step."""
+        lam = min(max(float(t), 0.0), self.duration) / self.duration
+        p = [1.0] * (polynomial.DEGREE + 1)
+        for j in range(1, polynomial.DEGREE + 1):
+            p[j] = p[j - 1] * lam
+        return np.asarray(np.dot(p, self._derivative_rows).reshape(_ORDERS, 2))
+
+    @cached_property
+    def _derivatives(self) -> Array:
+        return polynomial.derivative_table(self.coefficients, self.duration, _ORDERS)
+
+    @cached_property
+    def _derivative_rows(self) -> Array:
+        return self._derivatives.reshape(polynomial.DEGREE + 1, -1)
 
     def raw_motion(self, t: ArrayLike) -> RawMotion:
         """Link motion and both inverse-kinematics branches, angles not yet continuous."""
