@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
 import platform
 import statistics
@@ -25,11 +26,19 @@ import pinocchio as pin
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
-from passive_arm import REST_TO_REST, TRACKING_START, Plant, inverse_dynamics, load_arm, track  # noqa: E402
+from passive_arm import (  # noqa: E402
+    REST_TO_REST,
+    TRACKING_START,
+    Arm,
+    Plant,
+    inverse_dynamics,
+    load_arm,
+    track,
+)
 from passive_arm.batch import simulate_batch  # noqa: E402
-from passive_arm.controller import FlatTrackingController  # noqa: E402
-from passive_arm.flat import flat_outputs, link_from_flat  # noqa: E402
-from passive_arm.linearization import measure, torques_for_acceleration  # noqa: E402
+from passive_arm.controller import FlatTrackingController, feedback  # noqa: E402
+from passive_arm.flat import MATH_TRIG, cp_derivatives  # noqa: E402
+from passive_arm.linearization import measured_values, partial_linearization  # noqa: E402
 from passive_arm.robustness import perturbed_arm  # noqa: E402
 from passive_arm.tracking import initial_joints  # noqa: E402
 
@@ -128,35 +137,78 @@ def torque_table(n: int, repeats: int) -> tuple[list[Row], dict[str, float]]:
 
 
 def control_table(repeats: int) -> list[Row]:
-    """One evaluation of the tracking controller and its parts, at the paper's initial state."""
+    """One evaluation of the tracking controller and its parts, at a state near the plan."""
     arm = load_arm("rrr")
     plan = REST_TO_REST.plan(arm)
     controller = FlatTrackingController(arm, plan)
     q = plan.joints([1.0]).q[0] + 0.01
     qd = plan.joints([1.0]).qd[0]
     data = arm.model.createData()
-    m = measure(arm, q, qd, data)
-    flags = flat_outputs(m.link, -0.1, 0.0, arm.K)
-    desired = plan.flat(np.array([1.0]))[0]
-    motion = link_from_flat(np.vstack([flags, desired[4]]), arm.K, -1.0)
+    values = measured_values(arm, q, qd, data)
+    x, y, theta, xd, yd, thetad = values[:6]
+    c, s = math.cos(theta), math.sin(theta)
+    flags = cp_derivatives(x, y, c, s, xd, yd, thetad, -0.1, 0.0, arm.K)
+    desired = plan.flat_at(1.0)
+    _, link = feedback(controller.gains, desired, flags, arm.K, -1.0, 0.0, 0.0, MATH_TRIG)
+    ax, ay = link[11:13]
     calls = 2000
-    law_input = np.vstack([flags, desired[4]])
     parts: list[tuple[str, Callable[[], object]]] = [
         ("whole controller call", lambda: controller(1.0, q, qd, -0.1, 0.0)),
-        ("Pinocchio: kinematics, Jacobian, crba, nle", lambda: measure(arm, q, qd, data)),
-        ("flat outputs, eqs. (4), (5), (8), (11)", lambda: flat_outputs(m.link, -0.1, 0.0, arm.K)),
-        ("reference: plan.flat at one time", lambda: plan.flat(np.array([1.0]))),
-        ("the law: eq. (14), inversion (12)", lambda: link_from_flat(law_input, arm.K, -1.0)),
         (
-            "partial linearization: torques",
-            lambda: torques_for_acceleration(m, motion.base_acceleration),
+            "Pinocchio: computeAllTerms, frame quantities in the plane",
+            lambda: measured_values(arm, q, qd, data),
         ),
+        (
+            "flat outputs, eqs. (4), (5), (8), (11)",
+            lambda: cp_derivatives(x, y, c, s, xd, yd, thetad, -0.1, 0.0, arm.K),
+        ),
+        ("reference: plan.flat_at", lambda: plan.flat_at(1.0)),
+        (
+            "the law: eq. (14), inversion (12)",
+            lambda: feedback(controller.gains, desired, flags, arm.K, -1.0, 0.0, 0.0, MATH_TRIG),
+        ),
+        ("partial linearization: torques", lambda: partial_linearization(values, ax, ay)),
     ]
     rows = []
     for name, part in parts:
         seconds = median_seconds(lambda part=part: [part() for _ in range(calls)], repeats)
         rows.append({"part": name, "us_per_call": 1e6 * seconds / calls})
     return rows
+
+
+def pd_reference_loop(arm: Arm, t_end: float, dt: float = 1e-3) -> None:
+    """The issue's reference point: a Python RK4 loop over pin.aba with a plain PD law."""
+    model, data = arm.model, arm.model.createData()
+    q, qd, goal = np.zeros(3), np.zeros(3), np.array([1.0, 0.5, 0.0])
+    for _ in range(round(t_end / dt)):
+        tau = np.r_[(-50.0 * (q - goal) - 10.0 * qd)[:2], 0.0]
+
+        def accel(qq: np.ndarray, vv: np.ndarray, tau: np.ndarray = tau) -> np.ndarray:
+            return np.asarray(pin.aba(model, data, arm.configuration(qq), vv, tau))
+
+        a1 = accel(q, qd)
+        v2 = qd + dt / 2 * a1
+        a2 = accel(q + dt / 2 * qd, v2)
+        v3 = qd + dt / 2 * a2
+        a3 = accel(q + dt / 2 * v2, v3)
+        v4 = qd + dt * a3
+        a4 = accel(q + dt * v3, v4)
+        q = q + dt / 6 * (qd + 2 * v2 + 2 * v3 + v4)
+        qd = qd + dt / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+
+
+def batched_calls_alone(arm: Arm, runs: int, threads: int, t_end: float, dt: float = 1e-3) -> None:
+    """The batch's floor: per step only its Pinocchio calls (4 abaInParallel for the RK4 stages,
+    1 rneaInParallel over 2B samples for the torques), on fixed inputs."""
+    rng = np.random.default_rng(0)
+    config = arm.configuration(rng.normal(size=(runs, 3))).T
+    v, tau = rng.normal(size=(runs, 3)).T, rng.normal(size=(runs, 3)).T
+    config2, v2, a2 = np.hstack([config, config]), np.hstack([v, v]), np.hstack([tau, tau])
+    pool = arm.model_pool(threads)
+    for _ in range(round(t_end / dt)):
+        for _ in range(4):
+            pin.abaInParallel(threads, pool, config, v, tau)
+        pin.rneaInParallel(threads, pool, config2, v2, a2)
 
 
 def simulation_table(t_end: float, batch: int) -> list[Row]:
@@ -173,6 +225,7 @@ def simulation_table(t_end: float, batch: int) -> list[Row]:
         wall = time.perf_counter() - start
         rows.append({"case": case, "wall_s": wall, "real_time_factor": runs * t_end / wall})
 
+    add("reference: Python RK4 loop over pin.aba, PD law", lambda: pd_reference_loop(arm, t_end), 1)
     add(
         "one run: track(control_period=1e-3)",
         lambda: track(plan, TRACKING_START, dt=1e-3, control_period=1e-3, t_end=t_end),
@@ -188,6 +241,12 @@ def simulation_table(t_end: float, batch: int) -> list[Row]:
         ],
         serial,
     )  # fmt: skip
+    for runs in (batch, 10 * batch):
+        add(
+            f"floor: Pinocchio's batched calls alone, {runs} runs, 2 threads",
+            lambda runs=runs: batched_calls_alone(arm, runs, 2, t_end),
+            runs,
+        )
     for runs, threads in ((1, 1), (batch, 1), (batch, 2), (10 * batch, 2)):
         scale = np.resize(scales, runs)
         add(
@@ -227,10 +286,17 @@ def markdown(results: dict[str, object]) -> str:
     whole = results["control"][0]["us_per_call"]  # type: ignore[index]
     for r in results["control"]:  # type: ignore[attr-defined]
         lines.append(f"| {r['part']} | {r['us_per_call']:.3g} | {r['us_per_call'] / whole:.2f} |")
-    lines += ["", "### Closed-loop simulation", "", "| case | wall time [s] | real-time factor |"]
-    lines += ["|---|---|---|"]
+    lines += ["", "### Closed-loop simulation", ""]
+    lines += [
+        "| case | wall time [s] | real-time factor | × the reference loop's |",
+        "|---|---|---|---|",
+    ]
+    reference = results["simulation"][0]["real_time_factor"]  # type: ignore[index]
     for r in results["simulation"]:  # type: ignore[attr-defined]
-        lines.append(f"| {r['case']} | {r['wall_s']:.3g} | {r['real_time_factor']:.3g} |")
+        factor = r["real_time_factor"]
+        lines.append(
+            f"| {r['case']} | {r['wall_s']:.3g} | {factor:.3g} | {factor / reference:.2f} |"
+        )
     return "\n".join(lines) + "\n"
 
 

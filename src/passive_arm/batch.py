@@ -22,9 +22,9 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm import kinematics
-from passive_arm.controller import DEFAULT_POLES, Gains
+from passive_arm.controller import DEFAULT_POLES, Gains, feedback
 from passive_arm.dynamics import default_threads
-from passive_arm.flat import flat_outputs, link_from_flat
+from passive_arm.flat import NUMPY_TRIG, cp_derivatives
 from passive_arm.model import Arm
 from passive_arm.simulation import check_steps
 from passive_arm.trajectory import Plan
@@ -86,6 +86,7 @@ def simulate_batch(
     threads = default_threads(runs * 10) if threads is None else threads
     loop = _BatchLoop(arm, plan, Gains.from_poles([float(p) for p in np.ravel(poles)]), threads)
     loop.gamma_threshold, loop.hold_damping = gamma_threshold, hold_damping
+    loop.start(runs)
 
     errors = np.empty((samples + 1, runs, 2))
     singular_time = np.full(runs, np.nan)
@@ -117,47 +118,60 @@ class _BatchLoop:
         self.gamma_threshold = 1e-3
         self.hold_damping = 2.0
         self._held: NDArray[np.bool_] | None = None
+        self._accelerations = np.zeros((0, 3))
+
+    def start(self, runs: int) -> None:
+        """Prepare the accelerations fed to RNEA: (qdd1, qdd2, 0) for B runs, then (.., 1)."""
+        self._accelerations = np.zeros((2 * runs, 3))
+        self._accelerations[runs:, 2] = 1.0
 
     def control(
         self, t: float, q: Array, qd: Array, xi: Array, eta: Array
     ) -> tuple[Array, Array, Array, NDArray[np.bool_], Array]:
         """Torques (B, 2), held inputs alpha (B, 2), theta_dot (B,), gamma-ok mask, CP errors."""
         arm, plan = self.arm, self.plan
-        qa, qda = q[:, :2], qd[:, :2]
-        base = kinematics.base_position(arm, qa)
-        base_velocity = np.einsum("nij,nj->ni", kinematics.jacobian(arm, qa, base), qda)
+        q1, q2, qd1, qd2 = q[:, 0], q[:, 1], qd[:, 0], qd[:, 1]
+        frame = kinematics.base_frame(arm, q1, q2)
+        xd, yd = frame.j11 * qd1 + frame.j12 * qd2, frame.j21 * qd1 + frame.j22 * qd2
         theta = kinematics.link_angle(arm, q)
         thetad = kinematics.link_rate(arm, qd)
-        state = np.column_stack([base, theta, base_velocity, thetad])
-        flags = flat_outputs(state, xi, eta, arm.K, arm.gravity)
-        desired = plan.flat(np.array([min(t, plan.duration)]))[0]
-        v = self.gains.auxiliary_input(desired, flags)
+        gx, gy = arm.gravity.tolist()
+        flags = cp_derivatives(
+            frame.px, frame.py, np.cos(theta), np.sin(theta), xd, yd, thetad, xi, eta, arm.K, gx, gy
+        )
+        desired = plan.flat_at(t)
+        _, link = feedback(self.gains, desired, flags, arm.K, plan.sign, gx, gy, NUMPY_TRIG)
+        alpha1, alpha2, ax, ay = link[9:13]
         gamma = xi - arm.K * thetad**2
         ok = gamma * plan.sign >= self.gamma_threshold
         if self._held is None:
             self._held = np.zeros(q.shape[0], dtype=bool)
         self._held |= ~ok
         track = ~self._held & (t < plan.duration - 1e-12)
-        link = link_from_flat(
-            np.concatenate([flags, v[:, None]], axis=1), arm.K, plan.sign, arm.gravity
-        )
-        a = np.where(track[:, None], link.base_acceleration, -self.hold_damping * base_velocity)
-        _, qdda = kinematics.actuated_rates(arm, qa, base_velocity, a, base)
-        config = arm.configuration(q).T
-        zero = np.column_stack([qdda, np.zeros(len(q))])
-        unit = np.column_stack([qdda, np.ones(len(q))])
-        r0 = self._rnea(config, qd.T, zero.T)
-        column = (
-            self._rnea(config, qd.T, unit.T) - r0
-        )  # M(q)[:, 2]: RNEA is affine in the acceleration
+        ax = np.where(track, ax, -self.hold_damping * xd)
+        ay = np.where(track, ay, -self.hold_damping * yd)
+        bx, by = kinematics.frame_bias(arm, frame, qd1, qd2)
+        rx, ry = ax - bx, ay - by
+        det = frame.j11 * frame.j22 - frame.j12 * frame.j21
+        qdd1 = (rx * frame.j22 - ry * frame.j12) / det
+        qdd2 = (frame.j11 * ry - frame.j21 * rx) / det
+        # one RNEA call over 2B samples: M qdd + h at qdd3 = 0 and at qdd3 = 1 (RNEA is affine in
+        # the acceleration, so their difference is M's third column)
+        n = len(q)
+        self._accelerations[:n, 0] = self._accelerations[n:, 0] = qdd1
+        self._accelerations[:n, 1] = self._accelerations[n:, 1] = qdd2
+        config = arm.configuration(q)
+        out = self._rnea(np.vstack([config, config]), np.vstack([qd, qd]), self._accelerations)
+        r0, column = out[:n], out[n:] - out[:n]
         qdd3 = -r0[:, 2] / column[:, 2]
         tau = r0[:, :2] + column[:, :2] * qdd3[:, None]
-        alpha = np.column_stack([link.alpha1, link.alpha2])
-        alpha[~track] = 0.0
-        return tau, alpha, thetad, ~self._held, desired[0] - flags[:, 0]
+        alpha = np.where(track[:, None], np.column_stack([alpha1, alpha2]), 0.0)
+        error = np.column_stack([desired[0, 0] - flags[0], desired[0, 1] - flags[1]])
+        return tau, alpha, thetad, ~self._held, error
 
     def _rnea(self, q: Array, v: Array, a: Array) -> Array:
-        out = pin.rneaInParallel(self.threads, self.pool, q, v, a)
+        """RNEA torques (N, 3) for samples (N, nq), (N, 3), (N, 3), in one batched call."""
+        out = pin.rneaInParallel(self.threads, self.pool, q.T, v.T, a.T)
         return np.asarray(out).reshape(3, -1).T
 
     def rk4(self, q: Array, qd: Array, tau: Array, h: float) -> tuple[Array, Array]:
@@ -168,13 +182,15 @@ class _BatchLoop:
             out = pin.abaInParallel(self.threads, self.pool, config, vv.T, tau.T)
             return np.asarray(out).reshape(3, -1).T
 
+        half = 0.5 * h
         a1 = accel(q, qd)
-        a2 = accel(q + 0.5 * h * qd, qd + 0.5 * h * a1)
-        v2 = qd + 0.5 * h * a1
-        a3 = accel(q + 0.5 * h * v2, qd + 0.5 * h * a2)
-        v3 = qd + 0.5 * h * a2
-        a4 = accel(q + h * v3, qd + h * a3)
+        v2 = qd + half * a1
+        a2 = accel(q + half * qd, v2)
+        v3 = qd + half * a2
+        a3 = accel(q + half * v2, v3)
         v4 = qd + h * a3
-        q_next = q + h / 6.0 * (qd + 2.0 * v2 + 2.0 * v3 + v4)
-        qd_next = qd + h / 6.0 * (a1 + 2.0 * a2 + 2.0 * a3 + a4)
+        a4 = accel(q + h * v3, v4)
+        sixth = h / 6.0
+        q_next = q + sixth * (qd + v4 + 2.0 * (v2 + v3))
+        qd_next = qd + sixth * (a1 + a4 + 2.0 * (a2 + a3))
         return q_next, qd_next

@@ -18,7 +18,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm.exceptions import InvalidGainsError, NonFiniteInputError
-from passive_arm.flat import MATH_TRIG, Real, cp_derivatives, flat_outputs, link_components
+from passive_arm.flat import (
+    MATH_TRIG,
+    Real,
+    Trig,
+    cp_derivatives,
+    flat_outputs,
+    link_components,
+)
 from passive_arm.linearization import measure, measured_values, partial_linearization
 from passive_arm.model import Arm
 
@@ -64,7 +71,7 @@ class Gains:
         coefficients = np.poly(p)  # s^4 + f3 s^3 + f2 s^2 + f1 s + f0
         return cls(F=np.asarray(coefficients[1:], dtype=float))
 
-    def law(self, desired: Sequence[Real], measured: Sequence[Real]) -> Real:
+    def law(self, desired: Sequence[float], measured: Sequence[Real]) -> Real:
         """Eq. (14) for one coordinate: desired derivatives 0..4 against measured 0..3.
 
         Floats or arrays alike (the single controller and the batch use it).
@@ -88,6 +95,29 @@ class Gains:
             ],
             axis=-1,
         )
+
+
+def feedback(
+    gains: Gains,
+    desired: Array,
+    flags: Sequence[Real],
+    K: float,
+    sign: float,
+    gx: float,
+    gy: float,
+    trig: Trig,
+) -> tuple[tuple[Real, Real], tuple[Real, ...]]:
+    """The tracking law on components: v of eq. (14), then the inverse flat map of Section 3.
+
+    ``desired`` (5, 2) are the reference CP derivatives 0..4, ``flags`` the measured ones 0..3 as
+    8 components (floats for one arm, arrays for a batch, with the matching ``trig``). Returns v
+    and :func:`passive_arm.flat.link_components` of (flags, v): the base acceleration, alpha1,
+    alpha2 that make y^(4) = v.
+    """
+    dx, dy = desired.T.tolist()
+    vx, vy = gains.law(dx, flags[0::2]), gains.law(dy, flags[1::2])
+    components: list[Real] = [*flags, vx, vy]  # type: ignore[list-item]  # Real: float or array
+    return (vx, vy), link_components(components, K, sign, gx, gy, trig)
 
 
 @dataclass(frozen=True)
@@ -179,11 +209,8 @@ class FlatTrackingController:
             zero = np.zeros(2)
             tau = np.array([tau1, tau2])
             return ControlOutput(tau, 0.0, 0.0, flag_rows, desired, gam, zero, zero, thetad, mode)
-        dx, dy = desired.T.tolist()
-        v = (self.gains.law(dx, flags[0::2]), self.gains.law(dy, flags[1::2]))
-        *_, thetad_flat, _, eta_flat, _, alpha1, alpha2, ax, ay = link_components(
-            (*flags, *v), K, self.sign, gx, gy, MATH_TRIG
-        )
+        v, link = feedback(self.gains, desired, flags, K, self.sign, gx, gy, MATH_TRIG)
+        *_, thetad_flat, _, eta_flat, _, alpha1, alpha2, ax, ay = link
         tau1, tau2, *_ = partial_linearization(values, ax, ay)
         return ControlOutput(
             tau=np.array([tau1, tau2]),

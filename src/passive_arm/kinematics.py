@@ -10,6 +10,7 @@ Pinocchio's frame kinematics.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import NDArray
@@ -29,74 +30,89 @@ def _rotate(angle: Array, points: Array) -> Array:
     return out
 
 
-def _perp(vectors: Array) -> Array:
-    """J v: the vectors rotated by +90 deg."""
-    out = np.empty(np.shape(vectors))
-    out[..., 0] = -vectors[..., 0 + 1]
-    out[..., 1] = vectors[..., 0]
-    return out
-
-
-def _cross(a: Array, b: Array) -> Array:
-    return np.asarray(a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0])
-
-
 def _centre(twist: Twist2) -> Array:
     """Fixed point of a revolute twist: v + omega J c = 0."""
     return np.asarray(_J @ twist.v / twist.omega)
 
 
-def _apply(twist: Twist2, q: Array, points: Array) -> Array:
-    """exp(twist q) applied to points (N, 2)."""
-    if twist.omega == 0.0:
-        return points + q[..., None] * twist.v
-    c = _centre(twist)
-    return c + _rotate(twist.omega * q, points - c)
+class BaseFrame(NamedTuple):
+    """The link-3 base at actuated coordinates, component by component (arrays of samples).
+
+    (px, py) is the position [m]; (j11, j21) and (j12, j22) the Jacobian's columns dp/dq1 and
+    dp/dq2; (tx, ty) the image of the plane's origin under joint 1's motion and (ux, uy) joint 2's
+    direction turned by joint 1, which :func:`frame_bias` needs for Jdot qd.
+    """
+
+    px: Array
+    py: Array
+    j11: Array
+    j21: Array
+    j12: Array
+    j22: Array
+    tx: Array
+    ty: Array
+    ux: Array
+    uy: Array
+
+
+def base_frame(arm: Arm, q1: Array, q2: Array) -> BaseFrame:
+    """Position and Jacobian of the link-3 base by the product of exponentials, each
+    trigonometric function evaluated once: p = exp(xi1 q1) exp(xi2 q2) p0."""
+    t1, t2, _ = arm.twists
+    (v1x, v1y), (v2x, v2y) = t1.v.tolist(), t2.v.tolist()
+    w1, w2 = t1.omega, t2.omega
+    x, y = arm.base_position_zero.tolist()
+    if w2:
+        c, s = np.cos(w2 * q2), np.sin(w2 * q2)
+        cx, cy = -v2y / w2, v2x / w2
+        x, y = cx + c * (x - cx) - s * (y - cy), cy + s * (x - cx) + c * (y - cy)
+    else:
+        x, y = x + q2 * v2x, y + q2 * v2y
+    if w1:
+        c, s = np.cos(w1 * q1), np.sin(w1 * q1)
+        cx, cy = -v1y / w1, v1x / w1
+        px, py = cx + c * (x - cx) - s * (y - cy), cy + s * (x - cx) + c * (y - cy)
+        tx, ty = cx - c * cx + s * cy, cy - s * cx - c * cy
+        ux, uy = c * v2x - s * v2y, s * v2x + c * v2y
+    else:
+        px, py = x + q1 * v1x, y + q1 * v1y
+        tx, ty = q1 * v1x, q1 * v1y
+        ux, uy = np.full_like(px, v2x), np.full_like(py, v2y)
+    return BaseFrame(
+        px, py, v1x - w1 * py, v1y + w1 * px,
+        ux + w2 * (ty - py), uy + w2 * (px - tx), tx, ty, ux, uy,
+    )  # fmt: skip
+
+
+def frame_bias(arm: Arm, f: BaseFrame, qd1: Array, qd2: Array) -> tuple[Array, Array]:
+    """Jdot qd (x and y components) [m/s^2]: the base acceleration at zero joint acceleration."""
+    t1, t2, _ = arm.twists
+    (v1x, v1y), w1, w2 = t1.v.tolist(), t1.omega, t2.omega
+    pdx, pdy = f.j11 * qd1 + f.j12 * qd2, f.j21 * qd1 + f.j22 * qd2
+    tdx, tdy = (v1x - w1 * f.ty) * qd1, (v1y + w1 * f.tx) * qd1
+    v2dx, v2dy = -w1 * qd1 * f.uy + w2 * tdy, w1 * qd1 * f.ux - w2 * tdx
+    return (
+        -w1 * pdy * qd1 + (v2dx - w2 * pdy) * qd2,
+        w1 * pdx * qd1 + (v2dy + w2 * pdx) * qd2,
+    )
 
 
 def base_position(arm: Arm, qa: Array) -> Array:
     """Link-3 base positions (N, 2) [m] for actuated coordinates qa (N, 2)."""
-    t1, t2, _ = arm.twists
-    p0 = np.broadcast_to(arm.base_position_zero, qa.shape)
-    return _apply(t1, qa[..., 0], _apply(t2, qa[..., 1], p0))
+    f = base_frame(arm, qa[..., 0], qa[..., 1])
+    return np.stack([f.px, f.py], axis=-1)
 
 
-def _second_twist(arm: Arm, q1: Array) -> tuple[Array, Array, Array]:
-    """Joint 2's twist after joint 1 moved by q1: (v2', origin t1 of exp(xi1 q1), R(q1) v2)."""
-    t1, t2, _ = arm.twists
-    t_1 = _apply(t1, q1, np.zeros((*q1.shape, 2)))
-    turned = _rotate(t1.omega * q1, np.broadcast_to(t2.v, (*q1.shape, 2)))
-    return turned - t2.omega * _perp(t_1), t_1, turned
+def jacobian(arm: Arm, qa: Array) -> Array:
+    """Jacobian dp/dqa (N, 2, 2) of the link-3 base position [m/rad or 1]."""
+    f = base_frame(arm, qa[..., 0], qa[..., 1])
+    return np.stack([np.stack([f.j11, f.j12], -1), np.stack([f.j21, f.j22], -1)], -2)
 
 
-def _columns(arm: Arm, q1: Array, p: Array) -> tuple[Array, Array]:
-    """The Jacobian's columns (N, 2) at actuated coordinates with first entry q1, base at p."""
-    t1, t2, _ = arm.twists
-    v2, _, _ = _second_twist(arm, q1)
-    return t1.v + t1.omega * _perp(p), v2 + t2.omega * _perp(p)
-
-
-def jacobian(arm: Arm, qa: Array, p: Array | None = None) -> Array:
-    """Jacobian dp/dqa (N, 2, 2) of the link-3 base position [m/rad or 1].
-
-    ``p``, the base position at qa, saves its computation when it is known.
-    """
-    p = base_position(arm, qa) if p is None else p
-    return np.stack(_columns(arm, qa[..., 0], p), axis=-1)
-
-
-def bias_acceleration(arm: Arm, qa: Array, qda: Array, p: Array | None = None) -> Array:
+def bias_acceleration(arm: Arm, qa: Array, qda: Array) -> Array:
     """Jdot(qa, qda) qda (N, 2) [m/s^2]: the base acceleration at zero joint acceleration."""
-    t1, t2, _ = arm.twists
-    p = base_position(arm, qa) if p is None else p
-    col1, col2 = _columns(arm, qa[..., 0], p)
-    pd = col1 * qda[..., 0:1] + col2 * qda[..., 1:2]
-    _, t_1, turned = _second_twist(arm, qa[..., 0])
-    t_1_dot = (t1.v + t1.omega * _perp(t_1)) * qda[..., 0:1]
-    v2_dot = t1.omega * qda[..., 0:1] * _perp(turned) - t2.omega * _perp(t_1_dot)
-    return np.asarray(
-        t1.omega * _perp(pd) * qda[..., 0:1] + (v2_dot + t2.omega * _perp(pd)) * qda[..., 1:2]
-    )
+    f = base_frame(arm, qa[..., 0], qa[..., 1])
+    return np.stack(frame_bias(arm, f, qda[..., 0], qda[..., 1]), axis=-1)
 
 
 def link_angle(arm: Arm, q: Array) -> Array:
@@ -193,9 +209,9 @@ def solve_positions(arm: Arm, p: Array) -> InverseKinematics:
             roots_list.append(np.column_stack([q1, phi / t2.omega]))
         roots = np.stack(roots_list)
     roots = np.stack([_wrap_revolute(arm, r) for r in roots])
-    col1, col2 = _columns(arm, roots[..., 0], np.broadcast_to(p, roots.shape))
-    det = _cross(col1, col2)
-    norms = np.linalg.norm(col1, axis=-1) * np.linalg.norm(col2, axis=-1)
+    f = base_frame(arm, roots[..., 0], roots[..., 1])
+    det = f.j11 * f.j22 - f.j12 * f.j21
+    norms = np.hypot(f.j11, f.j21) * np.hypot(f.j12, f.j22)
     conditioning = np.abs(det) / np.maximum(norms, 1e-300)
     return InverseKinematics(roots, reachable, det, conditioning)
 
@@ -208,26 +224,19 @@ def _wrap_revolute(arm: Arm, qa: Array) -> Array:
     return wrapped
 
 
-def actuated_rates(
-    arm: Arm, qa: Array, pd: Array, pdd: Array, p: Array | None = None
-) -> tuple[Array, Array]:
+def actuated_rates(arm: Arm, qa: Array, pd: Array, pdd: Array) -> tuple[Array, Array]:
     """Actuated joint velocities and accelerations (N, 2) from base velocity and acceleration.
 
-    qd = J^-1 pd and qdd = J^-1 (pdd - Jdot qd), with J from :func:`jacobian`; ``p``, the base
-    positions at qa, saves their computation when known.
+    qd = J^-1 pd and qdd = J^-1 (pdd - Jdot qd) by Cramer's rule on the 2x2 systems.
     """
-    p = base_position(arm, qa) if p is None else p
-    col1, col2 = _columns(arm, qa[..., 0], p)
-    det = _cross(col1, col2)[..., None]
-
-    def solve(rhs: Array) -> Array:  # Cramer's rule for the 2x2 systems
-        return (
-            np.concatenate([_cross(rhs, col2)[..., None], _cross(col1, rhs)[..., None]], -1) / det
-        )
-
-    qda = solve(pd)
-    qdda = solve(pdd - bias_acceleration(arm, qa, qda, p))
-    return np.asarray(qda, dtype=np.float64), np.asarray(qdda, dtype=np.float64)
+    f = base_frame(arm, qa[..., 0], qa[..., 1])
+    det = f.j11 * f.j22 - f.j12 * f.j21
+    qd1 = (pd[..., 0] * f.j22 - pd[..., 1] * f.j12) / det
+    qd2 = (f.j11 * pd[..., 1] - f.j21 * pd[..., 0]) / det
+    bx, by = frame_bias(arm, f, qd1, qd2)
+    rx, ry = pdd[..., 0] - bx, pdd[..., 1] - by
+    qdd1, qdd2 = (rx * f.j22 - ry * f.j12) / det, (f.j11 * ry - f.j21 * rx) / det
+    return np.stack([qd1, qd2], axis=-1), np.stack([qdd1, qdd2], axis=-1)
 
 
 def joint_motion(
@@ -238,15 +247,13 @@ def joint_motion(
     theta: Array,
     thetad: Array,
     thetadd: Array,
-    p: Array | None = None,
 ) -> tuple[Array, Array, Array]:
     """Joint coordinates, velocities and accelerations (N, 3) of a passive-link motion.
 
-    ``qa`` (N, 2) are the actuated coordinates already solved for the base positions ``p``
-    (computed when not given), ``pd`` and ``pdd`` the base velocity and acceleration, theta and
-    its rates the link's angle [rad].
+    ``qa`` (N, 2) are the actuated coordinates already solved for the base positions, ``pd`` and
+    ``pdd`` the base velocity and acceleration, theta and its rates the link's angle [rad].
     """
-    qda, qdda = actuated_rates(arm, qa, pd, pdd, p)
+    qda, qdda = actuated_rates(arm, qa, pd, pdd)
     t1, t2, t3 = arm.twists
     q3 = (theta - arm.theta_zero - t1.omega * qa[:, 0] - t2.omega * qa[:, 1]) / t3.omega
     qd3 = (thetad - t1.omega * qda[:, 0] - t2.omega * qda[:, 1]) / t3.omega

@@ -142,12 +142,17 @@ class Arm:
         return int(self.model.getJointId(self.passive_joint))
 
     @cached_property
-    def _pick_configuration(self) -> Callable[[tuple[float, ...]], tuple[float, ...]]:
-        """Picks Pinocchio's configuration from (q1, cos q1, sin q1, q2, ..., sin q3)."""
+    def _configuration_index(self) -> tuple[int, ...]:
+        """Where Pinocchio's configuration entries sit in (q1, cos q1, sin q1, q2, ..., sin q3):
+        a continuous joint is stored as (cos, sin), any other as its coordinate."""
         index: list[int] = []
         for k, joint_id in enumerate(self._joint_ids()):
             index += [3 * k + 1, 3 * k + 2] if self.model.joints[joint_id].nq == 2 else [3 * k]
-        return operator.itemgetter(*index)
+        return tuple(index)
+
+    @cached_property
+    def _pick_configuration(self) -> Callable[[tuple[float, ...]], tuple[float, ...]]:
+        return operator.itemgetter(*self._configuration_index)
 
     def configuration(self, q: ArrayLike) -> NDArray[np.float64]:
         """Pinocchio configuration vectors (..., nq) of joint coordinates (..., 3)."""
@@ -156,13 +161,12 @@ class Arm:
         if isinstance(q, list) and len(q) == 3:
             return self.configuration_of(*q)
         q = np.asarray(q, dtype=float)
-        columns = []
-        for k, joint_id in enumerate(self._joint_ids()):
-            if self.model.joints[joint_id].nq == 2:
-                columns += [np.cos(q[..., k]), np.sin(q[..., k])]
-            else:
-                columns.append(q[..., k])
-        return np.stack(columns, axis=-1)
+        index = self._configuration_index
+        out = np.empty((*q.shape[:-1], len(index)))
+        functions = (lambda x: x, np.cos, np.sin)
+        for column, entry in enumerate(index):
+            out[..., column] = functions[entry % 3](q[..., entry // 3])
+        return out
 
     def configuration_of(self, q1: float, q2: float, q3: float) -> NDArray[np.float64]:
         """Pinocchio configuration vector (nq,) of one state given as floats: the fast path that

@@ -179,7 +179,7 @@ class Plan:
                 qa[:, k] = self._align(t, qa[:, k], ref.qa[:, k])
         pd = np.column_stack([link.xd, link.yd])
         q, qd, qdd = kinematics.joint_motion(
-            arm, qa, pd, link.base_acceleration, link.theta, link.thetad, link.thetadd, p
+            arm, qa, pd, link.base_acceleration, link.theta, link.thetad, link.thetadd
         )
         q[:, 2] += self._passive_offset()
         return JointMotion(q=q, qd=qd, qdd=qdd)

@@ -107,10 +107,10 @@ def crocoddyl_plan(
     tau_fd = inverse_dynamics(arm, q, qd, np.gradient(qd, t, axis=0))
     tau = np.column_stack([u, tau_fd[:, 2]])
     base = kinematics.base_position(arm, q[:, :2])
-    J = kinematics.jacobian(arm, q[:, :2], base)
+    J = kinematics.jacobian(arm, q[:, :2])
     pd = np.einsum("nij,nj->ni", J, qd[:, :2])
     pdd = np.einsum("nij,nj->ni", J, qdd[:, :2]) + kinematics.bias_acceleration(
-        arm, q[:, :2], qd[:, :2], base
+        arm, q[:, :2], qd[:, :2]
     )
     link = LinkTrajectory(
         t, base, pd, pdd, kinematics.link_angle(arm, q), kinematics.link_rate(arm, qd),

@@ -62,7 +62,7 @@ def to_joints(arm: Arm, link: LinkTrajectory, branch: int = 1) -> tuple[JointMot
                 qa[:, k], float(np.remainder(qa[0, k] + math.pi, 2 * math.pi) - math.pi)
             )
     q, qd, qdd = kinematics.joint_motion(
-        arm, qa, link.pd, link.pdd, link.theta, link.thetad, link.thetadd, link.p
+        arm, qa, link.pd, link.pdd, link.theta, link.thetad, link.thetadd
     )
     q[:, 2] -= 2.0 * math.pi * round(q[0, 2] / (2.0 * math.pi))
     return JointMotion(q, qd, qdd), inverse_dynamics(arm, q, qd, qdd)
