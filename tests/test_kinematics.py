@@ -83,3 +83,17 @@ def test_centre_of_percussion_from_frame_kinematics(arms, name) -> None:  # type
         base, theta = arm.link_pose(q[k])
         want = base + arm.K * np.array([np.cos(theta), np.sin(theta)])
         assert np.allclose(kin.cp_position(arm, q[k : k + 1])[0], want, atol=1e-12)
+
+
+@pytest.mark.parametrize("name", BUNDLED_ROBOTS)
+def test_inverse_kinematics_determinants_are_the_jacobians(arms, name) -> None:  # type: ignore[no-untyped-def]
+    """The IK's closed-form det and conditioning equal those of the Jacobian at each root."""
+    arm = arms[name]
+    q = np.random.default_rng(4).uniform(-1.2, 1.2, (50, 2)) + np.array([0.3, 0.6])
+    ik = kin.solve_positions(arm, kin.base_position(arm, q))
+    for k in range(2):
+        J = kin.jacobian(arm, ik.candidates[k])
+        det = np.linalg.det(J)
+        norms = np.linalg.norm(J[:, :, 0], axis=-1) * np.linalg.norm(J[:, :, 1], axis=-1)
+        assert np.allclose(ik.det[k], det, atol=1e-10)
+        assert np.allclose(ik.conditioning[k], np.abs(det) / norms, atol=1e-10)

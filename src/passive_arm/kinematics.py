@@ -9,6 +9,7 @@ Pinocchio's frame kinematics.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -20,14 +21,6 @@ from passive_arm.model import Arm, Twist2
 Array = NDArray[np.float64]
 
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])
-
-
-def _rotate(angle: Array, points: Array) -> Array:
-    c, s = np.cos(angle), np.sin(angle)
-    out = np.empty(np.broadcast_shapes(points.shape, (*np.shape(angle), 2)))
-    out[..., 0] = c * points[..., 0] - s * points[..., 1]
-    out[..., 1] = s * points[..., 0] + c * points[..., 1]
-    return out
 
 
 def _centre(twist: Twist2) -> Array:
@@ -152,76 +145,75 @@ class InverseKinematics:
 
 
 def solve_positions(arm: Arm, p: Array) -> InverseKinematics:
-    """Closed-form inverse kinematics of the actuated pair for base positions p (N, 2) [m]."""
+    """Closed-form inverse kinematics of the actuated pair for base positions p (N, 2) [m].
+
+    The Jacobian determinant of each root comes from the same construction: for an RR pair
+    det J = w1 w2 (a x R(phi) b), for RP -w1 (arm . v2), for PR w2 (v1 . u), for PP v1 x v2.
+    """
     t1, t2, _ = arm.twists
     p0 = arm.base_position_zero
     n = p.shape[0]
-    if t1.omega == 0.0 and t2.omega == 0.0:
+    w1, w2 = t1.omega, t2.omega
+    if w1 == 0.0 and w2 == 0.0:
         A = np.column_stack([t1.v, t2.v])
         qa = np.linalg.solve(A, (p - p0).T).T
         roots = np.stack([qa, qa])
         reachable = np.ones(n, dtype=bool)
-    elif t1.omega != 0.0 and t2.omega != 0.0:
+        det = np.full((2, n), float(np.linalg.det(A)))
+        conditioning = np.abs(det)
+    elif w1 != 0.0 and w2 != 0.0:
         c1, c2 = _centre(t1), _centre(t2)
-        a, b = c2 - c1, p0 - c2
-        r = np.linalg.norm(p - c1, axis=-1)
-        cos_arg = (r**2 - a @ a - b @ b) / (2.0 * np.linalg.norm(a) * np.linalg.norm(b))
+        (ax, ay), (bx, by) = (c2 - c1).tolist(), (p0 - c2).tolist()
+        dx, dy = p[:, 0] - c1[0], p[:, 1] - c1[1]
+        r2 = dx * dx + dy * dy
+        length_a, length_b = math.hypot(ax, ay), math.hypot(bx, by)
+        cos_arg = (r2 - length_a**2 - length_b**2) / (2.0 * length_a * length_b)
         reachable = np.abs(cos_arg) <= 1.0
         spread = np.arccos(np.clip(cos_arg, -1.0, 1.0))
-        offset = np.arctan2(a[1], a[0]) - np.arctan2(b[1], b[0])
-        roots_list = []
-        for sign in (1.0, -1.0):
-            phi = offset + sign * spread
-            elbow = a + _rotate(phi, np.broadcast_to(b, (n, 2)))
-            d = p - c1
-            q1 = (np.arctan2(d[:, 1], d[:, 0]) - np.arctan2(elbow[:, 1], elbow[:, 0])) / t1.omega
-            roots_list.append(np.column_stack([q1, phi / t2.omega]))
-        roots = np.stack(roots_list)
-    elif t1.omega != 0.0:
+        phi = math.atan2(ay, ax) - math.atan2(by, bx) + np.stack([spread, -spread])
+        c, s = np.cos(phi), np.sin(phi)
+        rbx, rby = c * bx - s * by, s * bx + c * by  # R(phi) b
+        q1 = (np.arctan2(dy, dx) - np.arctan2(ay + rby, ax + rbx)) / w1
+        roots = np.stack([q1, phi / w2], axis=-1)
+        cross = ax * rby - ay * rbx
+        det = w1 * w2 * cross
+        conditioning = np.abs(cross) / np.maximum(np.sqrt(r2) * length_b, 1e-300)
+    elif w1 != 0.0:
         c1 = _centre(t1)
         b = p0 - c1
-        r2 = np.sum((p - c1) ** 2, axis=-1)
-        bv = b @ t2.v
-        disc = bv**2 - b @ b + r2
+        dx, dy = p[:, 0] - c1[0], p[:, 1] - c1[1]
+        r2 = dx * dx + dy * dy
+        bv = float(b @ t2.v)
+        disc = bv**2 - float(b @ b) + r2
         reachable = disc >= 0.0
-        roots_list = []
-        for sign in (1.0, -1.0):
-            q2 = -bv + sign * np.sqrt(np.maximum(disc, 0.0))
-            arm_vec = b + q2[:, None] * t2.v
-            d = p - c1
-            q1 = (
-                np.arctan2(d[:, 1], d[:, 0]) - np.arctan2(arm_vec[:, 1], arm_vec[:, 0])
-            ) / t1.omega
-            roots_list.append(np.column_stack([q1, q2]))
-        roots = np.stack(roots_list)
+        root = np.sqrt(np.maximum(disc, 0.0))
+        along = np.stack([root, -root])  # arm . v2 = bv + q2
+        q2 = along - bv
+        arm_x, arm_y = b[0] + q2 * t2.v[0], b[1] + q2 * t2.v[1]
+        q1 = (np.arctan2(dy, dx) - np.arctan2(arm_y, arm_x)) / w1
+        roots = np.stack([q1, q2], axis=-1)
+        det = -w1 * along
+        conditioning = np.abs(along) / np.maximum(np.sqrt(r2), 1e-300)
     else:
         c2 = _centre(t2)
-        b = p0 - c2
-        d = p - c2
-        dv = d @ t1.v
-        disc = dv**2 - np.sum(d**2, axis=-1) + b @ b
+        (bx, by) = (p0 - c2).tolist()
+        dx, dy = p[:, 0] - c2[0], p[:, 1] - c2[1]
+        dv = dx * t1.v[0] + dy * t1.v[1]
+        disc = dv**2 - (dx * dx + dy * dy) + bx * bx + by * by
         reachable = disc >= 0.0
-        roots_list = []
-        for sign in (1.0, -1.0):
-            q1 = dv + sign * np.sqrt(np.maximum(disc, 0.0))
-            e = d - q1[:, None] * t1.v
-            phi = np.arctan2(e[:, 1], e[:, 0]) - np.arctan2(b[1], b[0])
-            roots_list.append(np.column_stack([q1, phi / t2.omega]))
-        roots = np.stack(roots_list)
-    roots = np.stack([_wrap_revolute(arm, r) for r in roots])
-    f = base_frame(arm, roots[..., 0], roots[..., 1])
-    det = f.j11 * f.j22 - f.j12 * f.j21
-    norms = np.hypot(f.j11, f.j21) * np.hypot(f.j12, f.j22)
-    conditioning = np.abs(det) / np.maximum(norms, 1e-300)
-    return InverseKinematics(roots, reachable, det, conditioning)
-
-
-def _wrap_revolute(arm: Arm, qa: Array) -> Array:
-    wrapped = qa.copy()
+        root = np.sqrt(np.maximum(disc, 0.0))
+        q1 = dv + np.stack([root, -root])
+        ux, uy = dx - q1 * t1.v[0], dy - q1 * t1.v[1]  # u = p - joint 2's moved centre
+        phi = np.arctan2(uy, ux) - math.atan2(by, bx)
+        roots = np.stack([q1, phi / w2], axis=-1)
+        along = dv - q1  # v1 . u
+        det = w2 * along
+        conditioning = np.abs(along) / max(math.hypot(bx, by), 1e-300)
     for k in range(2):
         if arm.joint_types[k] == "R":
-            wrapped[:, k] = np.remainder(qa[:, k] + np.pi, 2.0 * np.pi) - np.pi
-    return wrapped
+            angle = roots[..., k]  # wrapped into [-pi, pi)
+            angle -= 2.0 * np.pi * np.floor((angle + np.pi) * (0.5 / np.pi))
+    return InverseKinematics(roots, reachable, det, conditioning)
 
 
 def actuated_rates(arm: Arm, qa: Array, pd: Array, pdd: Array) -> tuple[Array, Array]:

@@ -94,7 +94,8 @@ def powers(times: ArrayLike, duration: float) -> Array:
 def evaluate(coefficients: ArrayLike, times: ArrayLike, duration: float, orders: int) -> Array:
     """Derivatives 0..orders-1 at the given times: shape (N, orders) + coefficients.shape[:-1]."""
     table = derivative_table(coefficients, duration, orders)
-    return np.tensordot(powers(times, duration), table, axes=1)
+    rows = powers(times, duration) @ table.reshape(DEGREE + 1, -1)
+    return rows.reshape(-1, *table.shape[1:])
 
 
 def boundary_matrix(duration: float) -> Array:

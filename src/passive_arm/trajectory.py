@@ -114,8 +114,8 @@ class Plan:
         times = self._check_times(t)
         if orders > _ORDERS:
             return polynomial.evaluate(self.coefficients, times, self.duration, orders)
-        table = self._derivatives[:, :orders]
-        return np.tensordot(polynomial.powers(times, self.duration), table, axes=1)
+        rows = polynomial.powers(times, self.duration) @ self._derivative_rows
+        return rows.reshape(-1, _ORDERS, 2)[:, :orders]
 
     def flat_at(self, t: float) -> Array:
         """CP derivatives 0..4 (5, 2) at one time t [s], clamped to [0, T]: the controller's
