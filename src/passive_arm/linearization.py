@@ -71,20 +71,22 @@ def measured_values(arm: Arm, q: ArrayLike, qd: ArrayLike, data: pin.Data) -> li
     The controller reads these at every step; :func:`measure` wraps them in arrays.
     """
     model = arm.model
-    pin.computeAllTerms(model, data, arm.configuration(q), np.array(qd, dtype=float))
+    velocity = np.array(qd, dtype=float)
+    pin.computeAllTerms(model, data, arm.configuration(q), velocity)
     joint_id, plane = arm.passive_joint_id, arm.plane
     placement = plane.frame.actInv(data.oMi[joint_id])  # the passive joint in plane coordinates
     x, y, _ = placement.translation.tolist()
     com_x, com_y, _ = placement.act(arm.com_lever).tolist()
-    twist = plane.axes.actInv(pin.getVelocity(model, data, joint_id, pin.LOCAL_WORLD_ALIGNED))
-    xd, yd, _ = twist.linear.tolist()
     bias = pin.getClassicalAcceleration(model, data, joint_id, pin.LOCAL_WORLD_ALIGNED)
     bx, by, _ = plane.axes.actInv(bias).linear.tolist()
     J = pin.getJointJacobian(model, data, joint_id, pin.LOCAL_WORLD_ALIGNED)
-    (j11, j12, j13), (j21, j22, j23), _ = (plane.rotation.T @ J[:3]).tolist()
+    (j11, j12, j13), (j21, j22, j23), _, _, _, (w1, w2, w3) = (plane.motion_to_plane @ J).tolist()
+    qd1, qd2, qd3 = velocity.tolist()
     (m11, m12, m13), (_, m22, m23), (_, _, m33) = data.M.tolist()
     return [
-        x, y, math.atan2(com_y - y, com_x - x), xd, yd, float(twist.angular[2]),
+        x, y, math.atan2(com_y - y, com_x - x),
+        j11 * qd1 + j12 * qd2 + j13 * qd3, j21 * qd1 + j22 * qd2 + j23 * qd3,
+        w1 * qd1 + w2 * qd2 + w3 * qd3,
         j11, j12, j13, j21, j22, j23, bx, by, m11, m12, m13, m22, m23, m33, *data.nle.tolist(),
     ]  # fmt: skip
 

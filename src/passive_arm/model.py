@@ -64,6 +64,13 @@ class Plane:
         return pin.SE3(self.rotation, self.origin)
 
     @cached_property
+    def motion_to_plane(self) -> NDArray[np.float64]:
+        """(6, 6) diag(R^T, R^T): world-aligned spatial motions or Jacobians to plane axes."""
+        out = np.zeros((6, 6))
+        out[:3, :3] = out[3:, 3:] = self.rotation.T
+        return out
+
+    @cached_property
     def axes(self) -> pin.SE3:
         """The plane's axes alone (no origin shift): ``axes.actInv`` re-expresses world vectors,
         spatial velocities and accelerations in plane components."""

@@ -259,6 +259,8 @@ class _ClosedLoop:
             raise ValueError("a plant needs an arm")
         self.arm = arm
         self.data = self.arm.model.createData()
+        self._model, self._configuration = arm.model, arm.configuration_of
+        self._friction = plant.passive_friction
         self.rng = np.random.default_rng(plant.seed)
         self.limits = None if plant.torque_limits is None else np.asarray(plant.torque_limits)
         self.events: list[Event] = []
@@ -304,20 +306,23 @@ class _ClosedLoop:
 
     def hold(self, tau: Array) -> None:
         """Hold the actuated torques (2,) for :meth:`held_rates` (zero-order hold)."""
-        self._held = np.array([tau[0], tau[1], 0.0])
+        tau1, tau2 = tau.tolist()
+        self._held = np.array([tau1, tau2, 0.0])
 
     def held_rates(self, t: float, state: list[float]) -> list[float]:
         """Rates of the joint state (q, qd) (6) under the held torques."""
         applied = self._held
-        if self.plant.passive_friction:
-            applied = np.array([applied[0], applied[1], -self.plant.passive_friction * state[5]])
+        if self._friction:
+            applied = np.array([applied[0], applied[1], -self._friction * state[5]])
         return [*state[3:6], *self._aba(state, applied)]
 
     def _aba(self, state: list[float], applied: Array) -> list[float]:
         q1, q2, q3, v1, v2, v3 = state[:6]
-        config = self.arm.configuration_of(q1, q2, q3)
-        qdd = pin.aba(self.arm.model, self.data, config, np.array((v1, v2, v3)), applied)
-        return list(qdd.tolist())
+        config = self._configuration(q1, q2, q3)
+        qdd: list[float] = pin.aba(
+            self._model, self.data, config, np.array((v1, v2, v3)), applied
+        ).tolist()
+        return qdd
 
     def continuous_rates(
         self, t: float, state: list[float], mode: str, noise: list[float] | None
@@ -348,7 +353,7 @@ def _compensator_step(
     """
     if c.mode == "hold":
         return xi, eta
-    alpha1, alpha2 = c.alpha
+    alpha1, alpha2 = c.alpha.tolist()
     xi_next = xi + (eta - 2.0 * c.thetad * alpha2) * h
     if method == "rk4":
         xi_next += 0.5 * alpha1 * h * h
