@@ -9,6 +9,7 @@ import pytest
 from passive_arm import REST_TO_REST
 from passive_arm import kinematics as kin
 from passive_arm.controller import FlatTrackingController, Gains
+from passive_arm.exceptions import NonFiniteInputError
 from passive_arm.simulation import simulate
 
 
@@ -51,3 +52,26 @@ def test_simulation_rejects_a_bad_step(rrr) -> None:  # type: ignore[no-untyped-
     controller = FlatTrackingController(rrr, plan)
     with pytest.raises(ValueError, match="dt must be a positive number of seconds"):
         simulate(controller, np.zeros(3), np.zeros(3), -0.1, 0.0, 1.0, dt=0.0)
+
+
+def test_controller_refuses_non_finite_measurements(rrr) -> None:  # type: ignore[no-untyped-def]
+    controller = FlatTrackingController(rrr, REST_TO_REST.plan(rrr))
+    q = np.array([0.3, 1.0, 0.2])
+    with pytest.raises(NonFiniteInputError, match="the measured state and the compensator state"):
+        controller(1.0, q, [0.0, np.nan, 0.0], -0.1, 0.0)
+    with pytest.raises(NonFiniteInputError):
+        controller(1.0, q, np.zeros(3), np.inf, 0.0)
+    with pytest.raises(ValueError, match="unknown mode 'brake'; modes are 'track' and 'hold'"):
+        controller(1.0, q, np.zeros(3), -0.1, 0.0, mode="brake")
+
+
+def test_the_law_is_the_same_on_floats_and_arrays() -> None:
+    gains = Gains.from_poles([-1.0, -2.0, -3.0, -4.0])
+    rng = np.random.default_rng(5)
+    desired, measured = rng.normal(size=(5, 7)), rng.normal(size=(4, 7))
+    arrays = gains.law(list(desired[:, 0]), list(measured))[0]
+    floats = gains.law(desired[:, 0].tolist(), measured[:, 0].tolist())
+    f3, f2, f1, f0 = gains.F
+    e = desired[:4, 0] - measured[:, 0]
+    assert floats == pytest.approx(desired[4, 0] + f3 * e[3] + f2 * e[2] + f1 * e[1] + f0 * e[0])
+    assert arrays == pytest.approx(floats)

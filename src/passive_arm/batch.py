@@ -3,8 +3,10 @@
 Monte Carlo studies run the same plan from many initial states, on plants whose masses and
 inertias differ from the controller's model by a factor per run. One Pinocchio batched call
 (``abaInParallel``, ``rneaInParallel``) serves all runs at each integrator stage, and the
-controller's flat maps are numpy operations on arrays of runs; so a batch costs little more than
-one run.
+controller's flat maps are numpy operations on arrays of runs (the same component formulas as the
+single controller's); so a batch of a hundred runs costs about ten single runs. Its floor is
+Pinocchio's own cost: per step four ``abaInParallel`` calls (the RK4 stages) and one
+``rneaInParallel`` over twice the runs (the torques).
 
 Uniform scaling is what makes the plants batchable with one Pinocchio model: scaling every mass and
 inertia by s scales M(q) and h(q, qd) by s, so the scaled plant's accelerations are the nominal

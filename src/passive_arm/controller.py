@@ -86,16 +86,6 @@ class Gains:
         f3, f2, f1, f0 = self.F.tolist()
         return f3, f2, f1, f0
 
-    def auxiliary_input(self, desired: Array, flags: Array) -> Array:
-        """v of eq. (14): desired CP derivatives 0..4 (5, 2) against measured 0..3 (..., 4, 2)."""
-        return np.stack(
-            [
-                self.law([desired[k, i] for k in range(5)], [flags[..., k, i] for k in range(4)])
-                for i in range(2)
-            ],
-            axis=-1,
-        )
-
 
 def feedback(
     gains: Gains,

@@ -4,7 +4,10 @@ The chain is described by the joint twists that :func:`passive_arm.model.load_ar
 Pinocchio's world Jacobian at the zero configuration (product of exponentials): the link-3 base is
 ``p(q1, q2) = exp(xi1 q1) exp(xi2 q2) p0``. Every function works on arrays of samples at once, so
 that a whole trajectory is inverted without a Python loop; the tests check each one against
-Pinocchio's frame kinematics.
+Pinocchio's frame kinematics. The forward map is written component by component
+(:func:`base_frame`, :func:`frame_bias`), each trigonometric function evaluated once, and the
+inverse's Jacobian determinants come from its own construction: a plan of 10^5 samples is
+inverted in a few tens of numpy passes.
 """
 
 from __future__ import annotations

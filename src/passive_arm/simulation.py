@@ -9,6 +9,10 @@ passive joint). Two controller settings:
   compensator is integrated between samples from the held inputs (alpha1, alpha2) and the last
   measured theta_dot, by RK4 (exact for these piecewise-polynomial rates) or forward Euler.
 
+The loop keeps one arm's state as a list of floats and the controller works on floats too: for
+vectors of three to eight numbers plain Python is several times faster than numpy's per-call
+overhead, and the paper's case then runs about 20 times faster than real time (see benchmarks/).
+
 Mode changes happen at step boundaries: at t >= T the controller hands over to its hold mode, and
 when gamma comes within the controller's threshold of zero the run records a "singularity" event
 and holds, instead of dividing by a tiny number.
@@ -151,7 +155,7 @@ def simulate(
     modes: list[str] = []
     mode = "track"
     held: ControlOutput | None = None
-    noise = loop.noise()
+    noise: list[float] | None = None
 
     for k in range(steps + 1):
         now = k * dt
