@@ -124,6 +124,17 @@ def test_evaluation_does_not_depend_on_the_sampling(rrr) -> None:  # type: ignor
         assert alone.link.theta[0] == pytest.approx(together.link.theta[k])
         assert np.allclose(alone.tau[0], together.tau[k])
         assert np.allclose(plan.flat_at(tk), together.flat[k], rtol=1e-12, atol=1e-12)
+    # many samples are evaluated in blocks: the same numbers as one at a time
+    many = np.linspace(0.0, plan.duration, 3 * 4096 + 5)
+    whole = plan.sample(many)
+    for k in (0, 4095, 4096, 8200, len(many) - 1):
+        alone = plan.sample(many[k : k + 1])
+        assert np.allclose(alone.joints.q[0], whole.joints.q[k], rtol=0, atol=1e-12)
+        assert np.allclose(alone.flat[0], whole.flat[k], rtol=0, atol=1e-12)
+        assert alone.link.theta[0] == pytest.approx(whole.link.theta[k], abs=1e-12)
+        assert np.allclose(alone.tau[0], whole.tau[k], rtol=0, atol=1e-9)
+    assert np.array_equal(plan.joints(many).qdd, whole.joints.qdd)
+    assert np.array_equal(plan.link(many).alpha2, whole.link.alpha2)
     # the controller's one-time reference is held at the ends outside [0, T]
     assert np.array_equal(plan.flat_at(-1.0), plan.flat_at(0.0))
     assert np.array_equal(plan.flat_at(plan.duration + 3.0), plan.flat_at(plan.duration))

@@ -13,6 +13,7 @@ import dataclasses
 import math
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -27,6 +28,7 @@ Array = NDArray[np.float64]
 
 _TWO_PI = 2.0 * math.pi
 _ORDERS = 5  # CP derivatives 0..4: the flat flags and the input v
+_BLOCK = 4096  # samples evaluated together (see Plan._evaluate)
 
 
 @dataclass(frozen=True)
@@ -114,8 +116,11 @@ class Plan:
         times = self._check_times(t)
         if orders > _ORDERS:
             return polynomial.evaluate(self.coefficients, times, self.duration, orders)
+        return self._flat(times)[:, :orders]
+
+    def _flat(self, times: Array) -> Array:
         rows = polynomial.powers(times, self.duration) @ self._derivative_rows
-        return rows.reshape(-1, _ORDERS, 2)[:, :orders]
+        return rows.reshape(-1, _ORDERS, 2)
 
     def flat_at(self, t: float) -> Array:
         """CP derivatives 0..4 (5, 2) at one time t [s], clamped to [0, T]: the controller's
@@ -143,18 +148,17 @@ class Plan:
 
     def link(self, t: ArrayLike) -> LinkMotion:
         """Passive-link and compensator motion at times t, with theta continuous."""
-        return self._flat_and_link(self._check_times(t))[1]
+        return self._evaluate(self._check_times(t))[1]
 
     def _flat_and_link(self, times: Array) -> tuple[Array, LinkMotion]:
-        flags = self.flat(times)
+        flags = self._flat(times)
         link = link_from_flat(flags, self.arm.K, self.sign, self.arm.gravity)
         theta = self._align(times, link.theta, self._ref().theta)
         return flags, dataclasses.replace(link, theta=theta)
 
     def joints(self, t: ArrayLike) -> JointMotion:
         """Joint positions, velocities and accelerations (N, 3) by inverse kinematics."""
-        times = self._check_times(t)
-        return self._joints(times, self._flat_and_link(times)[1])
+        return self._evaluate(self._check_times(t), joints=True)[2]
 
     def torques(self, t: ArrayLike) -> Array:
         """Joint torques (N, 3) [N m or N] along the plan by Pinocchio's RNEA."""
@@ -164,10 +168,31 @@ class Plan:
     def sample(self, t: ArrayLike) -> PlanSample:
         """Everything at times t [s] in [0, T]; see :class:`PlanSample`."""
         times = self._check_times(t)
-        flags, link = self._flat_and_link(times)
-        joints = self._joints(times, link)
+        flags, link, joints = self._evaluate(times, joints=True)
         tau = inverse_dynamics(self.arm, joints.q, joints.qd, joints.qdd)
         return PlanSample(t=times, flat=flags, link=link, joints=joints, tau=tau)
+
+    def _evaluate(
+        self, times: Array, joints: bool = False
+    ) -> tuple[Array, LinkMotion, JointMotion]:
+        """Flat outputs, link motion and (if asked) joint motion, block by block of _BLOCK samples:
+        every sample is computed on its own, and a block's arrays stay in the processor's cache
+        through the few tens of numpy passes (a whole 10^5-sample plan at once runs at half the
+        speed)."""
+        parts = []
+        for start in range(0, max(times.size, 1), _BLOCK):
+            block = times[start : start + _BLOCK]
+            flags, link = self._flat_and_link(block)
+            motion = self._joints(block, link) if joints else _NO_JOINTS
+            parts.append((flags, link, motion))
+        if len(parts) == 1:
+            return parts[0]
+        flags = np.concatenate([part[0] for part in parts])
+        return (
+            flags,
+            _concatenate([part[1] for part in parts]),
+            _concatenate([part[2] for part in parts]),
+        )
 
     def _joints(self, t: Array, link: LinkMotion) -> JointMotion:
         arm, ref = self.arm, self._ref()
@@ -236,3 +261,17 @@ def preferred_turn(value: float, lower: float, upper: float) -> float:
     inside = candidates[(candidates >= lower - 1e-12) & (candidates <= upper + 1e-12)]
     pool = inside if inside.size else candidates
     return float(pool[np.argmin(np.abs(pool))])
+
+
+_NO_JOINTS = JointMotion(q=np.zeros((0, 3)), qd=np.zeros((0, 3)), qdd=np.zeros((0, 3)))
+
+_Fields = TypeVar("_Fields", LinkMotion, JointMotion)
+
+
+def _concatenate(parts: list[_Fields]) -> _Fields:
+    """One result of arrays from results of consecutive blocks, field by field."""
+    fields = {
+        f.name: np.concatenate([getattr(p, f.name) for p in parts])
+        for f in dataclasses.fields(parts[0])
+    }
+    return dataclasses.replace(parts[0], **fields)
