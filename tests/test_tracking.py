@@ -3,7 +3,6 @@ plan, the singularity guard, robustness scenarios and bad input."""
 
 from __future__ import annotations
 
-import dataclasses
 import itertools
 
 import numpy as np
@@ -57,7 +56,7 @@ def test_compensator_step_integrates_the_held_inputs() -> None:
     assert _compensator_step(held, xi, eta, h, "rk4") == pytest.approx((exact_xi, exact_eta))
     euler = _compensator_step(held, xi, eta, h, "euler")
     assert euler[0] == pytest.approx(exact_xi - 0.5 * 0.3 * h**2) and euler[1] == exact_eta
-    hold = dataclasses.replace(held, mode="hold")
+    hold = held._replace(mode="hold")
     assert _compensator_step(hold, xi, eta, h, "rk4") == (xi, eta)
 
 

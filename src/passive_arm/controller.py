@@ -12,7 +12,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -110,9 +110,8 @@ def feedback(
     return (vx, vy), link_components(components, K, sign, gx, gy, trig)
 
 
-@dataclass(frozen=True)
-class ControlOutput:
-    """One evaluation of the controller.
+class ControlOutput(NamedTuple):
+    """One evaluation of the controller (a named tuple: built at every control step, cheaply).
 
     ``tau`` (2,) actuated torques; ``xid``, ``etad`` the compensator rates; ``flags`` (4, 2) the
     measured CP derivatives 0..3; ``reference`` (5, 2) the desired ones 0..4; ``gamma`` [m/s^2];

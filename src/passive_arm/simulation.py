@@ -315,10 +315,13 @@ class _ClosedLoop:
 
     def held_rates(self, t: float, state: list[float]) -> list[float]:
         """Rates of the joint state (q, qd) (6) under the held torques."""
+        q1, q2, q3, v1, v2, v3 = state
         applied = self._held
         if self._friction:
-            applied = np.array([applied[0], applied[1], -self._friction * state[5]])
-        return [*state[3:6], *self._aba(state, applied)]
+            applied = np.array([applied[0], applied[1], -self._friction * v3])
+        config = self._configuration(q1, q2, q3)
+        qdd = pin.aba(self._model, self.data, config, np.array((v1, v2, v3)), applied)
+        return [v1, v2, v3, *qdd.tolist()]
 
     def _aba(self, state: list[float], applied: Array) -> list[float]:
         q1, q2, q3, v1, v2, v3 = state[:6]
@@ -381,13 +384,14 @@ def _advance(
     if method == "rk4":
         half = 0.5 * h
         k1 = rates(t, x)
-        k2 = rates(t + half, [a + half * b for a, b in zip(x, k1, strict=True)])
-        k3 = rates(t + half, [a + half * b for a, b in zip(x, k2, strict=True)])
-        k4 = rates(t + h, [a + h * b for a, b in zip(x, k3, strict=True)])
+        # zip(strict=False): the stages have the state's length, no need to check at every step
+        k2 = rates(t + half, [a + half * b for a, b in zip(x, k1, strict=False)])
+        k3 = rates(t + half, [a + half * b for a, b in zip(x, k2, strict=False)])
+        k4 = rates(t + h, [a + h * b for a, b in zip(x, k3, strict=False)])
         sixth = h / 6.0
         return [
-            a + sixth * (b1 + 2.0 * b2 + 2.0 * b3 + b4)
-            for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4, strict=True)
+            a + sixth * (b1 + 2.0 * (b2 + b3) + b4)
+            for a, b1, b2, b3, b4 in zip(x, k1, k2, k3, k4, strict=False)
         ]
     return list(_dormand_prince(rates, t, np.array(x), t + h).tolist())
 
