@@ -45,15 +45,21 @@ from passive_arm.tracking import initial_joints  # noqa: E402
 Row = dict[str, object]
 
 
-def median_seconds(run: Callable[[], object], repeats: int) -> float:
-    """Median wall time [s] of ``run()`` over ``repeats`` calls, after one warm-up call."""
-    run()
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
+def median_seconds(runs: dict[str, Callable[[], object]], repeats: int) -> dict[str, float]:
+    """Median wall time [s] of each ``run()`` over ``repeats`` rounds, after one warm-up call.
+
+    Every round calls every run once, in turn, so that a burst of load on the machine slows all
+    of them alike and the ratios between them hold.
+    """
+    for run in runs.values():
         run()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
+    times: dict[str, list[float]] = {name: [] for name in runs}
+    for _ in range(repeats):
+        for name, run in runs.items():
+            start = time.perf_counter()
+            run()
+            times[name].append(time.perf_counter() - start)
+    return {name: statistics.median(values) for name, values in times.items()}
 
 
 def torque_table(n: int, repeats: int) -> tuple[list[Row], dict[str, float]]:
@@ -127,12 +133,12 @@ def torque_table(n: int, repeats: int) -> tuple[list[Row], dict[str, float]]:
         ("end to end: plan.sample (flat maps, IK, RNEA)", lambda: plan.sample(times).tau)
     )
 
-    rows = []
     for name, method in methods:
-        result = method()
-        checks[name] = float(np.max(np.abs(np.asarray(result) - reference)))
-        seconds = median_seconds(method, repeats)
-        rows.append({"method": name, "us_per_sample": 1e6 * seconds / n})
+        checks[name] = float(np.max(np.abs(np.asarray(method()) - reference)))
+    seconds = median_seconds(dict(methods), repeats)
+    rows: list[Row] = [
+        {"method": name, "us_per_sample": 1e6 * seconds[name] / n} for name, _ in methods
+    ]
     return rows, checks
 
 
@@ -169,11 +175,10 @@ def control_table(repeats: int) -> list[Row]:
         ),
         ("partial linearization: torques", lambda: partial_linearization(values, ax, ay)),
     ]
-    rows = []
-    for name, part in parts:
-        seconds = median_seconds(lambda part=part: [part() for _ in range(calls)], repeats)
-        rows.append({"part": name, "us_per_call": 1e6 * seconds / calls})
-    return rows
+    seconds = median_seconds(
+        {name: lambda part=part: [part() for _ in range(calls)] for name, part in parts}, repeats
+    )
+    return [{"part": name, "us_per_call": 1e6 * seconds[name] / calls} for name, _ in parts]
 
 
 def pd_reference_loop(arm: Arm, t_end: float, dt: float = 1e-3) -> None:
@@ -219,11 +224,19 @@ def simulation_table(t_end: float, batch: int) -> list[Row]:
     scales = np.random.default_rng(0).uniform(0.999, 1.001, batch)
     rows: list[Row] = []
 
-    def add(case: str, run: Callable[[], object], runs: int) -> None:
+    def wall(run: Callable[[], object]) -> float:
         start = time.perf_counter()
         run()
-        wall = time.perf_counter() - start
-        rows.append({"case": case, "wall_s": wall, "real_time_factor": runs * t_end / wall})
+        return time.perf_counter() - start
+
+    def add(case: str, run: Callable[[], object], runs: int) -> None:
+        """One case, with the reference loop timed just before it (the machine's speed drifts)."""
+        reference = t_end / wall(lambda: pd_reference_loop(arm, t_end))
+        seconds = wall(run)
+        factor = runs * t_end / seconds
+        rows.append(
+            {"case": case, "wall_s": seconds, "real_time_factor": factor, "reference": reference}
+        )
 
     add("reference: Python RK4 loop over pin.aba, PD law", lambda: pd_reference_loop(arm, t_end), 1)
     add(
@@ -288,14 +301,14 @@ def markdown(results: dict[str, object]) -> str:
         lines.append(f"| {r['part']} | {r['us_per_call']:.3g} | {r['us_per_call'] / whole:.2f} |")
     lines += ["", "### Closed-loop simulation", ""]
     lines += [
-        "| case | wall time [s] | real-time factor | × the reference loop's |",
-        "|---|---|---|---|",
+        "| case | wall time [s] | real-time factor | reference loop just before | ratio |",
+        "|---|---|---|---|---|",
     ]
-    reference = results["simulation"][0]["real_time_factor"]  # type: ignore[index]
     for r in results["simulation"]:  # type: ignore[attr-defined]
-        factor = r["real_time_factor"]
+        factor, reference = r["real_time_factor"], r["reference"]
         lines.append(
-            f"| {r['case']} | {r['wall_s']:.3g} | {factor:.3g} | {factor / reference:.2f} |"
+            f"| {r['case']} | {r['wall_s']:.3g} | {factor:.3g} | {reference:.3g} | "
+            f"{factor / reference:.2f} |"
         )
     return "\n".join(lines) + "\n"
 
