@@ -97,3 +97,19 @@ def test_inverse_kinematics_determinants_are_the_jacobians(arms, name) -> None: 
         norms = np.linalg.norm(J[:, :, 0], axis=-1) * np.linalg.norm(J[:, :, 1], axis=-1)
         assert np.allclose(ik.det[k], det, atol=1e-10)
         assert np.allclose(ik.conditioning[k], np.abs(det) / norms, atol=1e-10)
+
+
+@pytest.mark.parametrize("name", BUNDLED_ROBOTS)
+def test_one_branch_alone_is_the_root_with_that_sign(arms, name) -> None:  # type: ignore[no-untyped-def]
+    arm = arms[name]
+    q = np.random.default_rng(6).uniform(-1.2, 1.2, (60, 2)) + np.array([0.3, 0.6])
+    p = kin.base_position(arm, q)
+    ik = kin.solve_positions(arm, p)
+    for branch in (1, -1):
+        qa, conditioning = kin.branch_positions(arm, p, branch)
+        pick = np.where(np.sign(ik.det[0]) == branch, 0, 1)
+        index = np.arange(len(p))
+        assert np.allclose(qa, ik.candidates[pick, index], atol=1e-12)
+        assert np.allclose(conditioning, ik.conditioning[pick, index], atol=1e-12)
+        if arm.kind != "PPR":
+            assert np.all(np.sign(np.linalg.det(kin.jacobian(arm, qa))) == branch)

@@ -153,6 +153,34 @@ def solve_positions(arm: Arm, p: Array) -> InverseKinematics:
     The Jacobian determinant of each root comes from the same construction: for an RR pair
     det J = w1 w2 (a x R(phi) b), for RP -w1 (arm . v2), for PR w2 (v1 . u), for PP v1 x v2.
     """
+    return _solve(arm, p, _BOTH_ROOTS)
+
+
+def branch_positions(arm: Arm, p: Array, branch: int) -> tuple[Array, Array]:
+    """The root (N, 2) of :func:`solve_positions` on ``branch`` (the sign of det J), and its
+    conditioning (N,), computing that root alone.
+
+    The construction fixes which root has which sign: the first root's determinant has the sign
+    of w1 w2 for an RR pair (it is w1 w2 |a| |b| sin(spread), spread in [0, pi]), of -w1 for RP,
+    of -w2 for PR; away from arm singularities, where both roots meet, the branch is that root.
+    """
+    t1, t2, _ = arm.twists
+    w1, w2 = t1.omega, t2.omega
+    if w1 and w2:
+        first = math.copysign(1.0, w1 * w2)
+    elif w1 or w2:
+        first = -math.copysign(1.0, w1 or w2)
+    else:
+        first = float(branch)  # a PP pair has one root
+    ik = _solve(arm, p, np.array([[1.0 if branch == first else -1.0]]))
+    return ik.candidates[0], ik.conditioning[0]
+
+
+_BOTH_ROOTS = np.array([[1.0], [-1.0]])
+
+
+def _solve(arm: Arm, p: Array, signs: Array) -> InverseKinematics:
+    """The roots taken with the signs (k, 1) of the square roots in their construction."""
     t1, t2, _ = arm.twists
     p0 = arm.base_position_zero
     n = p.shape[0]
@@ -160,9 +188,9 @@ def solve_positions(arm: Arm, p: Array) -> InverseKinematics:
     if w1 == 0.0 and w2 == 0.0:
         A = np.column_stack([t1.v, t2.v])
         qa = np.linalg.solve(A, (p - p0).T).T
-        roots = np.stack([qa, qa])
+        roots = np.stack([qa] * len(signs))
         reachable = np.ones(n, dtype=bool)
-        det = np.full((2, n), float(np.linalg.det(A)))
+        det = np.full((len(signs), n), float(np.linalg.det(A)))
         conditioning = np.abs(det)
     elif w1 != 0.0 and w2 != 0.0:
         c1, c2 = _centre(t1), _centre(t2)
@@ -173,7 +201,7 @@ def solve_positions(arm: Arm, p: Array) -> InverseKinematics:
         cos_arg = (r2 - length_a**2 - length_b**2) / (2.0 * length_a * length_b)
         reachable = np.abs(cos_arg) <= 1.0
         spread = np.arccos(np.clip(cos_arg, -1.0, 1.0))
-        phi = math.atan2(ay, ax) - math.atan2(by, bx) + np.stack([spread, -spread])
+        phi = math.atan2(ay, ax) - math.atan2(by, bx) + signs * spread
         c, s = np.cos(phi), np.sin(phi)
         rbx, rby = c * bx - s * by, s * bx + c * by  # R(phi) b
         q1 = (np.arctan2(dy, dx) - np.arctan2(ay + rby, ax + rbx)) / w1
@@ -190,7 +218,7 @@ def solve_positions(arm: Arm, p: Array) -> InverseKinematics:
         disc = bv**2 - float(b @ b) + r2
         reachable = disc >= 0.0
         root = np.sqrt(np.maximum(disc, 0.0))
-        along = np.stack([root, -root])  # arm . v2 = bv + q2
+        along = signs * root  # arm . v2 = bv + q2
         q2 = along - bv
         arm_x, arm_y = b[0] + q2 * t2.v[0], b[1] + q2 * t2.v[1]
         q1 = (np.arctan2(dy, dx) - np.arctan2(arm_y, arm_x)) / w1
@@ -205,7 +233,7 @@ def solve_positions(arm: Arm, p: Array) -> InverseKinematics:
         disc = dv**2 - (dx * dx + dy * dy) + bx * bx + by * by
         reachable = disc >= 0.0
         root = np.sqrt(np.maximum(disc, 0.0))
-        q1 = dv + np.stack([root, -root])
+        q1 = dv + signs * root
         ux, uy = dx - q1 * t1.v[0], dy - q1 * t1.v[1]  # u = p - joint 2's moved centre
         phi = np.arctan2(uy, ux) - math.atan2(by, bx)
         roots = np.stack([q1, phi / w2], axis=-1)
@@ -250,14 +278,13 @@ def joint_motion(
     """
     qda, qdda = actuated_rates(arm, qa, pd, pdd)
     t1, t2, t3 = arm.twists
-    q3 = (theta - arm.theta_zero - t1.omega * qa[:, 0] - t2.omega * qa[:, 1]) / t3.omega
-    qd3 = (thetad - t1.omega * qda[:, 0] - t2.omega * qda[:, 1]) / t3.omega
-    qdd3 = (thetadd - t1.omega * qdda[:, 0] - t2.omega * qdda[:, 1]) / t3.omega
-    return (
-        np.column_stack([qa, q3]),
-        np.column_stack([qda, qd3]),
-        np.column_stack([qdda, qdd3]),
-    )
+    out = []
+    for actuated, link in ((qa, theta - arm.theta_zero), (qda, thetad), (qdda, thetadd)):
+        joints = np.empty((len(actuated), 3))
+        joints[:, :2] = actuated
+        joints[:, 2] = (link - t1.omega * actuated[:, 0] - t2.omega * actuated[:, 1]) / t3.omega
+        out.append(joints)
+    return out[0], out[1], out[2]
 
 
 def joint_positions(arm: Arm, x: float, y: float, theta: float, branch: int) -> Array:

@@ -197,8 +197,7 @@ class Plan:
     def _joints(self, t: Array, link: LinkMotion) -> JointMotion:
         arm, ref = self.arm, self._ref()
         p = np.column_stack([link.x, link.y])
-        qa, _ = select_branch(kinematics.solve_positions(arm, p), self.branch)
-        qa = qa.copy()
+        qa, _ = kinematics.branch_positions(arm, p, self.branch)
         for k in range(2):
             if arm.joint_types[k] == "R":
                 qa[:, k] = self._align(t, qa[:, k], ref.qa[:, k])
