@@ -314,9 +314,16 @@ def markdown(results: dict[str, object]) -> str:
 
 
 def machine() -> str:
+    """The processor, its core count and the software versions, for the tables' heading."""
+    processor = platform.processor() or platform.machine()
+    cpuinfo = Path("/proc/cpuinfo")
+    if cpuinfo.exists():
+        names = [line for line in cpuinfo.read_text().splitlines() if line.startswith("model name")]
+        processor = names[0].split(":", 1)[1].strip() if names else processor
     return (
-        f"{platform.machine()}, {os.cpu_count()} cores, Python {platform.python_version()}, "
-        f"Pinocchio {pin.__version__}, numpy {np.__version__}"
+        f"{processor} ({platform.machine()}), {os.cpu_count()} cores, "
+        f"Python {platform.python_version()}, Pinocchio {pin.__version__}, numpy {np.__version__}, "
+        f"on {time.strftime('%Y-%m-%d')}"
     )
 
 
