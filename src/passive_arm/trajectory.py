@@ -19,7 +19,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm import kinematics, polynomial
-from passive_arm.dynamics import inverse_dynamics
+from passive_arm.dynamics import default_threads, inverse_dynamics
 from passive_arm.exceptions import InvalidSamplesError
 from passive_arm.flat import LinkMotion, LinkState, link_from_flat
 from passive_arm.model import Arm
@@ -168,31 +168,42 @@ class Plan:
     def sample(self, t: ArrayLike) -> PlanSample:
         """Everything at times t [s] in [0, T]; see :class:`PlanSample`."""
         times = self._check_times(t)
-        flags, link, joints = self._evaluate(times, joints=True)
-        tau = inverse_dynamics(self.arm, joints.q, joints.qd, joints.qdd)
+        flags, link, joints, tau = self._evaluate(times, joints=True, torques=True)
         return PlanSample(t=times, flat=flags, link=link, joints=joints, tau=tau)
 
     def _evaluate(
-        self, times: Array, joints: bool = False
-    ) -> tuple[Array, LinkMotion, JointMotion]:
-        """Flat outputs, link motion and (if asked) joint motion, block by block of _BLOCK samples:
-        every sample is computed on its own, and a block's arrays stay in the processor's cache
-        through the few tens of numpy passes (a whole 10^5-sample plan at once runs at half the
-        speed)."""
-        parts = []
-        for start in range(0, max(times.size, 1), _BLOCK):
-            block = times[start : start + _BLOCK]
-            flags, link = self._flat_and_link(block)
-            motion = self._joints(block, link) if joints else _NO_JOINTS
-            parts.append((flags, link, motion))
-        if len(parts) == 1:
-            return parts[0]
-        flags = np.concatenate([part[0] for part in parts])
-        return (
-            flags,
-            _concatenate([part[1] for part in parts]),
-            _concatenate([part[2] for part in parts]),
-        )
+        self, times: Array, joints: bool = False, torques: bool = False
+    ) -> tuple[Array, LinkMotion, JointMotion, Array]:
+        """Flat outputs, link motion and, if asked, joint motion and RNEA torques, block by block
+        of _BLOCK samples: every sample is computed on its own, and a block's arrays stay in the
+        processor's cache through the few tens of numpy passes and RNEA, then are written into
+        the outputs (a whole 10^5-sample plan at once runs at about half the speed)."""
+        threads = default_threads(times.size)
+        first = self._block(times[:_BLOCK], joints, torques, threads)
+        if times.size <= _BLOCK:
+            return first
+        flags, link, motion, tau = first
+        arrays = [flags, *_arrays(link), *_arrays(motion), tau]
+        outputs = [np.empty((times.size, *a.shape[1:])) if a.size else a for a in arrays]
+        for start in range(0, times.size, _BLOCK):
+            block = slice(start, start + _BLOCK)
+            if start:
+                flags, link, motion, tau = self._block(times[block], joints, torques, threads)
+                arrays = [flags, *_arrays(link), *_arrays(motion), tau]
+            for out, values in zip(outputs, arrays, strict=True):
+                if values.size:
+                    out[block] = values
+        return outputs[0], _with(link, outputs[1:14]), _with(motion, outputs[14:17]), outputs[17]
+
+    def _block(
+        self, times: Array, joints: bool, torques: bool, threads: int
+    ) -> tuple[Array, LinkMotion, JointMotion, Array]:
+        flags, link = self._flat_and_link(times)
+        motion = self._joints(times, link) if joints or torques else _NO_JOINTS
+        tau = _NO_TORQUES
+        if torques:
+            tau = inverse_dynamics(self.arm, motion.q, motion.qd, motion.qdd, threads)
+        return flags, link, motion, tau
 
     def _joints(self, t: Array, link: LinkMotion) -> JointMotion:
         arm, ref = self.arm, self._ref()
@@ -263,14 +274,15 @@ def preferred_turn(value: float, lower: float, upper: float) -> float:
 
 
 _NO_JOINTS = JointMotion(q=np.zeros((0, 3)), qd=np.zeros((0, 3)), qdd=np.zeros((0, 3)))
+_NO_TORQUES = np.zeros((0, 3))
 
 _Fields = TypeVar("_Fields", LinkMotion, JointMotion)
 
 
-def _concatenate(parts: list[_Fields]) -> _Fields:
-    """One result of arrays from results of consecutive blocks, field by field."""
-    fields = {
-        f.name: np.concatenate([getattr(p, f.name) for p in parts])
-        for f in dataclasses.fields(parts[0])
-    }
-    return dataclasses.replace(parts[0], **fields)
+def _arrays(result: LinkMotion | JointMotion) -> list[Array]:
+    return [getattr(result, f.name) for f in dataclasses.fields(result)]
+
+
+def _with(result: _Fields, arrays: list[Array]) -> _Fields:
+    names = [f.name for f in dataclasses.fields(result)]
+    return dataclasses.replace(result, **dict(zip(names, arrays, strict=True)))
