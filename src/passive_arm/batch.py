@@ -91,22 +91,25 @@ def simulate_batch(
     loop.start(runs)
 
     errors = np.empty((samples + 1, runs, 2))
+    applied = np.zeros((runs, 3))  # actuated torques over the mass scale; none on the passive joint
     singular_time = np.full(runs, np.nan)
     for k in range(samples + 1):
         now = k * period
-        tau, alpha, thetad, gamma_ok, cp_error = loop.control(now, q, qd, xi, eta)
-        errors[k] = cp_error
+        tau, (alpha1, alpha2), thetad, gamma_ok, (error_x, error_y) = loop.control(
+            now, q, qd, xi, eta
+        )
+        errors[k, :, 0], errors[k, :, 1] = error_x, error_y
         fresh = ~gamma_ok & np.isnan(singular_time)
         singular_time[fresh] = now
         if k == samples:
             break
-        applied = np.column_stack([tau / scale[:, None], np.zeros(runs)])
+        applied[:, :2] = tau / scale[:, None]
         for _ in range(per_sample):
             q, qd = loop.rk4(q, qd, applied, dt)
         tracking = gamma_ok & (now < plan.duration - 1e-12)
-        xi_next = xi + (eta - 2.0 * thetad * alpha[:, 1]) * period + 0.5 * alpha[:, 0] * period**2
+        xi_next = xi + (eta - 2.0 * thetad * alpha2) * period + 0.5 * alpha1 * period**2
         xi = np.where(tracking, xi_next, xi)
-        eta = np.where(tracking, eta + alpha[:, 0] * period, eta)
+        eta = np.where(tracking, eta + alpha1 * period, eta)
     t = np.arange(errors.shape[0], dtype=np.float64) * period
     return BatchResult(t, errors, q, qd, ~np.isnan(singular_time), singular_time)
 
@@ -121,16 +124,22 @@ class _BatchLoop:
         self.hold_damping = 2.0
         self._held: NDArray[np.bool_] | None = None
         self._accelerations = np.zeros((0, 3))
+        self._configurations = np.zeros((0, arm.model.nq))
+        self._velocities = np.zeros((0, 3))
 
     def start(self, runs: int) -> None:
-        """Prepare the accelerations fed to RNEA: (qdd1, qdd2, 0) for B runs, then (.., 1)."""
+        """Prepare the inputs fed to RNEA: every run twice, with accelerations (qdd1, qdd2, 0)
+        and then (qdd1, qdd2, 1)."""
         self._accelerations = np.zeros((2 * runs, 3))
         self._accelerations[runs:, 2] = 1.0
+        self._configurations = np.zeros((2 * runs, self.arm.model.nq))
+        self._velocities = np.zeros((2 * runs, 3))
 
     def control(
         self, t: float, q: Array, qd: Array, xi: Array, eta: Array
-    ) -> tuple[Array, Array, Array, NDArray[np.bool_], Array]:
-        """Torques (B, 2), held inputs alpha (B, 2), theta_dot (B,), gamma-ok mask, CP errors."""
+    ) -> tuple[Array, tuple[Array, Array], Array, NDArray[np.bool_], tuple[Array, Array]]:
+        """Torques (B, 2), held inputs (alpha1, alpha2), theta_dot (B,), gamma-ok mask and the CP
+        errors (x, y), each (B,)."""
         arm, plan = self.arm, self.plan
         q1, q2, qd1, qd2 = q[:, 0], q[:, 1], qd[:, 0], qd[:, 1]
         frame = kinematics.base_frame(arm, q1, q2)
@@ -162,13 +171,14 @@ class _BatchLoop:
         n = len(q)
         self._accelerations[:n, 0] = self._accelerations[n:, 0] = qdd1
         self._accelerations[:n, 1] = self._accelerations[n:, 1] = qdd2
-        config = arm.configuration(q)
-        out = self._rnea(np.vstack([config, config]), np.vstack([qd, qd]), self._accelerations)
+        self._configurations[:n] = self._configurations[n:] = arm.configuration(q)
+        self._velocities[:n] = self._velocities[n:] = qd
+        out = self._rnea(self._configurations, self._velocities, self._accelerations)
         r0, column = out[:n], out[n:] - out[:n]
         qdd3 = -r0[:, 2] / column[:, 2]
         tau = r0[:, :2] + column[:, :2] * qdd3[:, None]
-        alpha = np.where(track[:, None], np.column_stack([alpha1, alpha2]), 0.0)
-        error = np.column_stack([desired[0, 0] - flags[0], desired[0, 1] - flags[1]])
+        alpha = (np.where(track, alpha1, 0.0), np.where(track, alpha2, 0.0))
+        error = (desired[0, 0] - flags[0], desired[0, 1] - flags[1])
         return tau, alpha, thetad, ~self._held, error
 
     def _rnea(self, q: Array, v: Array, a: Array) -> Array:
