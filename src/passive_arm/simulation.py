@@ -303,40 +303,38 @@ class _ClosedLoop:
             self.event(t, "torque_saturation", f"torques {np.round(tau, 3)} clipped to limits")
         return np.asarray(clipped)
 
-    def accelerations(self, state: list[float], tau: Array) -> list[float]:
-        """Joint accelerations (3) by Pinocchio's ABA for the state (q, qd, ...) and the actuated
-        torques (2,); the passive joint gets its friction only."""
-        return self._aba(state, np.array([tau[0], tau[1], -self.plant.passive_friction * state[5]]))
-
-    def hold(self, tau: Array) -> None:
-        """Hold the actuated torques (2,) for :meth:`held_rates` (zero-order hold)."""
-        tau1, tau2 = tau.tolist()
-        self._held = np.array([tau1, tau2, 0.0])
-
-    def held_rates(self, t: float, state: list[float]) -> list[float]:
-        """Rates of the joint state (q, qd) (6) under the held torques."""
-        q1, q2, q3, v1, v2, v3 = state
-        applied = self._held
+    def accelerations(self, state: list[float], applied: Array) -> list[float]:
+        """Joint accelerations (3) by Pinocchio's ABA for the state (q, qd, ...) under torques
+        (tau1, tau2, 0) (3,); the passive joint gets its friction only."""
+        q1, q2, q3, v1, v2, v3 = state[:6]
         if self._friction:
             applied = np.array([applied[0], applied[1], -self._friction * v3])
-        config = self._configuration(q1, q2, q3)
-        qdd = pin.aba(self._model, self.data, config, np.array((v1, v2, v3)), applied)
-        return [v1, v2, v3, *qdd.tolist()]
-
-    def _aba(self, state: list[float], applied: Array) -> list[float]:
-        q1, q2, q3, v1, v2, v3 = state[:6]
         config = self._configuration(q1, q2, q3)
         qdd: list[float] = pin.aba(
             self._model, self.data, config, np.array((v1, v2, v3)), applied
         ).tolist()
         return qdd
 
+    def hold(self, tau: Array) -> None:
+        """Hold the actuated torques (2,) for :meth:`held_rates` (zero-order hold)."""
+        self._held = _with_passive(tau)
+
+    def held_rates(self, t: float, state: list[float]) -> list[float]:
+        """Rates of the joint state (q, qd) (6) under the held torques."""
+        return [*state[3:6], *self.accelerations(state, self._held)]
+
     def continuous_rates(
         self, t: float, state: list[float], mode: str, noise: list[float] | None
     ) -> list[float]:
         c = self.control(t, state, noise, mode)
-        qdd = self.accelerations(state, self.saturate(c.tau))
+        qdd = self.accelerations(state, _with_passive(self.saturate(c.tau)))
         return [*state[3:6], *qdd, c.xid, c.etad]
+
+
+def _with_passive(tau: Array) -> Array:
+    """(tau1, tau2, 0): the actuated torques and none on the passive joint."""
+    tau1, tau2 = tau.tolist()
+    return np.array([tau1, tau2, 0.0])
 
 
 def check_steps(dt: float, t_end: float, control_period: float | None = None) -> None:
