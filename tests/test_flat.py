@@ -15,7 +15,6 @@ from passive_arm.flat import (
     flat_outputs,
     fourth_derivative,
     gamma,
-    gamma_from_flat,
     link_components,
     link_from_flat,
 )
@@ -33,10 +32,10 @@ def test_round_trip(state, xi, eta, alpha, g) -> None:  # type: ignore[no-untype
     if abs(gam) < 1e-3:
         return  # the singularity: the inverse map does not exist
     flags = flat_outputs(state, xi, eta, K, g)
-    assert gamma_from_flat(flags[2], np.sign(gam), g) == pytest.approx(gam)
     assert np.sum((flags[2] - g) ** 2) == pytest.approx(gam**2)
     y4 = fourth_derivative(state, xi, eta, alpha, K)
     link = link_from_flat(np.vstack([flags, y4]), K, float(np.sign(gam)), g)
+    assert link.gamma == pytest.approx(gam)  # gamma = sign |y_ddot - g|, from the flat outputs
     assert np.angle(np.exp(1j * (link.theta - state[2]))) == pytest.approx(0.0, abs=1e-9)
     got = [link.x, link.y, link.xd, link.yd, link.thetad, link.xi, link.eta]
     want = [state[0], state[1], state[3], state[4], state[5], xi, eta]

@@ -112,12 +112,6 @@ def flat_outputs(
     return flags.reshape(*flags.shape[:-1], 4, 2)
 
 
-def gamma_from_flat(ydd: ArrayLike, sign: float, gravity: ArrayLike = (0.0, 0.0)) -> Array:
-    """gamma = sign |y_ddot - g| [m/s^2]: checkable before theta is known (Section 3)."""
-    w = np.asarray(ydd, dtype=float) - np.asarray(gravity, dtype=float)
-    return np.asarray(sign * np.hypot(w[..., 0], w[..., 1]))
-
-
 class Trig(NamedTuple):
     """The trigonometric functions the component formulas use: numpy's or the math module's."""
 

@@ -70,12 +70,6 @@ class Plane:
         out[:3, :3] = out[3:, 3:] = self.rotation.T
         return out
 
-    @cached_property
-    def axes(self) -> pin.SE3:
-        """The plane's axes alone (no origin shift): ``axes.actInv`` re-expresses world vectors,
-        spatial velocities and accelerations in plane components."""
-        return pin.SE3(self.rotation, np.zeros(3))
-
 
 @dataclass(frozen=True)
 class Twist2:
