@@ -27,7 +27,6 @@ from passive_arm import kinematics
 from passive_arm.controller import DEFAULT_POLES, Gains, feedback
 from passive_arm.dynamics import default_threads
 from passive_arm.flat import NUMPY_TRIG, cp_derivatives
-from passive_arm.model import Arm
 from passive_arm.simulation import check_steps
 from passive_arm.trajectory import Plan
 
@@ -73,7 +72,6 @@ def simulate_batch(
     ``mass_scale`` (B,) scales each plant's masses and inertias against the controller's model.
     ``dt`` is the RK4 step [s], ``control_period`` [s] a multiple of it.
     """
-    arm = plan.arm
     q = np.atleast_2d(np.asarray(q0, dtype=float)).copy()
     qd = np.atleast_2d(np.asarray(qd0, dtype=float)).copy()
     runs = q.shape[0]
@@ -86,9 +84,8 @@ def simulate_batch(
     period = per_sample * dt
     samples = round(t_end / period)
     threads = default_threads(runs * 10) if threads is None else threads
-    loop = _BatchLoop(arm, plan, Gains.from_poles([float(p) for p in np.ravel(poles)]), threads)
-    loop.gamma_threshold, loop.hold_damping = gamma_threshold, hold_damping
-    loop.start(runs)
+    gains = Gains.from_poles([float(p) for p in np.ravel(poles)])
+    loop = _BatchLoop(plan, gains, threads, runs, gamma_threshold, hold_damping)
 
     errors = np.empty((samples + 1, runs, 2))
     applied = np.zeros((runs, 3))  # actuated torques over the mass scale; none on the passive joint
@@ -117,22 +114,23 @@ def simulate_batch(
 class _BatchLoop:
     """The controller vectorized across runs, and the batched plant."""
 
-    def __init__(self, arm: Arm, plan: Plan, gains: Gains, threads: int) -> None:
-        self.arm, self.plan, self.gains, self.threads = arm, plan, gains, threads
-        self.pool = arm.model_pool(threads)
-        self.gamma_threshold = 1e-3
-        self.hold_damping = 2.0
-        self._held: NDArray[np.bool_] | None = None
-        self._accelerations = np.zeros((0, 3))
-        self._configurations = np.zeros((0, arm.model.nq))
-        self._velocities = np.zeros((0, 3))
-
-    def start(self, runs: int) -> None:
-        """Prepare the inputs fed to RNEA: every run twice, with accelerations (qdd1, qdd2, 0)
-        and then (qdd1, qdd2, 1)."""
+    def __init__(
+        self,
+        plan: Plan,
+        gains: Gains,
+        threads: int,
+        runs: int,
+        gamma_threshold: float,
+        hold_damping: float,
+    ) -> None:
+        self.arm, self.plan, self.gains, self.threads = plan.arm, plan, gains, threads
+        self.pool = plan.arm.model_pool(threads)
+        self.gamma_threshold, self.hold_damping = gamma_threshold, hold_damping
+        self._held = np.zeros(runs, dtype=bool)  # runs whose singularity guard has acted
+        # RNEA sees every run twice, with accelerations (qdd1, qdd2, 0) and then (qdd1, qdd2, 1)
         self._accelerations = np.zeros((2 * runs, 3))
         self._accelerations[runs:, 2] = 1.0
-        self._configurations = np.zeros((2 * runs, self.arm.model.nq))
+        self._configurations = np.zeros((2 * runs, plan.arm.model.nq))
         self._velocities = np.zeros((2 * runs, 3))
 
     def control(
@@ -155,8 +153,6 @@ class _BatchLoop:
         alpha1, alpha2, ax, ay = link[9:13]
         gamma = xi - arm.K * thetad**2
         ok = gamma * plan.sign >= self.gamma_threshold
-        if self._held is None:
-            self._held = np.zeros(q.shape[0], dtype=bool)
         self._held |= ~ok
         track = ~self._held & (t < plan.duration - 1e-12)
         ax = np.where(track, ax, -self.hold_damping * xd)
