@@ -157,11 +157,7 @@ class _BatchLoop:
         track = ~self._held & (t < plan.duration - 1e-12)
         ax = np.where(track, ax, -self.hold_damping * xd)
         ay = np.where(track, ay, -self.hold_damping * yd)
-        bx, by = kinematics.frame_bias(arm, frame, qd1, qd2)
-        rx, ry = ax - bx, ay - by
-        det = frame.j11 * frame.j22 - frame.j12 * frame.j21
-        qdd1 = (rx * frame.j22 - ry * frame.j12) / det
-        qdd2 = (frame.j11 * ry - frame.j21 * rx) / det
+        qdd1, qdd2 = kinematics.actuated_accelerations(arm, frame, qd1, qd2, ax, ay)
         # one RNEA call over 2B samples: M qdd + h at qdd3 = 0 and at qdd3 = 1 (RNEA is affine in
         # the acceleration, so their difference is M's third column)
         n = len(q)

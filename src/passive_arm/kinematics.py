@@ -19,6 +19,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from passive_arm.flat import Real
 from passive_arm.model import Arm, Twist2
 
 Array = NDArray[np.float64]
@@ -91,6 +92,23 @@ def frame_bias(arm: Arm, f: BaseFrame, qd1: Array, qd2: Array) -> tuple[Array, A
         -w1 * pdy * qd1 + (v2dx - w2 * pdy) * qd2,
         w1 * pdx * qd1 + (v2dy + w2 * pdx) * qd2,
     )
+
+
+def solve_jacobian(
+    j11: Real, j12: Real, j21: Real, j22: Real, r1: Real, r2: Real
+) -> tuple[Real, Real]:
+    """x with J x = r for the 2x2 actuated Jacobian J = [[j11, j12], [j21, j22]], by Cramer's rule;
+    floats or arrays alike (the controller, the batch and the trajectory use it)."""
+    det = j11 * j22 - j12 * j21
+    return (r1 * j22 - r2 * j12) / det, (j11 * r2 - j21 * r1) / det
+
+
+def actuated_accelerations(
+    arm: Arm, f: BaseFrame, qd1: Array, qd2: Array, ax: Array, ay: Array
+) -> tuple[Array, Array]:
+    """Actuated joint accelerations J^-1 (a - Jdot qd) for the base acceleration (ax, ay)."""
+    bx, by = frame_bias(arm, f, qd1, qd2)
+    return solve_jacobian(f.j11, f.j12, f.j21, f.j22, ax - bx, ay - by)
 
 
 def base_position(arm: Arm, qa: Array) -> Array:
@@ -253,12 +271,8 @@ def actuated_rates(arm: Arm, qa: Array, pd: Array, pdd: Array) -> tuple[Array, A
     qd = J^-1 pd and qdd = J^-1 (pdd - Jdot qd) by Cramer's rule on the 2x2 systems.
     """
     f = base_frame(arm, qa[..., 0], qa[..., 1])
-    det = f.j11 * f.j22 - f.j12 * f.j21
-    qd1 = (pd[..., 0] * f.j22 - pd[..., 1] * f.j12) / det
-    qd2 = (f.j11 * pd[..., 1] - f.j21 * pd[..., 0]) / det
-    bx, by = frame_bias(arm, f, qd1, qd2)
-    rx, ry = pdd[..., 0] - bx, pdd[..., 1] - by
-    qdd1, qdd2 = (rx * f.j22 - ry * f.j12) / det, (f.j11 * ry - f.j21 * rx) / det
+    qd1, qd2 = solve_jacobian(f.j11, f.j12, f.j21, f.j22, pd[..., 0], pd[..., 1])
+    qdd1, qdd2 = actuated_accelerations(arm, f, qd1, qd2, pdd[..., 0], pdd[..., 1])
     return np.stack([qd1, qd2], axis=-1), np.stack([qdd1, qdd2], axis=-1)
 
 

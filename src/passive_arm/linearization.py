@@ -15,6 +15,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from passive_arm.kinematics import solve_jacobian
 from passive_arm.model import Arm
 
 Array = NDArray[np.float64]
@@ -105,10 +106,7 @@ def partial_linearization(values: list[float], ax: float, ay: float) -> tuple[fl
     the controller calls it at every step.
     """
     j11, j12, _, j21, j22, _, bx, by, m11, m12, m13, m22, m23, m33, h1, h2, h3 = values[6:23]
-    rx, ry = ax - bx, ay - by
-    det = j11 * j22 - j12 * j21
-    qdd1 = (rx * j22 - ry * j12) / det
-    qdd2 = (j11 * ry - j21 * rx) / det
+    qdd1, qdd2 = solve_jacobian(j11, j12, j21, j22, ax - bx, ay - by)
     qdd3 = -(m13 * qdd1 + m23 * qdd2 + h3) / m33
     tau1 = m11 * qdd1 + m12 * qdd2 + m13 * qdd3 + h1
     tau2 = m12 * qdd1 + m22 * qdd2 + m23 * qdd3 + h2
