@@ -93,7 +93,11 @@ def powers(times: ArrayLike, duration: float) -> Array:
 
 def evaluate(coefficients: ArrayLike, times: ArrayLike, duration: float, orders: int) -> Array:
     """Derivatives 0..orders-1 at the given times: shape (N, orders) + coefficients.shape[:-1]."""
-    table = derivative_table(coefficients, duration, orders)
+    return evaluate_table(derivative_table(coefficients, duration, orders), times, duration)
+
+
+def evaluate_table(table: Array, times: ArrayLike, duration: float) -> Array:
+    """The derivatives a :func:`derivative_table` holds, at times: shape (N, *table.shape[1:])."""
     rows = powers(times, duration) @ table.reshape(DEGREE + 1, -1)
     return rows.reshape(-1, *table.shape[1:])
 

@@ -119,8 +119,7 @@ class Plan:
         return self._flat(times)[:, :orders]
 
     def _flat(self, times: Array) -> Array:
-        rows = polynomial.powers(times, self.duration) @ self._derivative_rows
-        return rows.reshape(-1, _ORDERS, 2)
+        return polynomial.evaluate_table(self._derivatives, times, self.duration)
 
     def flat_at(self, t: float) -> Array:
         """CP derivatives 0..4 (5, 2) at one time t [s], clamped to [0, T]: the controller's
@@ -185,6 +184,7 @@ class Plan:
         flags, link, motion, tau = first
         arrays = [flags, *_arrays(link), *_arrays(motion), tau]
         outputs = [np.empty((times.size, *a.shape[1:])) if a.size else a for a in arrays]
+        split = 1 + len(_arrays(link))  # outputs: flags, the link's fields, the joints', tau
         for start in range(0, times.size, _BLOCK):
             block = slice(start, start + _BLOCK)
             if start:
@@ -193,7 +193,12 @@ class Plan:
             for out, values in zip(outputs, arrays, strict=True):
                 if values.size:
                     out[block] = values
-        return outputs[0], _with(link, outputs[1:14]), _with(motion, outputs[14:17]), outputs[17]
+        return (
+            outputs[0],
+            _with(link, outputs[1:split]),
+            _with(motion, outputs[split:-1]),
+            outputs[-1],
+        )
 
     def _block(
         self, times: Array, joints: bool, torques: bool, threads: int
