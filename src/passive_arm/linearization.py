@@ -79,7 +79,7 @@ def measured_values(arm: Arm, q: ArrayLike, qd: ArrayLike, data: pin.Data) -> li
     x, y, _ = placement.translation.tolist()
     com_x, com_y, _ = placement.act(arm.com_lever).tolist()
     bias = pin.getClassicalAcceleration(model, data, joint_id, pin.LOCAL_WORLD_ALIGNED)
-    bx, by = plane.vector_to_plane(bias.linear).tolist()
+    bx, by, _ = plane.axes.actInv(bias).linear.tolist()
     J = pin.getJointJacobian(model, data, joint_id, pin.LOCAL_WORLD_ALIGNED)
     (j11, j12, j13), (j21, j22, j23), _, _, _, (w1, w2, w3) = (plane.motion_to_plane @ J).tolist()
     qd1, qd2, qd3 = velocity.tolist()

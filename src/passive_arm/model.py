@@ -64,6 +64,13 @@ class Plane:
         return pin.SE3(self.rotation, self.origin)
 
     @cached_property
+    def axes(self) -> pin.SE3:
+        """The plane's axes alone (no origin shift): ``axes.actInv`` re-expresses a world-aligned
+        spatial acceleration in plane components, in one Pinocchio call (the controller's hot
+        path; ``vector_to_plane`` on its linear part costs twice as much)."""
+        return pin.SE3(self.rotation, np.zeros(3))
+
+    @cached_property
     def motion_to_plane(self) -> NDArray[np.float64]:
         """(6, 6) diag(R^T, R^T): world-aligned spatial motions or Jacobians to plane axes."""
         out = np.zeros((6, 6))

@@ -304,9 +304,9 @@ class _ClosedLoop:
         return np.asarray(clipped)
 
     def accelerations(self, state: list[float], applied: Array) -> list[float]:
-        """Joint accelerations (3) by Pinocchio's ABA for the state (q, qd, ...) under torques
+        """Joint accelerations (3) by Pinocchio's ABA for the joint state (q, qd) (6) under torques
         (tau1, tau2, 0) (3,); the passive joint gets its friction only."""
-        q1, q2, q3, v1, v2, v3 = state[:6]
+        q1, q2, q3, v1, v2, v3 = state
         if self._friction:
             applied = np.array([applied[0], applied[1], -self._friction * v3])
         config = self._configuration(q1, q2, q3)
@@ -327,7 +327,7 @@ class _ClosedLoop:
         self, t: float, state: list[float], mode: str, noise: list[float] | None
     ) -> list[float]:
         c = self.control(t, state, noise, mode)
-        qdd = self.accelerations(state, _with_passive(self.saturate(c.tau)))
+        qdd = self.accelerations(state[:6], _with_passive(self.saturate(c.tau)))
         return [*state[3:6], *qdd, c.xid, c.etad]
 
 
