@@ -30,16 +30,17 @@ from passive_arm import (  # noqa: E402
     REST_TO_REST,
     TRACKING_START,
     Arm,
-    Plant,
     inverse_dynamics,
     load_arm,
+    make_controller,
+    make_plant,
     track,
 )
 from passive_arm.batch import simulate_batch  # noqa: E402
-from passive_arm.controller import FlatTrackingController, feedback  # noqa: E402
+from passive_arm.controllers import FlatTrackingController  # noqa: E402
+from passive_arm.controllers.flat import feedback  # noqa: E402
 from passive_arm.flat import MATH_TRIG, cp_derivatives  # noqa: E402
-from passive_arm.linearization import measured_values, partial_linearization  # noqa: E402
-from passive_arm.robustness import perturbed_arm  # noqa: E402
+from passive_arm.linearization import measure, partial_linearization  # noqa: E402
 from passive_arm.tracking import initial_joints  # noqa: E402
 
 Row = dict[str, object]
@@ -103,7 +104,7 @@ def torque_table(n: int, repeats: int) -> tuple[list[Row], dict[str, float]]:
     try:
         import mujoco
 
-        from mjcf import mjcf
+        from passive_arm.plants.mjcf import mjcf
 
         mj_model = mujoco.MjModel.from_xml_string(mjcf(arm))
         mj_data = mujoco.MjData(mj_model)
@@ -149,20 +150,33 @@ def control_table(repeats: int) -> list[Row]:
     controller = FlatTrackingController(arm, plan)
     q = plan.joints([1.0]).q[0] + 0.01
     qd = plan.joints([1.0]).qd[0]
+    stepped = make_controller(plan, "flat", 1e-3)
+    stepped.reset(q, qd)
     data = arm.model.createData()
-    values = measured_values(arm, q, qd, data)
-    x, y, theta, xd, yd, thetad = values[:6]
+    values = measure(arm, q, qd, data)
+    x, y, theta, xd, yd, thetad = (
+        values.x,
+        values.y,
+        values.theta,
+        values.xd,
+        values.yd,
+        values.thetad,
+    )
     c, s = math.cos(theta), math.sin(theta)
     flags = cp_derivatives(x, y, c, s, xd, yd, thetad, -0.1, 0.0, arm.K)
     desired = plan.flat_at(1.0)
     _, link = feedback(controller.gains, desired, flags, arm.K, -1.0, 0.0, 0.0, MATH_TRIG)
-    ax, ay = link[11:13]
+    ax, ay = link.ax, link.ay
     calls = 2000
     parts: list[tuple[str, Callable[[], object]]] = [
         ("whole controller call", lambda: controller(1.0, q, qd, -0.1, 0.0)),
         (
+            "make_controller('flat').update, the real-loop interface",
+            lambda: (stepped.set_compensator(-0.1, 0.0), stepped.update(1.0, q, qd)),
+        ),
+        (
             "Pinocchio: computeAllTerms, frame quantities in the plane",
-            lambda: measured_values(arm, q, qd, data),
+            lambda: measure(arm, q, qd, data),
         ),
         (
             "flat outputs, eqs. (4), (5), (8), (11)",
@@ -249,7 +263,7 @@ def simulation_table(t_end: float, batch: int) -> list[Row]:
         f"{serial} runs with mass errors, one track() after another",
         lambda: [
             track(plan, TRACKING_START, control_period=1e-3, t_end=t_end,
-                  plant=Plant(arm=perturbed_arm(arm, mass_scale=float(s))))
+                  plant=make_plant(arm, mass_scale=float(s)))
             for s in scales[:serial]
         ],
         serial,

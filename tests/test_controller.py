@@ -8,9 +8,9 @@ import pytest
 
 from passive_arm import REST_TO_REST
 from passive_arm import kinematics as kin
-from passive_arm.controller import FlatTrackingController, Gains
+from passive_arm.controllers import FlatController, FlatTrackingController, Gains
 from passive_arm.exceptions import NonFiniteInputError
-from passive_arm.simulation import simulate
+from passive_arm.simulation import simulate_continuous
 
 
 def test_gains_from_poles() -> None:
@@ -40,7 +40,8 @@ def test_cp_error_follows_the_linear_error_dynamics(rrr) -> None:  # type: ignor
     xi0, eta0 = REST_TO_REST.xi[0], 0.0
     start = controller(0.0, q0, np.zeros(3), xi0, eta0)
     initial_errors = start.reference[:4] - start.flags  # (4 derivatives, 2 coordinates)
-    result = simulate(controller, q0, np.zeros(3), xi0, eta0, t_end=3.0, dt=2e-3)
+    stepped = FlatController(plan, 2e-3, xi0=xi0, eta0=eta0)
+    result = simulate_continuous(stepped, q0, np.zeros(3), t_end=3.0, dt=2e-3)
     for i in range(2):
         expected = _repeated_pole_solution(initial_errors[:, i], result.t)
         assert np.allclose(result.cp_error[:, i], expected, atol=1e-7)
@@ -49,9 +50,9 @@ def test_cp_error_follows_the_linear_error_dynamics(rrr) -> None:  # type: ignor
 
 def test_simulation_rejects_a_bad_step(rrr) -> None:  # type: ignore[no-untyped-def]
     plan = REST_TO_REST.plan(rrr)
-    controller = FlatTrackingController(rrr, plan)
+    controller = FlatController(plan)
     with pytest.raises(ValueError, match="dt must be a positive number of seconds"):
-        simulate(controller, np.zeros(3), np.zeros(3), -0.1, 0.0, 1.0, dt=0.0)
+        simulate_continuous(controller, np.zeros(3), np.zeros(3), 1.0, dt=0.0)
 
 
 def test_controller_refuses_non_finite_measurements(rrr) -> None:  # type: ignore[no-untyped-def]

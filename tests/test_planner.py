@@ -1,5 +1,5 @@
-"""Planning (Section 4): the invariants of NOTES.md on the paper's examples, on random tasks and on
-all four bundled arms, and a clear error for every bad request."""
+"""Planning (Section 4): the invariants of the paper's notes on its examples, on random tasks and
+on all four bundled arms, and a clear error for every bad request."""
 
 from __future__ import annotations
 

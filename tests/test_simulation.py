@@ -8,8 +8,9 @@ import pinocchio as pin
 import pytest
 
 from passive_arm import REST_TO_REST, InvalidTimeStepError
-from passive_arm.controller import FlatTrackingController
-from passive_arm.simulation import simulate_plant
+from passive_arm.controllers import FlatTrackingController
+from passive_arm.plants import PinocchioPlant
+from passive_arm.simulation import simulate_open_loop
 
 
 def _kinetic_energy(arm, q, qd) -> np.ndarray:  # type: ignore[no-untyped-def]
@@ -20,7 +21,7 @@ def _kinetic_energy(arm, q, qd) -> np.ndarray:  # type: ignore[no-untyped-def]
 def test_torque_free_motion_conserves_energy(arms, name) -> None:  # type: ignore[no-untyped-def]
     arm = arms[name]
     q0, qd0 = np.array([0.2, 0.9, -0.4]), np.array([0.5, -0.8, 2.0])
-    _t, q, qd = simulate_plant(arm, q0, qd0, lambda t, q, qd: np.zeros(2), t_end=2.0, dt=1e-3)
+    _t, q, qd = simulate_open_loop(arm, q0, qd0, lambda t, q, qd: np.zeros(2), t_end=2.0, dt=1e-3)
     energy = _kinetic_energy(arm, q, qd)
     assert energy[0] > 0.1
     assert np.max(np.abs(energy - energy[0])) < 1e-9 * energy[0]
@@ -28,9 +29,8 @@ def test_torque_free_motion_conserves_energy(arms, name) -> None:  # type: ignor
 
 def test_passive_friction_dissipates_energy(rrr) -> None:  # type: ignore[no-untyped-def]
     q0, qd0 = np.array([0.2, 0.9, -0.4]), np.array([0.0, 0.0, 3.0])
-    _, q, qd = simulate_plant(
-        rrr, q0, qd0, lambda t, q, qd: np.zeros(2), 1.0, dt=1e-3, passive_friction=0.05
-    )
+    plant = PinocchioPlant(rrr, passive_friction=0.05)
+    _, q, qd = simulate_open_loop(plant, q0, qd0, lambda t, q, qd: np.zeros(2), 1.0, dt=1e-3)
     energy = _kinetic_energy(rrr, q, qd)
     assert np.all(np.diff(energy) < 0.0)
 
@@ -39,7 +39,7 @@ def test_plant_applies_the_actuated_torques_and_none_on_the_passive_joint(rrr) -
     tau = np.array([3.0, -1.5])
     q0, qd0 = np.array([0.1, 1.2, 0.3]), np.array([0.2, -0.1, 0.5])
     dt = 1e-3
-    _t, q, qd = simulate_plant(rrr, q0, qd0, lambda t, q, qd: tau, 0.2, dt=dt)
+    _t, q, qd = simulate_open_loop(rrr, q0, qd0, lambda t, q, qd: tau, 0.2, dt=dt)
     qdd = (qd[2:] - qd[:-2]) / (2 * dt)  # central differences at the interior samples
     data = rrr.model.createData()
     for k in range(0, qdd.shape[0], 20):
@@ -50,15 +50,15 @@ def test_plant_applies_the_actuated_torques_and_none_on_the_passive_joint(rrr) -
 def test_adaptive_integrator_agrees_with_rk4(rrr) -> None:  # type: ignore[no-untyped-def]
     q0, qd0 = np.array([0.2, 0.9, -0.4]), np.array([0.5, -0.8, 2.0])
     args = (rrr, q0, qd0, lambda t, q, qd: np.array([1.0, 0.5]), 1.0)
-    _, q_rk4, _ = simulate_plant(*args, dt=1e-3)
-    _, q_dp, _ = simulate_plant(*args, dt=0.05, integrator="rk45")
+    _, q_rk4, _ = simulate_open_loop(*args, dt=1e-3)
+    _, q_dp, _ = simulate_open_loop(*args, dt=0.05, integrator="rk45")
     assert np.allclose(q_dp[-1], q_rk4[-1], atol=1e-8)
 
 
 @pytest.mark.parametrize("dt", [0.0, -1e-3, float("nan")])
 def test_bad_steps(rrr, dt) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(InvalidTimeStepError, match="dt must be a positive number of seconds"):
-        simulate_plant(rrr, np.zeros(3), np.zeros(3), lambda t, q, qd: np.zeros(2), 1.0, dt=dt)
+        simulate_open_loop(rrr, np.zeros(3), np.zeros(3), lambda t, q, qd: np.zeros(2), 1.0, dt=dt)
 
 
 def test_controller_is_built_from_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]

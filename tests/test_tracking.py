@@ -14,13 +14,13 @@ from passive_arm import (
     InvalidGainsError,
     InvalidTimeStepError,
     LinkState,
-    Plant,
     WorkspaceError,
     plan_motion,
 )
-from passive_arm.controller import ControlOutput
+from passive_arm.controllers import compensator_step
+from passive_arm.plants import make_plant
 from passive_arm.robustness import perturbed_arm, robustness_scenarios
-from passive_arm.simulation import TRACK_COLUMNS, _compensator_step
+from passive_arm.simulation import TRACK_COLUMNS
 from passive_arm.tasks import TRACKING_START
 from passive_arm.tracking import track
 
@@ -45,19 +45,17 @@ def test_sampled_data_error_shrinks_with_the_control_period(plan) -> None:  # ty
 
 def test_compensator_step_integrates_the_held_inputs() -> None:
     """Between samples eta' = alpha1 and xi' = eta - 2 thetad alpha2 with held inputs: RK4 is
-    exact (quadratic in time), Euler misses the alpha1 h^2 / 2 term."""
-    held = ControlOutput(
-        tau=np.zeros(2), xid=0.0, etad=0.0, flags=np.zeros((4, 2)), reference=np.zeros((5, 2)),
-        gamma=-0.1, v=np.zeros(2), alpha=np.array([0.3, -0.2]), thetad=0.5, mode="track",
-    )  # fmt: skip
+    exact (quadratic in time), Euler misses the alpha1 h^2 / 2 term; arrays step like floats."""
+    thetad, alpha1, alpha2 = 0.5, 0.3, -0.2
     h, xi, eta = 0.01, -0.1, 0.05
     exact_eta = eta + 0.3 * h
     exact_xi = xi + (eta - 2 * 0.5 * -0.2) * h + 0.5 * 0.3 * h**2
-    assert _compensator_step(held, xi, eta, h, "rk4") == pytest.approx((exact_xi, exact_eta))
-    euler = _compensator_step(held, xi, eta, h, "euler")
+    step = compensator_step(xi, eta, thetad, alpha1, alpha2, h, "rk4")
+    assert step == pytest.approx((exact_xi, exact_eta))
+    euler = compensator_step(xi, eta, thetad, alpha1, alpha2, h, "euler")
     assert euler[0] == pytest.approx(exact_xi - 0.5 * 0.3 * h**2) and euler[1] == exact_eta
-    hold = held._replace(mode="hold")
-    assert _compensator_step(hold, xi, eta, h, "rk4") == (xi, eta)
+    arrays = compensator_step(np.full(3, xi), np.full(3, eta), thetad, alpha1, alpha2, h)
+    assert np.allclose(arrays[0], exact_xi) and np.allclose(arrays[1], exact_eta)
 
 
 def test_hold_mode_keeps_the_arm_at_rest_after_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
@@ -73,7 +71,7 @@ def test_hold_mode_keeps_the_arm_at_rest_after_the_plan(rrr) -> None:  # type: i
 
 def test_singularity_guard_holds_instead_of_dividing(rrr, plan) -> None:  # type: ignore[no-untyped-def]
     """With 10 % heavier links than modelled, gamma reaches zero: an event, a hold, no NaN."""
-    plant = Plant(perturbed_arm(rrr, mass_scale=1.1))
+    plant = make_plant(rrr, mass_scale=1.1)
     result = track(plan, TRACKING_START, dt=2e-3, t_end=1.5, plant=plant)
     assert [e.kind for e in result.events] == ["singularity"]
     assert np.all(np.isfinite(result.q))

@@ -2,22 +2,37 @@
 
 Data flow: URDF -> :func:`load_arm` (Pinocchio model) -> :func:`plan_motion` (flat outputs, degree-7
 polynomials) -> :class:`Plan` (link motion, joint trajectory, RNEA torques) -> :func:`track`
-(dynamic feedback controller, ABA simulation) -> CSV and figures.
+(a controller of :mod:`passive_arm.controllers` on a plant of :mod:`passive_arm.plants`)
+-> CSV and figures.
 """
 
 from passive_arm.batch import BatchResult, simulate_batch
-from passive_arm.controller import FlatTrackingController, Gains
+from passive_arm.controllers import (
+    Controller,
+    FlatController,
+    FlatTrackingController,
+    Gains,
+    Guard,
+    make_controller,
+)
 from passive_arm.dynamics import forward_dynamics, inverse_dynamics
+from passive_arm.events import Event, EventKind, Mode
 from passive_arm.exceptions import (
     ArmSingularityError,
     ArmStructureError,
     CompensatorSignError,
+    ControllerStateError,
     InertiaError,
     InfeasibleTimingError,
     InitialStateError,
+    InvalidControllerOptionError,
     InvalidDurationError,
     InvalidGainsError,
+    InvalidGuardError,
     InvalidMarginError,
+    InvalidMeasurementError,
+    InvalidModeError,
+    InvalidPlantError,
     InvalidSamplesError,
     InvalidTimeStepError,
     NonFiniteInputError,
@@ -26,6 +41,7 @@ from passive_arm.exceptions import (
     PassiveArmError,
     SingularityError,
     TimingOptionsError,
+    UnknownControllerError,
     UnknownJointError,
     UnknownRobotError,
     URDFNotFoundError,
@@ -40,8 +56,20 @@ from passive_arm.model import Arm, load_arm
 from passive_arm.optimize import OptimizedPlan, optimize_compensator
 from passive_arm.phases import PhasedPlan, Segment, plan_phases, pure_translation
 from passive_arm.planner import plan_motion
+from passive_arm.plants import (
+    MeasurementNoise,
+    PinocchioPlant,
+    Plant,
+    TorqueLimits,
+    make_plant,
+)
 from passive_arm.robots import BUNDLED_ROBOTS
-from passive_arm.simulation import Event, Plant, TrackingResult, simulate, simulate_plant
+from passive_arm.simulation import (
+    TrackingResult,
+    simulate,
+    simulate_continuous,
+    simulate_open_loop,
+)
 from passive_arm.summary import PlanSummary, summarize
 from passive_arm.tasks import (
     MOTION_TO_REST,
@@ -66,20 +94,32 @@ __all__ = [
     "ArmStructureError",
     "BatchResult",
     "CompensatorSignError",
+    "Controller",
+    "ControllerStateError",
     "Event",
+    "EventKind",
+    "FlatController",
     "FlatTrackingController",
     "Gains",
+    "Guard",
     "InertiaError",
     "InfeasibleTimingError",
     "InitialStateError",
+    "InvalidControllerOptionError",
     "InvalidDurationError",
     "InvalidGainsError",
+    "InvalidGuardError",
     "InvalidMarginError",
+    "InvalidMeasurementError",
+    "InvalidModeError",
+    "InvalidPlantError",
     "InvalidSamplesError",
     "InvalidTimeStepError",
     "JointMotion",
     "LinkMotion",
     "LinkState",
+    "MeasurementNoise",
+    "Mode",
     "MotionTask",
     "NonFiniteInputError",
     "OptimizationError",
@@ -87,6 +127,7 @@ __all__ = [
     "OutputPathError",
     "PassiveArmError",
     "PhasedPlan",
+    "PinocchioPlant",
     "Plan",
     "PlanSample",
     "PlanSummary",
@@ -95,9 +136,11 @@ __all__ = [
     "SingularityError",
     "TimedPlan",
     "TimingOptionsError",
+    "TorqueLimits",
     "TrackingResult",
     "URDFNotFoundError",
     "URDFParseError",
+    "UnknownControllerError",
     "UnknownJointError",
     "UnknownRobotError",
     "ViewerUnavailableError",
@@ -108,6 +151,8 @@ __all__ = [
     "linearizing_torques",
     "link_from_flat",
     "load_arm",
+    "make_controller",
+    "make_plant",
     "optimize_compensator",
     "plan_motion",
     "plan_phases",
@@ -115,7 +160,8 @@ __all__ = [
     "shortest_duration",
     "simulate",
     "simulate_batch",
-    "simulate_plant",
+    "simulate_continuous",
+    "simulate_open_loop",
     "summarize",
     "track",
     "write_plan_csv",

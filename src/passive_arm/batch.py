@@ -1,16 +1,16 @@
 """Many closed-loop runs at once: the sampled-data tracking loop vectorized across runs.
 
-Monte Carlo studies run the same plan from many initial states, on plants whose masses and
-inertias differ from the controller's model by a factor per run. One Pinocchio batched call
-(``abaInParallel``, ``rneaInParallel``) serves all runs at each integrator stage, and the
+Monte Carlo studies run the same plan from many initial states, on plants whose masses,
+inertias, K and passive friction differ from the controller's model by a factor per run. One
+Pinocchio batched call (``abaInParallel``, ``rneaInParallel``) serves all runs at each integrator
+stage, and the
 controller's flat maps are numpy operations on arrays of runs (the same component formulas as the
 single controller's); so a batch of a hundred runs costs about ten single runs. Its floor is
 Pinocchio's own cost: per step four ``abaInParallel`` calls (the RK4 stages) and one
 ``rneaInParallel`` over twice the runs (the torques).
 
-Uniform scaling is what makes the plants batchable with one Pinocchio model: scaling every mass and
-inertia by s scales M(q) and h(q, qd) by s, so the scaled plant's accelerations are the nominal
-ABA's at torques tau / s (exactly, gravity included). The loop is the sampled-data one of
+:class:`~passive_arm.plants.PinocchioPlant` with one error per run keeps all plants on one
+Pinocchio model (docs/derivations.md, D8). The loop is the sampled-data one of
 :func:`passive_arm.simulation.simulate` (zero-order hold, compensator integrated from the held
 inputs by RK4, RK4 plant), with the same hold mode after T and the same singularity guard.
 """
@@ -18,15 +18,20 @@ inputs by RK4, RK4 plant), with the same hold mode after T and the same singular
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm import kinematics
-from passive_arm.controller import DEFAULT_POLES, Gains, feedback
+from passive_arm.controllers.base import DEFAULT_GUARD, Guard, compensator_step
+from passive_arm.controllers.flat import DEFAULT_POLES, Gains, feedback
 from passive_arm.dynamics import default_threads
+from passive_arm.exceptions import InvalidPlantError
 from passive_arm.flat import NUMPY_TRIG, cp_derivatives
+from passive_arm.integrators import rk4_step
+from passive_arm.plants import PinocchioPlant, Plant
 from passive_arm.simulation import check_steps
 from passive_arm.trajectory import Plan
 
@@ -59,73 +64,94 @@ def simulate_batch(
     xi0: ArrayLike,
     eta0: ArrayLike,
     mass_scale: ArrayLike = 1.0,
+    K_scale: ArrayLike = 1.0,
+    passive_friction: ArrayLike = 0.0,
+    plant: Plant | None = None,
     t_end: float | None = None,
     dt: float = 1e-3,
     control_period: float = 1e-3,
     poles: ArrayLike = DEFAULT_POLES,
-    gamma_threshold: float = 1e-3,
-    hold_damping: float = 2.0,
+    guard: Guard = DEFAULT_GUARD,
     threads: int | None = None,
 ) -> BatchResult:
     """Track ``plan`` from B initial states (q0, qd0: (B, 3); xi0, eta0: (B,)) at once.
 
-    ``mass_scale`` (B,) scales each plant's masses and inertias against the controller's model.
-    ``dt`` is the RK4 step [s], ``control_period`` [s] a multiple of it.
+    The plants: ``plant`` (its ``accelerations_batch``), or by default Pinocchio's with one model
+    error per run, ``mass_scale``, ``K_scale`` and ``passive_friction`` [N m s/rad] (B,) (see
+    :class:`~passive_arm.plants.PinocchioPlant`). ``dt`` is the RK4 step [s],
+    ``control_period`` [s] a multiple of it.
     """
     q = np.atleast_2d(np.asarray(q0, dtype=float)).copy()
     qd = np.atleast_2d(np.asarray(qd0, dtype=float)).copy()
     runs = q.shape[0]
     xi = np.broadcast_to(np.asarray(xi0, dtype=float), (runs,)).copy()
     eta = np.broadcast_to(np.asarray(eta0, dtype=float), (runs,)).copy()
-    scale = np.broadcast_to(np.asarray(mass_scale, dtype=float), (runs,)).copy()
     t_end = plan.duration if t_end is None else float(t_end)
     check_steps(dt, t_end, control_period)
     per_sample = max(1, round(control_period / dt))
     period = per_sample * dt
     samples = round(t_end / period)
-    threads = default_threads(runs * 10) if threads is None else threads
+    if plant is None:
+        scales, k_scales, friction = (
+            np.broadcast_to(np.asarray(v, float), (runs,))
+            for v in (mass_scale, K_scale, passive_friction)
+        )
+        plant = PinocchioPlant(plan.arm, scales, k_scales, friction, threads=threads)
+    if plant.measurement_noise() is not None:
+        raise InvalidPlantError(
+            "the batch has no measurement noise; run noisy plants one by one with track()"
+        )
     gains = Gains.from_poles([float(p) for p in np.ravel(poles)])
-    loop = _BatchLoop(plan, gains, threads, runs, gamma_threshold, hold_damping)
+    loop = _BatchLoop(plan, gains, threads, runs, guard)
 
     errors = np.empty((samples + 1, runs, 2))
-    applied = np.zeros((runs, 3))  # actuated torques over the mass scale; none on the passive joint
     singular_time = np.full(runs, np.nan)
+
+    def rates(t: float, x: list[Array]) -> list[Array]:
+        return [x[1], plant.accelerations_batch(x[0], x[1], held)]
+
     for k in range(samples + 1):
         now = k * period
-        tau, (alpha1, alpha2), thetad, gamma_ok, (error_x, error_y) = loop.control(
-            now, q, qd, xi, eta
-        )
-        errors[k, :, 0], errors[k, :, 1] = error_x, error_y
-        fresh = ~gamma_ok & np.isnan(singular_time)
+        c = loop.control(now, q, qd, xi, eta)
+        errors[k, :, 0], errors[k, :, 1] = c.error_x, c.error_y
+        fresh = ~c.gamma_ok & np.isnan(singular_time)
         singular_time[fresh] = now
         if k == samples:
             break
-        applied[:, :2] = tau / scale[:, None]
+        held = plant.actuate(c.tau)
         for _ in range(per_sample):
-            q, qd = loop.rk4(q, qd, applied, dt)
-        tracking = gamma_ok & (now < plan.duration - 1e-12)
-        xi_next = xi + (eta - 2.0 * thetad * alpha2) * period + 0.5 * alpha1 * period**2
+            q, qd = rk4_step(rates, now, [q, qd], dt)
+        tracking = c.gamma_ok & (now < plan.duration - 1e-12)
+        xi_next, eta_next = compensator_step(xi, eta, c.thetad, c.alpha1, c.alpha2, period)
         xi = np.where(tracking, xi_next, xi)
-        eta = np.where(tracking, eta + alpha1 * period, eta)
+        eta = np.where(tracking, eta_next, eta)
     t = np.arange(errors.shape[0], dtype=np.float64) * period
     return BatchResult(t, errors, q, qd, ~np.isnan(singular_time), singular_time)
 
 
+class BatchControl(NamedTuple):
+    """One control step of the batch, per run (B,): the torques (B, 2), the held compensator
+    inputs, theta_dot, whether gamma is clear of the singularity, and the CP errors."""
+
+    tau: Array
+    alpha1: Array
+    alpha2: Array
+    thetad: Array
+    gamma_ok: NDArray[np.bool_]
+    error_x: Array
+    error_y: Array
+
+
 class _BatchLoop:
-    """The controller vectorized across runs, and the batched plant."""
+    """The flat controller vectorized across runs (the single controller's component formulas
+    and the shared guard), with its torques from one batched RNEA call."""
 
     def __init__(
-        self,
-        plan: Plan,
-        gains: Gains,
-        threads: int,
-        runs: int,
-        gamma_threshold: float,
-        hold_damping: float,
+        self, plan: Plan, gains: Gains, threads: int | None, runs: int, guard: Guard
     ) -> None:
-        self.arm, self.plan, self.gains, self.threads = plan.arm, plan, gains, threads
-        self.pool = plan.arm.model_pool(threads)
-        self.gamma_threshold, self.hold_damping = gamma_threshold, hold_damping
+        self.arm, self.plan, self.gains, self.guard = plan.arm, plan, gains, guard
+        self.threads = default_threads(runs * 10) if threads is None else threads
+        self.pool = plan.arm.model_pool(self.threads)
         self._held = np.zeros(runs, dtype=bool)  # runs whose singularity guard has acted
         # RNEA sees every run twice, with accelerations (qdd1, qdd2, 0) and then (qdd1, qdd2, 1)
         self._accelerations = np.zeros((2 * runs, 3))
@@ -133,11 +159,8 @@ class _BatchLoop:
         self._configurations = np.zeros((2 * runs, plan.arm.model.nq))
         self._velocities = np.zeros((2 * runs, 3))
 
-    def control(
-        self, t: float, q: Array, qd: Array, xi: Array, eta: Array
-    ) -> tuple[Array, tuple[Array, Array], Array, NDArray[np.bool_], tuple[Array, Array]]:
-        """Torques (B, 2), held inputs (alpha1, alpha2), theta_dot (B,), gamma-ok mask and the CP
-        errors (x, y), each (B,)."""
+    def control(self, t: float, q: Array, qd: Array, xi: Array, eta: Array) -> BatchControl:
+        """The control step at time t for the runs' states and compensators."""
         arm, plan = self.arm, self.plan
         q1, q2, qd1, qd2 = q[:, 0], q[:, 1], qd[:, 0], qd[:, 1]
         frame = kinematics.base_frame(arm, q1, q2)
@@ -150,13 +173,12 @@ class _BatchLoop:
         )
         desired = plan.flat_at(t)
         _, link = feedback(self.gains, desired, flags, arm.K, plan.sign, gx, gy, NUMPY_TRIG)
-        alpha1, alpha2, ax, ay = link[9:13]
-        gamma = xi - arm.K * thetad**2
-        ok = gamma * plan.sign >= self.gamma_threshold
+        ok = np.asarray(self.guard.gamma_ok(xi - arm.K * thetad**2, plan.sign), dtype=bool)
         self._held |= ~ok
         track = ~self._held & (t < plan.duration - 1e-12)
-        ax = np.where(track, ax, -self.hold_damping * xd)
-        ay = np.where(track, ay, -self.hold_damping * yd)
+        hold_x, hold_y = self.guard.hold_acceleration(xd, yd)
+        ax = np.where(track, link.ax, hold_x)
+        ay = np.where(track, link.ay, hold_y)
         qdd1, qdd2 = kinematics.actuated_accelerations(arm, frame, qd1, qd2, ax, ay)
         # one RNEA call over 2B samples: M qdd + h at qdd3 = 0 and at qdd3 = 1 (RNEA is affine in
         # the acceleration, so their difference is M's third column)
@@ -169,32 +191,17 @@ class _BatchLoop:
         r0, column = out[:n], out[n:] - out[:n]
         qdd3 = -r0[:, 2] / column[:, 2]
         tau = r0[:, :2] + column[:, :2] * qdd3[:, None]
-        alpha = (np.where(track, alpha1, 0.0), np.where(track, alpha2, 0.0))
-        error = (desired[0, 0] - flags[0], desired[0, 1] - flags[1])
-        return tau, alpha, thetad, ~self._held, error
+        return BatchControl(
+            tau,
+            np.where(track, link.alpha1, 0.0),
+            np.where(track, link.alpha2, 0.0),
+            thetad,
+            ~self._held,
+            desired[0, 0] - flags[0],
+            desired[0, 1] - flags[1],
+        )
 
     def _rnea(self, q: Array, v: Array, a: Array) -> Array:
         """RNEA torques (N, 3) for samples (N, nq), (N, 3), (N, 3), in one batched call."""
         out = pin.rneaInParallel(self.threads, self.pool, q.T, v.T, a.T)
         return np.asarray(out).reshape(3, -1).T
-
-    def rk4(self, q: Array, qd: Array, tau: Array, h: float) -> tuple[Array, Array]:
-        """One RK4 step of the plants under held torques (B, 3)."""
-
-        def accel(qq: Array, vv: Array) -> Array:
-            config = self.arm.configuration(qq).T
-            out = pin.abaInParallel(self.threads, self.pool, config, vv.T, tau.T)
-            return np.asarray(out).reshape(3, -1).T
-
-        half = 0.5 * h
-        a1 = accel(q, qd)
-        v2 = qd + half * a1
-        a2 = accel(q + half * qd, v2)
-        v3 = qd + half * a2
-        a3 = accel(q + half * v2, v3)
-        v4 = qd + h * a3
-        a4 = accel(q + h * v3, v4)
-        sixth = h / 6.0
-        q_next = q + sixth * (qd + v4 + 2.0 * (v2 + v3))
-        qd_next = qd + sixth * (a1 + a4 + 2.0 * (a2 + a3))
-        return q_next, qd_next

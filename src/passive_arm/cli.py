@@ -15,6 +15,7 @@ from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
 from passive_arm.optimize import optimize_compensator
 from passive_arm.planner import plan_motion
+from passive_arm.plants import ENGINES, make_plant
 from passive_arm.robots import BUNDLED_ROBOTS
 from passive_arm.summary import summarize
 from passive_arm.tasks import REST_TO_REST, TRACKING_START
@@ -81,6 +82,12 @@ def _build_parser() -> argparse.ArgumentParser:
         help="sampled-data controller period [s] (default: continuous)",
     )
     track.add_argument("--integrator", choices=("rk4", "rk45"), default="rk4")
+    track.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="pinocchio",
+        help="the simulated plant's rigid-body engine (mujoco needs the mujoco extra)",
+    )
     track.add_argument("--t-end", type=float, metavar="T_END", help="end time [s] (default: T)")
     track.add_argument("--out", type=Path, metavar="FILE.csv", help="write the run as CSV")
     track.add_argument(
@@ -94,6 +101,9 @@ def _build_parser() -> argparse.ArgumentParser:
     robustness.add_argument("--dt", type=float, default=1e-3, help="integration step [s]")
     robustness.add_argument(
         "--control-period", type=float, metavar="P", help="sampled-data period [s]"
+    )
+    robustness.add_argument(
+        "--engine", choices=ENGINES, default="pinocchio", help="the plants' rigid-body engine"
     )
 
     ur5 = commands.add_parser(
@@ -319,6 +329,7 @@ def _run_track(args: argparse.Namespace, argv: Sequence[str]) -> None:
         control_period=args.control_period,
         t_end=args.t_end,
         integrator=args.integrator,
+        plant=make_plant(plan.arm, engine=args.engine),
         progress=_progress_bar("simulating"),
     )
     if args.out is not None:
@@ -342,6 +353,7 @@ def _run_robustness(args: argparse.Namespace) -> None:
         dt=args.dt,
         control_period=args.control_period,
         progress=lambda line: print(line, file=sys.stderr, flush=True),
+        engine=args.engine,
     )
     print(MARKDOWN_HEADER)
     for row in rows:

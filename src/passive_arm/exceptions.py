@@ -213,3 +213,71 @@ class InfeasibleTimingError(PassiveArmError, ValueError):
 
 class ViewerUnavailableError(PassiveArmError, ImportError):
     """meshcat (or its viewer server) cannot be used here."""
+
+
+class InvalidPlantError(PassiveArmError, ValueError):
+    """A plant option (model error, friction, noise, torque limits, engine) is out of range."""
+
+
+class InvalidGuardError(PassiveArmError, ValueError):
+    """A singularity-guard setting (gamma threshold, hold damping) that is not positive."""
+
+    def __init__(self, name: str, value: float) -> None:
+        self.name = name
+        self.value = value
+        super().__init__(f"{name} must be a positive number, got {value}")
+
+
+class InvalidMeasurementError(PassiveArmError, ValueError):
+    """Measured joint positions or velocities that are not three numbers."""
+
+    def __init__(self, name: str, value: object) -> None:
+        self.name = name
+        self.value = value
+        super().__init__(
+            f"measured {name} must be three numbers (q1, q2 actuated, q3 passive), got {value!r}"
+        )
+
+
+class UnknownControllerError(PassiveArmError, ValueError):
+    """A controller kind that does not exist."""
+
+    def __init__(self, kind: str, kinds: Sequence[str]) -> None:
+        self.kind = kind
+        self.kinds = tuple(kinds)
+        super().__init__(f"unknown controller kind '{kind}'; kinds are {', '.join(self.kinds)}")
+
+
+class ControllerStateError(PassiveArmError, RuntimeError):
+    """A controller was used out of order (updated before reset)."""
+
+
+class InvalidModeError(PassiveArmError, ValueError):
+    """A controller mode that does not exist."""
+
+    def __init__(self, mode: str) -> None:
+        self.mode = mode
+        super().__init__(f"unknown mode '{mode}'; modes are 'track' and 'hold'")
+
+
+class InvalidControllerOptionError(PassiveArmError, TypeError):
+    """An option that the chosen controller kind does not take."""
+
+    def __init__(self, kind: str, unknown: Sequence[str], accepted: Sequence[str]) -> None:
+        self.kind = kind
+        self.unknown = tuple(unknown)
+        self.accepted = tuple(accepted)
+        super().__init__(
+            f"the '{kind}' controller takes no option {', '.join(self.unknown)}; its options are "
+            f"{', '.join(self.accepted)}"
+        )
+
+
+class UnknownChoiceError(PassiveArmError, ValueError):
+    """An option given by name (an integrator, an objective, ...) that does not exist."""
+
+    def __init__(self, what: str, value: object, choices: Sequence[str]) -> None:
+        self.what = what
+        self.value = value
+        self.choices = tuple(choices)
+        super().__init__(f"unknown {what} '{value}'; choose {' or '.join(map(repr, self.choices))}")

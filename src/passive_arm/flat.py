@@ -5,14 +5,14 @@ states xi (base acceleration along the link [m/s^2]) and eta (its jerk [m/s^3]) 
 the CP derivatives up to the third are equivalent away from the singularity gamma = 0:
 
 * :func:`flat_outputs` is the forward map, eqs. (4), (5), (8), (11);
-* :func:`link_from_flat` is the inverse map of Section 3 (with the errata of NOTES.md, points 2
-  and 3), which also gives theta_ddot and the base acceleration from the fourth derivative.
+* :func:`link_from_flat` is the inverse map of Section 3 (with the errata of docs/errata.md, E2
+  to E4), which also gives theta_ddot and the base acceleration from the fourth derivative.
 
 All functions are vectorized: leading axes are samples. The formulas themselves are written once,
 component by component (:func:`cp_derivatives`, :func:`link_components`), so that the controller
 can run them on plain floats at every control step. ``gravity`` is the in-plane gravity vector
-[m/s^2]; with gravity the CP obeys ``y_ddot - g = gamma (cos theta, sin theta)`` (NOTES.md, "Beyond
-the paper"), so a zero vector gives the paper's horizontal case.
+[m/s^2]; with gravity the CP obeys ``y_ddot - g = gamma (cos theta, sin theta)``
+(docs/derivations.md, D5), so a zero vector gives the paper's horizontal case.
 """
 
 from __future__ import annotations
@@ -69,7 +69,7 @@ class LinkMotion:
 
     @property
     def xid(self) -> Array:
-        """Compensator rate xi_dot = eta - 2 thetad alpha2 [m/s^3] (NOTES.md, point 6)."""
+        """Compensator rate xi_dot = eta - 2 thetad alpha2 [m/s^3] (docs/errata.md, E7)."""
         return np.asarray(self.eta - 2.0 * self.thetad * self.alpha2)
 
 
@@ -125,14 +125,33 @@ NUMPY_TRIG = Trig(np.cos, np.sin, np.arctan2, np.hypot)
 MATH_TRIG = Trig(math.cos, math.sin, math.atan2, math.hypot)
 
 
+class LinkComponents(NamedTuple):
+    """The inverse flat map's result component by component (floats for one arm, arrays for
+    many): the link state, the compensator state, gamma [m/s^2], the compensator inputs alpha1
+    [m/s^4] and alpha2 [m/s^2] of eq. (12), and the base acceleration (ax, ay) [m/s^2], eq. (6)."""
+
+    x: Any
+    y: Any
+    theta: Any
+    xd: Any
+    yd: Any
+    thetad: Any
+    xi: Any
+    eta: Any
+    gamma: Any
+    alpha1: Any
+    alpha2: Any
+    ax: Any
+    ay: Any
+
+
 def link_components(
     flags: Sequence[Real], K: float, sign: float, gx: float, gy: float, trig: Trig = NUMPY_TRIG
-) -> tuple[Real, ...]:
+) -> LinkComponents:
     """The inverse flat map component by component, for floats (``MATH_TRIG``) or arrays.
 
-    ``flags`` are the x and y components of CP derivatives 0..4 (10 values); returns, in this
-    order, x, y, theta, xd, yd, thetad, xi, eta, gamma, alpha1, alpha2 and the base acceleration
-    (ax, ay) of eq. (6), with the errata of NOTES.md, points 2 and 3.
+    ``flags`` are the x and y components of CP derivatives 0..4 (10 values), with the errata of
+    docs/errata.md, E2 to E4 (docs/derivations.md, D4).
     """
     y0x, y0y, y1x, y1y, y2x, y2y, y3x, y3y, y4x, y4y = flags
     wx, wy = y2x - gx, y2y - gy
@@ -144,7 +163,7 @@ def link_components(
     xi = g + K * thetad * thetad
     alpha1 = c * y4x + s * y4y + g * thetad * thetad
     alpha2 = K * (2.0 * eta * thetad - (c * y4y - s * y4x)) / g
-    return (
+    return LinkComponents(
         y0x - K * c, y0y - K * s, theta, y1x + K * thetad * s, y1y - K * thetad * c, thetad,
         xi, eta, g, alpha1, alpha2, xi * c - alpha2 * s + gx, xi * s + alpha2 * c + gy,
     )  # fmt: skip
@@ -161,23 +180,21 @@ def link_from_flat(
     f = np.asarray(flags, dtype=float)
     gx, gy = np.asarray(gravity, dtype=float)
     columns = [f[..., k, i] for k in range(5) for i in range(2)]
-    x, y, theta, xd, yd, thetad, xi, eta, g, alpha1, alpha2, ax, ay = link_components(
-        columns, K, sign, float(gx), float(gy)
-    )
+    c = link_components(columns, K, sign, float(gx), float(gy))
     return LinkMotion(
-        x=x,
-        y=y,
-        theta=theta,
-        xd=xd,
-        yd=yd,
-        thetad=thetad,
-        thetadd=-alpha2 / K,
-        xi=xi,
-        eta=eta,
-        gamma=g,
-        alpha1=alpha1,
-        alpha2=alpha2,
-        base_acceleration=np.stack([ax, ay], axis=-1),
+        x=c.x,
+        y=c.y,
+        theta=c.theta,
+        xd=c.xd,
+        yd=c.yd,
+        thetad=c.thetad,
+        thetadd=-c.alpha2 / K,
+        xi=c.xi,
+        eta=c.eta,
+        gamma=c.gamma,
+        alpha1=c.alpha1,
+        alpha2=c.alpha2,
+        base_acceleration=np.stack([c.ax, c.ay], axis=-1),
     )
 
 

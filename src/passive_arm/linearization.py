@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -30,48 +31,71 @@ class LinearizingTorques:
     qdd: Array
 
 
-@dataclass(frozen=True)
-class Measurement:
-    """What feedback needs at one state (q, qd), from one pass of Pinocchio.
+class Measurement(NamedTuple):
+    """What feedback needs at one state (q, qd), from one pass of Pinocchio, as plain floats.
 
-    ``values`` are the 23 floats of :func:`measured_values`; the properties give them as arrays:
-    ``link`` (6,) is (x, y, theta, xd, yd, thetad) of the passive link in the plane [m, rad, m/s,
-    rad/s]; ``J`` (2, 3) the link-3 base Jacobian and ``bias`` (2,) its Jdot qd [m/s^2]; ``M``
-    (3, 3) the CRBA inertia matrix and ``h`` (3,) the nonlinear effects.
+    The passive link's state in the plane (x, y, theta, xd, yd, thetad) [m, rad, m/s, rad/s]; the
+    link-3 base Jacobian J (2, 3) entry by entry and its bias Jdot qd (bx, by) [m/s^2]; the upper
+    triangle of the CRBA inertia matrix M and the nonlinear effects h. The properties give the
+    same as arrays. A named tuple: the controller builds one at every control step.
     """
 
-    values: list[float]
+    x: float
+    y: float
+    theta: float
+    xd: float
+    yd: float
+    thetad: float
+    j11: float
+    j12: float
+    j13: float
+    j21: float
+    j22: float
+    j23: float
+    bx: float
+    by: float
+    m11: float
+    m12: float
+    m13: float
+    m22: float
+    m23: float
+    m33: float
+    h1: float
+    h2: float
+    h3: float
 
     @property
     def link(self) -> Array:
-        return np.array(self.values[:6])
+        """(x, y, theta, xd, yd, thetad) (6,)."""
+        return np.array(self[:6])
 
     @property
     def J(self) -> Array:
-        return np.array(self.values[6:12]).reshape(2, 3)
+        """The link-3 base Jacobian (2, 3)."""
+        return np.array(self[6:12]).reshape(2, 3)
 
     @property
     def bias(self) -> Array:
-        return np.array(self.values[12:14])
+        """Jdot qd (2,) [m/s^2]."""
+        return np.array([self.bx, self.by])
 
     @property
     def M(self) -> Array:
-        m11, m12, m13, m22, m23, m33 = self.values[14:20]
+        """The joint-space inertia matrix (3, 3)."""
+        m11, m12, m13, m22, m23, m33 = self.m11, self.m12, self.m13, self.m22, self.m23, self.m33
         return np.array([[m11, m12, m13], [m12, m22, m23], [m13, m23, m33]])
 
     @property
     def h(self) -> Array:
-        return np.array(self.values[20:23])
+        """The nonlinear effects h(q, qd) (3,)."""
+        return np.array([self.h1, self.h2, self.h3])
 
 
-def measured_values(arm: Arm, q: ArrayLike, qd: ArrayLike, data: pin.Data) -> list[float]:
-    """What :class:`Measurement` holds, as 23 plain floats, from one ``computeAllTerms`` pass.
-
-    In order: the link state (x, y, theta, xd, yd, thetad), the base Jacobian J (2, 3) row by
-    row, its bias Jdot qd (2), the upper triangle of M (M11, M12, M13, M22, M23, M33) and h (3).
-    The controller reads these at every step; :func:`measure` wraps them in arrays.
-    """
+def measure(arm: Arm, q: ArrayLike, qd: ArrayLike, data: pin.Data | None = None) -> Measurement:
+    """Frame kinematics, base Jacobian, M(q) and h(q, qd) of ``arm`` at one state, from one
+    ``computeAllTerms`` pass (``data``: the caller's own Pinocchio data, made if not given)."""
     model = arm.model
+    data = data if data is not None else model.createData()
     velocity = np.array(qd, dtype=float)
     pin.computeAllTerms(model, data, arm.configuration(q), velocity)
     joint_id, plane = arm.passive_joint_id, arm.plane
@@ -84,32 +108,27 @@ def measured_values(arm: Arm, q: ArrayLike, qd: ArrayLike, data: pin.Data) -> li
     (j11, j12, j13), (j21, j22, j23), _, _, _, (w1, w2, w3) = (plane.motion_to_plane @ J).tolist()
     qd1, qd2, qd3 = velocity.tolist()
     (m11, m12, m13), (_, m22, m23), (_, _, m33) = data.M.tolist()
-    return [
+    h1, h2, h3 = data.nle.tolist()
+    return Measurement(
         x, y, math.atan2(com_y - y, com_x - x),
         j11 * qd1 + j12 * qd2 + j13 * qd3, j21 * qd1 + j22 * qd2 + j23 * qd3,
         w1 * qd1 + w2 * qd2 + w3 * qd3,
-        j11, j12, j13, j21, j22, j23, bx, by, m11, m12, m13, m22, m23, m33, *data.nle.tolist(),
-    ]  # fmt: skip
+        j11, j12, j13, j21, j22, j23, bx, by, m11, m12, m13, m22, m23, m33, h1, h2, h3,
+    )  # fmt: skip
 
 
-def measure(arm: Arm, q: ArrayLike, qd: ArrayLike, data: pin.Data | None = None) -> Measurement:
-    """Frame kinematics, base Jacobian, M(q) and h(q, qd) of ``arm`` at one state, by Pinocchio."""
-    data = data if data is not None else arm.model.createData()
-    return Measurement(measured_values(arm, q, qd, data))
+def partial_linearization(m: Measurement, ax: float, ay: float) -> tuple[float, ...]:
+    """(tau1, tau2, qdd1, qdd2, qdd3) for base acceleration (ax, ay) [m/s^2] with tau3 = 0
+    (docs/derivations.md, D2).
 
-
-def partial_linearization(values: list[float], ax: float, ay: float) -> tuple[float, ...]:
-    """(tau1, tau2, qdd1, qdd2, qdd3) for base acceleration (ax, ay) [m/s^2] with tau3 = 0.
-
-    ``values`` are :func:`measured_values`. Solves J_a qdd_a = a - Jdot qd by Cramer's rule, the
+    Solves J_a qdd_a = a - Jdot qd by Cramer's rule, the
     passive row of M qdd + h = (tau, 0) for qdd_3, and the actuated rows for tau. Plain floats:
     the controller calls it at every step.
     """
-    j11, j12, _, j21, j22, _, bx, by, m11, m12, m13, m22, m23, m33, h1, h2, h3 = values[6:23]
-    qdd1, qdd2 = solve_jacobian(j11, j12, j21, j22, ax - bx, ay - by)
-    qdd3 = -(m13 * qdd1 + m23 * qdd2 + h3) / m33
-    tau1 = m11 * qdd1 + m12 * qdd2 + m13 * qdd3 + h1
-    tau2 = m12 * qdd1 + m22 * qdd2 + m23 * qdd3 + h2
+    qdd1, qdd2 = solve_jacobian(m.j11, m.j12, m.j21, m.j22, ax - m.bx, ay - m.by)
+    qdd3 = -(m.m13 * qdd1 + m.m23 * qdd2 + m.h3) / m.m33
+    tau1 = m.m11 * qdd1 + m.m12 * qdd2 + m.m13 * qdd3 + m.h1
+    tau2 = m.m12 * qdd1 + m.m22 * qdd2 + m.m23 * qdd3 + m.h2
     return tau1, tau2, qdd1, qdd2, qdd3
 
 
@@ -122,7 +141,7 @@ def base_jacobian(arm: Arm, q: ArrayLike, qd: ArrayLike) -> tuple[Array, Array]:
 def torques_for_acceleration(m: Measurement, a: ArrayLike) -> LinearizingTorques:
     """Actuated torques (2,) giving base acceleration ``a`` (2,) [m/s^2] with tau3 = 0."""
     ax, ay = np.asarray(a, dtype=float).tolist()
-    tau1, tau2, *qdd = partial_linearization(m.values, ax, ay)
+    tau1, tau2, *qdd = partial_linearization(m, ax, ay)
     return LinearizingTorques(tau=np.array([tau1, tau2]), qdd=np.array(qdd))
 
 

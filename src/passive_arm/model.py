@@ -123,6 +123,14 @@ class Arm:
     _data: pin.Data = field(repr=False, compare=False)
     _pools: dict[int, pin.ModelPool] = field(default_factory=dict, repr=False, compare=False)
 
+    def perturbed(self, mass_scale: float = 1.0, K_scale: float = 1.0) -> Arm:
+        """This arm with every mass and inertia times ``mass_scale`` and K times ``K_scale``."""
+        if mass_scale == 1.0 and K_scale == 1.0:
+            return self
+        from passive_arm.robustness import perturbed_arm
+
+        return perturbed_arm(self, mass_scale, K_scale)
+
     def model_pool(self, threads: int) -> pin.ModelPool:
         """Pinocchio's pool of model copies for batched calls with ``threads`` threads (cached)."""
         if threads not in self._pools:

@@ -1,6 +1,7 @@
 """Degree-7 polynomials joining two sets of boundary derivatives 0..3 (Section 4 of the paper).
 
-``y(t) = sum_{j=0}^{7} a_j lambda^j`` with lambda = t/T (the sum starts at j = 0, NOTES.md point 4).
+``y(t) = sum_{j=0}^{7} a_j lambda^j`` with lambda = t/T (the sum starts at j = 0,
+docs/errata.md, E5).
 """
 
 from __future__ import annotations

@@ -1,14 +1,15 @@
-"""Plants that differ from the controller's model, and the robustness scenarios run on them.
+"""The robustness scenarios: plants that differ from the controller's model, and the table of
+what tracking does on them.
 
-The controller keeps the nominal :class:`~passive_arm.model.Arm`; the plant of
-:func:`~passive_arm.simulation.simulate` gets a perturbed copy of the Pinocchio model (scaled
-masses and inertias, a different K), friction on the passive joint, measurement noise or torque
-limits.
+The controller keeps the nominal :class:`~passive_arm.model.Arm`; each scenario's plant
+(:mod:`passive_arm.plants`) has scaled masses and inertias, a different K, friction on the
+passive joint, measurement noise or torque limits.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -16,9 +17,11 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from passive_arm import plants
+from passive_arm.events import Event
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, _build_arm
-from passive_arm.simulation import Event, Plant
+from passive_arm.plants import Engine, Plant
 from passive_arm.tracking import track
 from passive_arm.trajectory import Plan
 
@@ -62,36 +65,40 @@ class Scenario:
     plant: Plant
 
 
-def robustness_scenarios(arm: Arm, peak_torques: ArrayLike) -> tuple[Scenario, ...]:
-    """The scenarios of the robustness table for ``arm``, whose plan peaks at ``peak_torques``.
+def robustness_scenarios(
+    arm: Arm, peak_torques: ArrayLike, engine: Engine = "pinocchio"
+) -> tuple[Scenario, ...]:
+    """The scenarios of the robustness table for ``arm``, whose plan peaks at ``peak_torques``,
+    with plants of ``engine``.
 
     The torque-limit scenario clips the actuated torques at 80 % of those peaks.
     """
     limits = 0.8 * np.abs(np.asarray(peak_torques, dtype=float))
+    make_plant = functools.partial(plants.make_plant, engine=engine)
     return (
-        Scenario("exact", "plant = controller's model", Plant()),
+        Scenario("exact", "plant = controller's model", make_plant(arm)),
         Scenario(
-            "mass +10%", "every link's mass and inertia x 1.1", Plant(perturbed_arm(arm, 1.1))
+            "mass +10%", "every link's mass and inertia x 1.1", make_plant(arm, mass_scale=1.1)
         ),
         Scenario(
             "K +5%",
             "passive link inertia about its joint x 1.05, so K x 1.05",
-            Plant(perturbed_arm(arm, 1.0, 1.05)),
+            make_plant(arm, K_scale=1.05),
         ),
         Scenario(
             "passive friction",
             "viscous friction 0.01 N m s/rad on the passive joint",
-            Plant(passive_friction=0.01),
+            make_plant(arm, passive_friction=0.01),
         ),
         Scenario(
             "noise",
             "Gaussian measurement noise, 1e-5 on positions and 1e-4 on velocities (SI)",
-            Plant(position_noise=1e-5, velocity_noise=1e-4),
+            make_plant(arm, noise=(1e-5, 1e-4)),
         ),
         Scenario(
             "torque limits",
             f"actuated torques clipped at 80 % of the plan's peaks, {np.round(limits, 1).tolist()}",
-            Plant(torque_limits=(float(limits[0]), float(limits[1]))),
+            make_plant(arm, torque_limits=(float(limits[0]), float(limits[1]))),
         ),
     )
 
@@ -128,11 +135,12 @@ def run_robustness(
     dt: float = 1e-3,
     control_period: float | None = None,
     progress: Callable[[str], None] | None = None,
+    engine: Engine = "pinocchio",
 ) -> tuple[ScenarioResult, ...]:
     """Track ``plan`` from ``initial`` on every scenario of :func:`robustness_scenarios`."""
     peaks = np.abs(plan.torques(plan.times(2001))[:, :2]).max(axis=0)
     rows = []
-    for scenario in robustness_scenarios(plan.arm, peaks):
+    for scenario in robustness_scenarios(plan.arm, peaks, engine):
         if progress is not None:
             progress(f"scenario '{scenario.name}': {scenario.description}")
         result = track(plan, initial, dt=dt, control_period=control_period, plant=scenario.plant)

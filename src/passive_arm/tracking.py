@@ -1,23 +1,25 @@
 """Track a planned motion in closed loop, in one call (Section 5 of the paper).
 
 :func:`track` puts the arm at an initial link state, builds the
-:class:`~passive_arm.controller.FlatTrackingController` with gains from poles and runs
-:func:`~passive_arm.simulation.simulate`; the CLI's ``passive-arm track`` is a thin layer over it.
+:class:`~passive_arm.controllers.flat.FlatController` with gains from poles and runs it on a
+plant; the CLI's ``passive-arm track`` is a thin layer over it.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from typing import Literal
 
 import numpy as np
 
 from passive_arm import kinematics
-from passive_arm.controller import DEFAULT_POLES, FlatTrackingController, Gains
+from passive_arm.controllers.base import DEFAULT_GUARD, CompensatorIntegrator, Guard
+from passive_arm.controllers.flat import DEFAULT_POLES, FlatController
 from passive_arm.exceptions import InitialStateError, WorkspaceError
-from passive_arm.flat import LinkState, gamma
+from passive_arm.flat import LinkState
+from passive_arm.integrators import Integrator
 from passive_arm.planner import CONDITIONING_THRESHOLD
-from passive_arm.simulation import Integrator, Plant, TrackingResult, check_steps, simulate
+from passive_arm.plants import Plant
+from passive_arm.simulation import TrackingResult, check_steps, simulate, simulate_continuous
 from passive_arm.trajectory import Plan, preferred_turn, select_branch
 
 
@@ -56,15 +58,19 @@ def track(
     control_period: float | None = None,
     t_end: float | None = None,
     integrator: Integrator = "rk4",
-    compensator_integrator: Literal["rk4", "euler"] = "rk4",
+    compensator_integrator: CompensatorIntegrator = "rk4",
     plant: Plant | None = None,
-    gamma_threshold: float = 1e-3,
+    guard: Guard = DEFAULT_GUARD,
     progress: Callable[[float], None] | None = None,
 ) -> TrackingResult:
-    """Simulate the tracking of ``plan`` from ``initial`` (default: the plan's start).
+    """Simulate the tracking of ``plan`` from ``initial`` (default: the plan's start) by the
+    paper's flat controller.
 
     ``xi0`` defaults to the plan's xi_s, ``eta0`` to 0; ``poles`` [1/s] set the CP error dynamics
     (one value for all four, or four); ``t_end`` defaults to T, after which the arm is held.
+    ``control_period`` [s] selects the sampled-data controller (``make_controller(plan, "flat",
+    control_period)``, stepped by :func:`~passive_arm.simulation.simulate`), otherwise the law
+    runs in continuous time. ``plant`` defaults to Pinocchio's ABA of the plan's arm.
     """
     initial = initial or plan.start
     values = np.r_[initial.as_array(), eta0, dt, xi0 if xi0 is not None else 0.0]
@@ -72,31 +78,14 @@ def track(
         raise InitialStateError(f"the initial state must be finite numbers, got {values.tolist()}")
     t_end = plan.duration if t_end is None else t_end
     check_steps(dt, t_end, control_period)
-    gains = Gains.from_poles(poles)
     q0, qd0 = initial_joints(plan, initial)
-    xi_start = plan.xi[0] if xi0 is None else float(xi0)
-    gamma0 = float(gamma(xi_start, initial.thetad, plan.arm.K))
-    if gamma0 * plan.sign < gamma_threshold:
-        raise InitialStateError(
-            f"initial gamma = xi0 - K*thetad^2 = {gamma0:.4g} m/s^2 must have the plan's sign "
-            f"({plan.sign:+.0f}) and |gamma| >= {gamma_threshold:g}; choose an initial xi like "
-            f"the plan's xi_s = {plan.xi[0]:g}"
-        )
-    controller = FlatTrackingController(plan.arm, plan, gains, plan.sign, gamma_threshold)
-    return simulate(
-        controller,
-        q0,
-        qd0,
-        xi_start,
-        eta0,
-        t_end,
-        dt=dt,
-        control_period=control_period,
-        integrator=integrator,
+    period = dt if control_period is None else control_period
+    controller = FlatController(
+        plan, period, poles, xi0=xi0, eta0=eta0, guard=guard,
         compensator_integrator=compensator_integrator,
-        plant=plant,
-        progress=progress,
-    )
+    )  # fmt: skip
+    run = simulate if control_period is not None else simulate_continuous
+    return run(controller, q0, qd0, t_end, plant, dt, integrator, progress)
 
 
 def tracking_summary(result: TrackingResult, plan: Plan) -> list[str]:

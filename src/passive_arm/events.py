@@ -1,0 +1,48 @@
+"""What happens during a closed-loop run: controller modes and events, as enumerations.
+
+Both are ``str`` enumerations, so ``event.kind == "singularity"`` and CSV or summary text read as
+before; :class:`Event` is shared by the controllers (mode changes) and the simulator (what the
+plant did: saturation, divergence).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import Enum
+
+
+class Mode(str, Enum):
+    """What a controller is doing: tracking the plan, or holding the arm (after the plan, or
+    because its singularity guard acted)."""
+
+    TRACK = "track"
+    HOLD = "hold"
+
+    def __str__(self) -> str:
+        return self.value
+
+    __hash__ = str.__hash__  # equal to its value, in sets and dicts too
+
+
+class EventKind(str, Enum):
+    """The kinds of :class:`Event`."""
+
+    END_OF_PLAN = "end_of_plan"
+    SINGULARITY = "singularity"
+    TORQUE_SATURATION = "torque_saturation"
+    DIVERGED = "diverged"
+
+    def __str__(self) -> str:
+        return self.value
+
+    __hash__ = str.__hash__  # equal to its value, in sets and dicts too
+
+
+@dataclass(frozen=True)
+class Event:
+    """Something that happened during a run: ``kind``; ``time`` [s]; ``detail`` a sentence for
+    the user."""
+
+    time: float
+    kind: EventKind
+    detail: str

@@ -1,0 +1,120 @@
+"""A second engine: MuJoCo's forward dynamics on an MJCF built from the arm's Pinocchio model.
+
+It answers the same questions as :class:`~passive_arm.plants.pinocchio.PinocchioPlant` with an
+independent rigid-body code, so a controller tuned on Pinocchio can be checked on another
+simulator. The MJCF (:func:`~passive_arm.plants.mjcf.mjcf`) has no contacts or limits, and the
+plant only calls ``mj_forward``: MuJoCo's integrator and time step play no part, the simulation
+loops integrate. Model errors are plain numbers here (one model per plant); for one error per run
+use the Pinocchio plant.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from passive_arm.exceptions import InvalidPlantError
+from passive_arm.model import Arm
+from passive_arm.plants.mjcf import mjcf
+from passive_arm.plants.base import Array, Plant
+
+try:
+    import mujoco
+except ImportError as error:  # pragma: no cover - depends on the environment
+    raise ImportError(
+        'MuJoCoPlant needs MuJoCo: pip install "passive-arm[mujoco]" (or pip install mujoco)'
+    ) from error
+
+
+class MuJoCoPlant(Plant):
+    """Forward dynamics by MuJoCo, the passive joint driven by its viscous friction alone.
+
+    ``mass_scale`` scales every link's mass and inertia, ``K_scale`` the passive link's inertia
+    about its joint so that K becomes ``K_scale`` K, as for the Pinocchio plant (the MJCF is
+    built from the perturbed model); ``passive_friction`` b [N m s/rad] applies -b qd3 to the
+    passive joint.
+    """
+
+    def __init__(
+        self,
+        arm: Arm,
+        mass_scale: float = 1.0,
+        K_scale: float = 1.0,
+        passive_friction: float = 0.0,
+    ) -> None:
+        self.nominal = arm
+        self.mass_scale = _scalar("mass_scale", mass_scale, positive=True)
+        self.K_scale = _scalar("K_scale", K_scale, positive=True)
+        self.passive_friction = _scalar("passive_friction", passive_friction, positive=False)
+        try:
+            self._arm = arm.perturbed(self.mass_scale, self.K_scale)
+        except ValueError as error:
+            raise InvalidPlantError(f"{error}; choose K_scale closer to 1") from None
+        self.mjcf = mjcf(self._arm)
+        self._model: Any = None
+        self._data: Any = None
+        self._compile()
+
+    @property
+    def arm(self) -> Arm:
+        return self._arm
+
+    def describe(self) -> str:
+        parts = [
+            f"{name}{value:g}"
+            for name, value, neutral in (
+                ("mass x", self.mass_scale, 1.0),
+                ("K x", self.K_scale, 1.0),
+                ("passive friction [N m s/rad] ", self.passive_friction, 0.0),
+            )
+            if value != neutral
+        ]
+        return "MuJoCo" + (f" ({', '.join(parts)})" if parts else "")
+
+    def accelerations(
+        self, q: Sequence[float], qd: Sequence[float], tau: Sequence[float]
+    ) -> list[float]:
+        if self._data is None:
+            self._compile()
+        model, data = self._model, self._data
+        data.qpos[:] = q
+        data.qvel[:] = qd
+        data.qfrc_applied[:] = (tau[0], tau[1], -self.passive_friction * qd[2])
+        mujoco.mj_forward(model, data)
+        qdd: list[float] = data.qacc.tolist()
+        return qdd
+
+    def accelerations_batch(self, q: Array, qd: Array, tau: Array) -> Array:
+        rows = zip(q.tolist(), qd.tolist(), tau.tolist(), strict=True)
+        return np.array([self.accelerations(*row) for row in rows], dtype=float).reshape(-1, 3)
+
+    def _compile(self) -> None:
+        try:
+            self._model = mujoco.MjModel.from_xml_string(self.mjcf)
+        except ValueError as error:
+            reason = str(error).strip().replace("\n", " ")
+            raise InvalidPlantError(
+                f"MuJoCo cannot compile the model of '{self._arm.name}': {reason}; "
+                "fix the URDF's <inertial> or use the Pinocchio plant"
+            ) from None
+        self._data = mujoco.MjData(self._model)
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled without MuJoCo's model and data (compiled anew where the plant is unpickled)."""
+        return {**self.__dict__, "_model": None, "_data": None}
+
+
+def _scalar(name: str, value: float, positive: bool) -> float:
+    if np.ndim(value) != 0:
+        raise InvalidPlantError(
+            f"{name} must be one number for MuJoCo's plant, got {value}; for one value per run "
+            "use PinocchioPlant"
+        )
+    number = float(value)
+    if not math.isfinite(number) or (number <= 0.0 if positive else number < 0.0):
+        bound = "positive" if positive else "zero or positive"
+        raise InvalidPlantError(f"{name} must be a finite {bound} number, got {value}")
+    return number

@@ -1,0 +1,140 @@
+"""The default plant: Pinocchio's articulated-body algorithm (ABA) on the arm's model.
+
+Model errors are options of the plant: ``mass_scale`` scales every link's mass and inertia,
+``K_scale`` the passive link's inertia about its joint so that K becomes ``K_scale`` K (its mass
+and centre of mass kept), ``passive_friction`` is a viscous friction on the passive joint
+[N m s/rad]. With plain numbers the plant integrates the perturbed model itself. For a batch each
+option may instead be an array with one value per run; all runs then share the nominal model and
+the per-run errors enter exactly through two facts (docs/derivations.md, D8): scaling all
+inertias by s scales M(q) and h(q, qd) by s, and changing only the passive link's rotational
+inertia by dI adds dI w w^T to M(q), where w = d(theta)/dq is constant, without changing h.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import ArrayLike
+
+from passive_arm.dynamics import default_threads
+from passive_arm.exceptions import InvalidPlantError
+from passive_arm.model import Arm
+from passive_arm.plants.base import Array, Plant
+
+
+class PinocchioPlant(Plant):
+    """Forward dynamics by Pinocchio's ABA, the passive joint driven by its friction alone."""
+
+    def __init__(
+        self,
+        arm: Arm,
+        mass_scale: ArrayLike = 1.0,
+        K_scale: ArrayLike = 1.0,
+        passive_friction: ArrayLike = 0.0,
+        threads: int | None = None,
+    ) -> None:
+        self.nominal = arm
+        self.mass_scale = _option("mass_scale", mass_scale, positive=True)
+        self.K_scale = _option("K_scale", K_scale, positive=True)
+        self.passive_friction = _option("passive_friction", passive_friction, positive=False)
+        self.threads = threads
+        self.per_run = any(
+            np.ndim(v) for v in (self.mass_scale, self.K_scale, self.passive_friction)
+        )
+        if self.per_run:
+            self._arm = arm
+        else:
+            self._arm = arm.perturbed(float(self.mass_scale), float(self.K_scale))
+        self._friction = 0.0 if self.per_run else float(self.passive_friction)
+        self._data: pin.Data | None = None
+        self._pool: tuple[int, pin.ModelPool] | None = None
+
+    @property
+    def arm(self) -> Arm:
+        return self._arm
+
+    def describe(self) -> str:
+        parts = []
+        for name, value, neutral in (
+            ("mass x", self.mass_scale, 1.0),
+            ("K x", self.K_scale, 1.0),
+            ("passive friction [N m s/rad] ", self.passive_friction, 0.0),
+        ):
+            if np.any(np.asarray(value) != neutral):
+                parts.append(f"{name}{_show(value)}")
+        return "Pinocchio ABA" + (f" ({', '.join(parts)})" if parts else "")
+
+    def accelerations(
+        self, q: Sequence[float], qd: Sequence[float], tau: Sequence[float]
+    ) -> list[float]:
+        if self.per_run:
+            raise InvalidPlantError(
+                "this plant has one model error per run (array options): step it with "
+                "accelerations_batch, or give plain numbers for a single run"
+            )
+        if self._data is None:
+            self._data = self._arm.model.createData()
+        q1, q2, q3 = q
+        v3 = qd[2]
+        applied = np.array((tau[0], tau[1], -self._friction * v3 if self._friction else 0.0))
+        config = self._arm.configuration_of(q1, q2, q3)
+        qdd: list[float] = pin.aba(
+            self._arm.model, self._data, config, np.array(qd, dtype=float), applied
+        ).tolist()
+        return qdd
+
+    def accelerations_batch(self, q: Array, qd: Array, tau: Array) -> Array:
+        runs = q.shape[0]
+        applied = np.zeros((runs, 3))
+        applied[:, :2] = tau
+        applied[:, 2] = -np.asarray(self.passive_friction) * qd[:, 2]
+        if not self.per_run:
+            return self._aba(q, qd, applied)
+        scale = np.broadcast_to(self.mass_scale, (runs,))
+        a0 = self._aba(q, qd, applied / scale[:, None])
+        k = np.broadcast_to(self.K_scale, (runs,))
+        if np.all(k == 1.0):
+            return a0
+        # M' = s (M + c w w^T), c = (k - 1)(I3 + m3 d3^2): Sherman-Morrison with u = M^-1 w
+        arm = self.nominal
+        w = np.array([t.omega for t in arm.twists])
+        c = (k - 1.0) * arm.K * arm.m3 * arm.d3
+        u = self._aba(q, qd, applied / scale[:, None] + w) - a0
+        factor = c * (a0 @ w) / (1.0 + c * (u @ w))
+        return np.asarray(a0 - factor[:, None] * u)
+
+    def _aba(self, q: Array, qd: Array, tau: Array) -> Array:
+        runs = q.shape[0]
+        threads = default_threads(runs * 10) if self.threads is None else self.threads
+        if self._pool is None or self._pool[0] != threads:
+            self._pool = (threads, self._arm.model_pool(threads))
+        config = self._arm.configuration(q).T
+        out = pin.abaInParallel(threads, self._pool[1], config, qd.T, tau.T)
+        return np.asarray(out).reshape(3, -1).T
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled without Pinocchio's work buffers (made anew where the plant is unpickled)."""
+        return {**self.__dict__, "_data": None, "_pool": None}
+
+
+def _option(name: str, value: ArrayLike, positive: bool) -> Array | float:
+    array = np.asarray(value, dtype=float)
+    if array.ndim > 1 or not np.all(np.isfinite(array)):
+        raise InvalidPlantError(
+            f"{name} must be a finite number or one per run, got {array.tolist()}"
+        )
+    bad = array <= 0.0 if positive else array < 0.0
+    if np.any(bad):
+        bound = "positive" if positive else "zero or positive"
+        raise InvalidPlantError(f"{name} must be {bound}, got {_show(value)}")
+    return float(array) if array.ndim == 0 else array.copy()
+
+
+def _show(value: ArrayLike) -> str:
+    array = np.asarray(value, dtype=float)
+    if array.ndim == 0:
+        return f"{float(array):g}"
+    return f"[{float(array.min()):g} .. {float(array.max()):g}] over {array.size} runs"

@@ -1,0 +1,120 @@
+"""The controller interface of a real control loop: make_controller, reset, update, events, mode;
+the sampled-data simulation is exactly that loop."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from passive_arm import (
+    REST_TO_REST,
+    TRACKING_START,
+    ControllerStateError,
+    InitialStateError,
+    InvalidControllerOptionError,
+    InvalidMeasurementError,
+    InvalidTimeStepError,
+    Mode,
+    NonFiniteInputError,
+    UnknownControllerError,
+    make_controller,
+    make_plant,
+    track,
+)
+from passive_arm.integrators import rk4_step
+from passive_arm.tracking import initial_joints
+
+
+@pytest.fixture(scope="module")
+def plan(rrr):  # type: ignore[no-untyped-def]
+    return REST_TO_REST.plan(rrr)
+
+
+def _hand_loop(plan, plant, t_end: float, period: float = 1e-3):  # type: ignore[no-untyped-def]
+    """A control loop written as a user would: measure, update, hold the torques over one period
+    while the plant moves (RK4 at the period)."""
+    controller = make_controller(plan, "flat", period=period)
+    q, qd = initial_joints(plan, TRACKING_START)
+    controller.reset(q, qd)
+    x = [*q.tolist(), *qd.tolist()]
+    steps = round(t_end / period)
+    for k in range(steps):
+        tau = controller.update(k * period, x[:3], x[3:])
+        assert tau.shape == (2,)
+
+        def rates(t, s, tau=tau):  # type: ignore[no-untyped-def]
+            return [*s[3:], *plant.accelerations(s[:3], s[3:], tau.tolist())]
+
+        x = rk4_step(rates, k * period, x, period)
+    return controller, np.array(x)
+
+
+@pytest.mark.parametrize("engine", ["pinocchio", "mujoco"])
+def test_update_in_a_hand_written_loop_is_the_sampled_data_run(rrr, plan, engine) -> None:  # type: ignore[no-untyped-def]
+    if engine == "mujoco":
+        pytest.importorskip("mujoco")
+    plant = make_plant(rrr, engine=engine)
+    controller, x = _hand_loop(plan, plant, t_end=3.0)
+    result = track(plan, TRACKING_START, control_period=1e-3, t_end=3.0, plant=plant)
+    assert np.allclose(x[:3], result.q[-1], atol=1e-9)
+    assert controller.mode == Mode.TRACK and controller.events == []
+    # (s + 2)^4 takes a pure position error to 0.15 of itself in 3 s (plus the sampling error)
+    assert result.error_at(3.0) < 0.2 * result.error_at(0.0)
+
+
+def test_events_and_mode_after_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
+    from passive_arm import LinkState, plan_motion
+
+    short = plan_motion(rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 1.0, (-0.2, -0.2))
+    controller = make_controller(short, "flat", period=0.01)
+    q, qd = initial_joints(short, short.start)
+    controller.reset(q, qd)
+    controller.update(0.5, q, qd)
+    assert controller.mode == "track"
+    controller.update(1.0, q, qd)
+    assert controller.mode == Mode.HOLD
+    assert [(e.kind, e.time) for e in controller.events] == [("end_of_plan", 1.0)]
+    controller.reset(q, qd)
+    assert controller.events == [] and controller.mode == "track"
+
+
+def test_mass_error_is_reported_as_a_singularity_event(rrr, plan) -> None:  # type: ignore[no-untyped-def]
+    controller = make_controller(plan, "flat", period=1e-3)
+    result = track(
+        plan, TRACKING_START, control_period=1e-3, t_end=1.5, plant=make_plant(rrr, mass_scale=1.1)
+    )
+    assert [e.kind for e in result.events] == ["singularity"]
+    assert controller.compensator is None  # before reset there is no compensator state
+
+
+@pytest.mark.parametrize(
+    ("q", "qd", "error", "message"),
+    [
+        ([0.0, 1.0], [0.0] * 3, InvalidMeasurementError, "measured q must be three numbers"),
+        ([0.0] * 3, np.zeros((3, 1)), InvalidMeasurementError, "measured qd must be three"),
+        (["a", 1.0, 2.0], [0.0] * 3, InvalidMeasurementError, "measured q must be three"),
+        ([0.0, np.nan, 0.0], [0.0] * 3, NonFiniteInputError, "must be finite numbers"),
+    ],
+)
+def test_bad_measurements(plan, q, qd, error, message) -> None:  # type: ignore[no-untyped-def]
+    controller = make_controller(plan, "flat")
+    controller.reset(*initial_joints(plan, TRACKING_START))
+    with pytest.raises(error, match=message):
+        controller.update(0.0, q, qd)
+
+
+def test_bad_construction_and_order(plan) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(
+        UnknownControllerError, match="unknown controller kind 'pid'; kinds are flat"
+    ):
+        make_controller(plan, "pid")
+    with pytest.raises(InvalidTimeStepError, match="control period must be a positive number"):
+        make_controller(plan, "flat", period=0.0)
+    with pytest.raises(InvalidControllerOptionError, match="takes no option gain; its options"):
+        make_controller(plan, "flat", gain=3.0)
+    controller = make_controller(plan, "flat")
+    q, qd = initial_joints(plan, TRACKING_START)
+    with pytest.raises(ControllerStateError, match="call reset"):
+        controller.update(0.0, q, qd)
+    with pytest.raises(InitialStateError, match="must have the plan's sign"):
+        make_controller(plan, "flat", xi0=0.5).reset(q, qd)
