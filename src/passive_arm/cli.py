@@ -9,6 +9,7 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import NoReturn
 
+from passive_arm.controllers import CONTROLLERS
 from passive_arm.exceptions import PassiveArmError, TimingOptionsError
 from passive_arm.export import write_plan_csv
 from passive_arm.flat import LinkState
@@ -83,11 +84,13 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     track.add_argument("--integrator", choices=("rk4", "rk45"), default="rk4")
     track.add_argument(
-        "--engine",
-        choices=ENGINES,
-        default="pinocchio",
-        help="the simulated plant's rigid-body engine (mujoco needs the mujoco extra)",
+        "--controller",
+        choices=tuple(CONTROLLERS),
+        default="flat",
+        help="tracking controller (default: flat, the paper's; others need --control-period, "
+        "default 1 ms for them)",
     )
+    _add_plant_arguments(track)
     track.add_argument("--t-end", type=float, metavar="T_END", help="end time [s] (default: T)")
     track.add_argument("--out", type=Path, metavar="FILE.csv", help="write the run as CSV")
     track.add_argument(
@@ -100,7 +103,19 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     robustness.add_argument("--dt", type=float, default=1e-3, help="integration step [s]")
     robustness.add_argument(
-        "--control-period", type=float, metavar="P", help="sampled-data period [s]"
+        "--control-period",
+        type=float,
+        default=1e-3,
+        metavar="P",
+        help="sampled-data period [s] (default: 1e-3)",
+    )
+    robustness.add_argument(
+        "--controllers",
+        nargs="+",
+        choices=tuple(CONTROLLERS),
+        default=list(CONTROLLERS),
+        metavar="KIND",
+        help=f"controllers side by side (default: all: {' '.join(CONTROLLERS)})",
     )
     robustness.add_argument(
         "--engine", choices=ENGINES, default="pinocchio", help="the plants' rigid-body engine"
@@ -241,6 +256,45 @@ def _add_plan_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _add_plant_arguments(parser: argparse.ArgumentParser) -> None:
+    """The simulated plant: its engine and how it differs from the controller's model."""
+    parser.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="pinocchio",
+        help="the simulated plant's rigid-body engine (mujoco needs the mujoco extra)",
+    )
+    parser.add_argument(
+        "--plant-mass-scale",
+        type=float,
+        default=1.0,
+        metavar="S",
+        help="the plant's masses and inertias are S times the model's (default: 1)",
+    )
+    parser.add_argument(
+        "--plant-K-scale",
+        type=float,
+        default=1.0,
+        metavar="S",
+        help="the plant's passive link has S times the model's K (default: 1)",
+    )
+    parser.add_argument(
+        "--plant-friction",
+        type=float,
+        default=0.0,
+        metavar="B",
+        help="viscous friction on the plant's passive joint [N m s/rad] (default: 0)",
+    )
+    parser.add_argument(
+        "--noise",
+        nargs=2,
+        type=float,
+        metavar=("SQ", "SQD"),
+        help="Gaussian measurement noise: standard deviations on positions [rad or m] and "
+        "velocities [rad/s or m/s]",
+    )
+
+
 def _lock_value(text: str) -> tuple[str, float]:
     name, sep, value = text.partition("=")
     try:
@@ -319,26 +373,39 @@ def _run_track(args: argparse.Namespace, argv: Sequence[str]) -> None:
         initial = LinkState(plan.start.x, plan.start.y, plan.start.theta)
     else:
         initial = TRACKING_START
+    plant = make_plant(
+        plan.arm,
+        engine=args.engine,
+        mass_scale=args.plant_mass_scale,
+        K_scale=args.plant_K_scale,
+        passive_friction=args.plant_friction,
+        noise=None if args.noise is None else (args.noise[0], args.noise[1]),
+    )
+    flat = args.controller == "flat"
+    period = args.control_period if flat or args.control_period else 1e-3
+    options = {"xi0": args.initial_xi, "eta0": args.initial_eta, "poles": [args.poles]}
     result = track(
         plan,
         initial,
-        xi0=args.initial_xi,
-        eta0=args.initial_eta,
-        poles=[args.poles],
+        controller=args.controller,
+        control_period=period,
         dt=args.dt,
-        control_period=args.control_period,
         t_end=args.t_end,
+        plant=plant,
         integrator=args.integrator,
-        plant=make_plant(plan.arm, engine=args.engine),
         progress=_progress_bar("simulating"),
+        **(options if flat else {}),
     )
     if args.out is not None:
         result.write_csv(args.out)
         print(f"wrote {result.t.size} samples to {args.out}")
     if args.html is not None:
         _write_html(plan.arm, tracking_motion_of(result), args.html)
-    setting = "continuous" if args.control_period is None else f"period {args.control_period:g} s"
-    print(f"{plan.arm.name} ({plan.arm.kind}), T = {plan.duration:g} s, controller {setting}")
+    setting = "continuous" if period is None else f"period {period:g} s"
+    print(
+        f"{plan.arm.name} ({plan.arm.kind}), T = {plan.duration:g} s, controller {setting} "
+        f"({args.controller}), plant: {plant.describe()}"
+    )
     for line in tracking_summary(result, plan):
         print(f"  {line}")
 
@@ -350,6 +417,7 @@ def _run_robustness(args: argparse.Namespace) -> None:
     rows = run_robustness(
         plan,
         TRACKING_START,
+        controllers=args.controllers,
         dt=args.dt,
         control_period=args.control_period,
         progress=lambda line: print(line, file=sys.stderr, flush=True),

@@ -125,10 +125,12 @@ def partial_linearization(m: Measurement, ax: float, ay: float) -> tuple[float, 
     passive row of M qdd + h = (tau, 0) for qdd_3, and the actuated rows for tau. Plain floats:
     the controller calls it at every step.
     """
-    qdd1, qdd2 = solve_jacobian(m.j11, m.j12, m.j21, m.j22, ax - m.bx, ay - m.by)
-    qdd3 = -(m.m13 * qdd1 + m.m23 * qdd2 + m.h3) / m.m33
-    tau1 = m.m11 * qdd1 + m.m12 * qdd2 + m.m13 * qdd3 + m.h1
-    tau2 = m.m12 * qdd1 + m.m22 * qdd2 + m.m23 * qdd3 + m.h2
+    # one destructuring in the fields' order (cheaper than 16 attribute reads at every step)
+    _, _, _, _, _, _, j11, j12, _, j21, j22, _, bx, by, m11, m12, m13, m22, m23, m33, h1, h2, h3 = m
+    qdd1, qdd2 = solve_jacobian(j11, j12, j21, j22, ax - bx, ay - by)
+    qdd3 = -(m13 * qdd1 + m23 * qdd2 + h3) / m33
+    tau1 = m11 * qdd1 + m12 * qdd2 + m13 * qdd3 + h1
+    tau2 = m12 * qdd1 + m22 * qdd2 + m23 * qdd3 + h2
     return tau1, tau2, qdd1, qdd2, qdd3
 
 

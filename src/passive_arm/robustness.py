@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import functools
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -18,7 +18,8 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from passive_arm import plants
-from passive_arm.events import Event
+from passive_arm.events import Event, EventKind
+from passive_arm.exceptions import UnknownChoiceError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, _build_arm
 from passive_arm.plants import Engine, Plant
@@ -69,62 +70,73 @@ def robustness_scenarios(
     arm: Arm, peak_torques: ArrayLike, engine: Engine = "pinocchio"
 ) -> tuple[Scenario, ...]:
     """The scenarios of the robustness table for ``arm``, whose plan peaks at ``peak_torques``,
-    with plants of ``engine``.
+    with plants of ``engine``: each model error alone, then all of them at once.
 
     The torque-limit scenario clips the actuated torques at 80 % of those peaks.
     """
     limits = 0.8 * np.abs(np.asarray(peak_torques, dtype=float))
-    make_plant = functools.partial(plants.make_plant, engine=engine)
+    make = functools.partial(plants.make_plant, arm, engine=engine)
+    noise = (1e-5, 1e-4)
     return (
-        Scenario("exact", "plant = controller's model", make_plant(arm)),
-        Scenario(
-            "mass +10%", "every link's mass and inertia x 1.1", make_plant(arm, mass_scale=1.1)
-        ),
-        Scenario(
-            "K +5%",
-            "passive link inertia about its joint x 1.05, so K x 1.05",
-            make_plant(arm, K_scale=1.05),
-        ),
+        Scenario("exact", "plant = controller's model", make()),
+        Scenario("mass x1.1", "every link's mass and inertia x 1.1", make(mass_scale=1.1)),
+        Scenario("mass x0.9", "every link's mass and inertia x 0.9", make(mass_scale=0.9)),
+        Scenario("K x1.05", "passive link's inertia about its joint: K x 1.05", make(K_scale=1.05)),
+        Scenario("K x0.95", "passive link's inertia about its joint: K x 0.95", make(K_scale=0.95)),
         Scenario(
             "passive friction",
             "viscous friction 0.01 N m s/rad on the passive joint",
-            make_plant(arm, passive_friction=0.01),
+            make(passive_friction=0.01),
         ),
         Scenario(
             "noise",
             "Gaussian measurement noise, 1e-5 on positions and 1e-4 on velocities (SI)",
-            make_plant(arm, noise=(1e-5, 1e-4)),
+            make(noise=noise),
         ),
         Scenario(
             "torque limits",
             f"actuated torques clipped at 80 % of the plan's peaks, {np.round(limits, 1).tolist()}",
-            make_plant(arm, torque_limits=(float(limits[0]), float(limits[1]))),
+            make(torque_limits=(float(limits[0]), float(limits[1]))),
+        ),
+        Scenario(
+            "combination",
+            "mass x 1.1, K x 1.05, friction 0.01 N m s/rad, noise",
+            make(mass_scale=1.1, K_scale=1.05, passive_friction=0.01, noise=noise),
         ),
     )
 
 
 @dataclass(frozen=True)
 class ScenarioResult:
-    """One row of the robustness table: the scenario and what its run measured."""
+    """One row of the robustness table: the scenario, the controller and what its run measured:
+    CP errors (of the controller's model, the one the goal is stated in) at T and the largest
+    [m], the events, the peak applied torques (2,) [N m or N]."""
 
     scenario: Scenario
-    initial_error: float
+    controller: str
     final_error: float
     max_error: float
     events: tuple[Event, ...]
+    peak_torques: tuple[float, float]
+
+    @property
+    def stopped(self) -> bool:
+        """Whether the controller stopped tracking before T (singularity) or the run blew up."""
+        return any(e.kind in (EventKind.SINGULARITY, EventKind.DIVERGED) for e in self.events)
 
     def markdown_row(self) -> str:
-        """The row as Markdown: name, description, errors [m], first event."""
+        """The row as Markdown."""
         first = self.events[0] if self.events else None
         event = "none" if first is None else f"{first.kind} at t = {first.time:.3f} s"
+        tau1, tau2 = self.peak_torques
         return (
-            f"| {self.scenario.name} | {self.scenario.description} | {self.initial_error:.3g} | "
-            f"{self.final_error:.3g} | {self.max_error:.3g} | {event} |"
+            f"| {self.scenario.name} | {self.controller} | {self.final_error:.3g} | "
+            f"{self.max_error:.3g} | {event} | {tau1:.4g}, {tau2:.4g} |"
         )
 
 
 MARKDOWN_HEADER = (
-    "| scenario | plant | CP error at t = 0 [m] | at the end [m] | largest [m] | first event |\n"
+    "| scenario | controller | CP error at T [m] | largest [m] | first event | peak tau1, tau2 |\n"
     "|---|---|---|---|---|---|"
 )
 
@@ -132,22 +144,44 @@ MARKDOWN_HEADER = (
 def run_robustness(
     plan: Plan,
     initial: LinkState,
+    controllers: Sequence[str] = ("flat",),
     dt: float = 1e-3,
-    control_period: float | None = None,
-    progress: Callable[[str], None] | None = None,
+    control_period: float = 1e-3,
     engine: Engine = "pinocchio",
+    scenarios: Sequence[str] | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> tuple[ScenarioResult, ...]:
-    """Track ``plan`` from ``initial`` on every scenario of :func:`robustness_scenarios`."""
+    """Track ``plan`` from ``initial`` with each of ``controllers`` (kinds of
+    :data:`~passive_arm.controllers.CONTROLLERS`) on every scenario of
+    :func:`robustness_scenarios` (or those named in ``scenarios``), sampled at
+    ``control_period`` [s], RK4 at ``dt`` [s]."""
     peaks = np.abs(plan.torques(plan.times(2001))[:, :2]).max(axis=0)
+    chosen = robustness_scenarios(plan.arm, peaks, engine)
+    if scenarios is not None:
+        names = [s.name for s in chosen]
+        unknown = [n for n in scenarios if n not in names]
+        if unknown:
+            raise UnknownChoiceError("scenario", unknown[0], names)
+        chosen = tuple(s for s in chosen if s.name in scenarios)
     rows = []
-    for scenario in robustness_scenarios(plan.arm, peaks, engine):
-        if progress is not None:
-            progress(f"scenario '{scenario.name}': {scenario.description}")
-        result = track(plan, initial, dt=dt, control_period=control_period, plant=scenario.plant)
-        norm = np.linalg.norm(result.cp_error, axis=1)
-        rows.append(
-            ScenarioResult(
-                scenario, float(norm[0]), float(norm[-1]), float(norm.max()), result.events
+    for scenario in chosen:
+        for kind in controllers:
+            if progress is not None:
+                progress(f"scenario '{scenario.name}' ({scenario.description}), {kind}")
+            result = track(
+                plan, initial, controller=kind, dt=dt, control_period=control_period,
+                plant=scenario.plant,
+            )  # fmt: skip
+            norm = np.linalg.norm(result.cp_error, axis=1)
+            peak = np.abs(result.tau).max(axis=0)
+            rows.append(
+                ScenarioResult(
+                    scenario,
+                    kind,
+                    result.error_at(plan.duration),
+                    float(norm.max()),
+                    result.events,
+                    (float(peak[0]), float(peak[1])),
+                )
             )
-        )
     return tuple(rows)

@@ -51,9 +51,11 @@ class TrackingResult:
     """A closed-loop run, sampled at every output step.
 
     ``q``, ``qd`` (N, 3) joint coordinates and velocities (true, not measured); ``tau`` (N, 2) the
-    applied actuated torques; ``cp`` and ``cp_reference`` (N, 2) the actual and desired CP;
-    ``gamma``, ``xi``, ``eta`` (N,) the singularity index and compensator state (NaN for a
-    controller without a compensator); ``mode`` (N,) track or hold; ``events`` in time order.
+    applied actuated torques; ``cp`` (N, 2) the CP of the controller's model (its K) at the true
+    joints, which is what the plan and its goal are stated in, and ``cp_reference`` the desired
+    CP; ``gamma``, ``xi``, ``eta`` (N,) the singularity index (model's K) and compensator state
+    (NaN for a controller without a compensator); ``mode`` (N,) track or hold; ``events`` in
+    time order.
     """
 
     t: Array
@@ -118,9 +120,9 @@ def simulate(
             measured = run.measured(run.x, plant.measurement_noise())
             compensator = controller.compensator
             held = run.actuate(controller.update(k * dt, measured[:3], measured[3:6]), k * dt)
+            run.hold(held)
         if not run.record(k, held, controller.mode, compensator):
             break
-        run.hold(held)
         run.x = advance(run.held_rates, k * dt, run.x, dt, integrator)
         if run.diverged(k, dt):
             break
@@ -234,7 +236,7 @@ class _Run:
 
     def actuate(self, tau: Array, t: float) -> Array:
         applied = self.plant.actuate(tau)
-        if not self._saturated and np.any(applied != tau):
+        if applied is not tau and not self._saturated and np.any(applied != tau):
             self._saturated = True
             self.events.append(
                 Event(
@@ -255,8 +257,7 @@ class _Run:
     ) -> bool:
         """Store step k; False once the last step is stored."""
         xi, eta = compensator if compensator is not None else (math.nan, math.nan)
-        self.states[k, :6] = self.x
-        self.states[k, 6:] = (xi, eta)
+        self.states[k] = [*self.x, xi, eta]
         self.applied[k] = tau
         self.modes.append(mode)
         if k == self.steps:
@@ -283,7 +284,8 @@ class _Run:
         t = np.arange(count, dtype=np.float64) * dt
         states, applied = self.states[:count], self.applied[:count]
         q, qd = states[:, :3], states[:, 3:6]
-        arm, plan = self.plant.arm, controller.plan
+        plan = controller.plan
+        arm = plan.arm  # the controller's model: its CP is the one the plan and the goal name
         return TrackingResult(
             t=t,
             q=q,

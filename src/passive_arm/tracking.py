@@ -7,13 +7,13 @@ plant; the CLI's ``passive-arm track`` is a thin layer over it.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
 from passive_arm import kinematics
-from passive_arm.controllers.base import DEFAULT_GUARD, CompensatorIntegrator, Guard
-from passive_arm.controllers.flat import DEFAULT_POLES, FlatController
+from passive_arm.controllers import FlatController, make_controller
 from passive_arm.exceptions import InitialStateError, WorkspaceError
 from passive_arm.flat import LinkState
 from passive_arm.integrators import Integrator
@@ -51,41 +51,39 @@ def initial_joints(plan: Plan, initial: LinkState) -> tuple[np.ndarray, np.ndarr
 def track(
     plan: Plan,
     initial: LinkState | None = None,
-    xi0: float | None = None,
-    eta0: float = 0.0,
-    poles: Sequence[float] = DEFAULT_POLES,
-    dt: float = 1e-3,
+    controller: str = "flat",
     control_period: float | None = None,
+    dt: float = 1e-3,
     t_end: float | None = None,
-    integrator: Integrator = "rk4",
-    compensator_integrator: CompensatorIntegrator = "rk4",
     plant: Plant | None = None,
-    guard: Guard = DEFAULT_GUARD,
+    integrator: Integrator = "rk4",
     progress: Callable[[float], None] | None = None,
+    **options: Any,
 ) -> TrackingResult:
-    """Simulate the tracking of ``plan`` from ``initial`` (default: the plan's start) by the
-    paper's flat controller.
+    """Simulate the tracking of ``plan`` from ``initial`` (default: the plan's start, at rest
+    where the plan starts at rest) by a controller of kind ``controller``.
 
-    ``xi0`` defaults to the plan's xi_s, ``eta0`` to 0; ``poles`` [1/s] set the CP error dynamics
-    (one value for all four, or four); ``t_end`` defaults to T, after which the arm is held.
-    ``control_period`` [s] selects the sampled-data controller (``make_controller(plan, "flat",
-    control_period)``, stepped by :func:`~passive_arm.simulation.simulate`), otherwise the law
-    runs in continuous time. ``plant`` defaults to Pinocchio's ABA of the plan's arm.
+    ``control_period`` [s] selects the sampled-data loop: ``make_controller(plan, controller,
+    control_period, **options)`` is stepped by :func:`~passive_arm.simulation.simulate`. Without
+    it the flat controller's law runs in continuous time (the paper's simulations), and other
+    kinds are sampled at every step ``dt`` [s]. ``options`` go to the controller (for the flat
+    one: ``xi0`` (default xi_s), ``eta0``, ``poles`` [1/s], ``guard``,
+    ``compensator_integrator``). ``t_end`` defaults to T, after which the arm is held; ``plant``
+    to Pinocchio's ABA of the plan's arm.
     """
     initial = initial or plan.start
-    values = np.r_[initial.as_array(), eta0, dt, xi0 if xi0 is not None else 0.0]
-    if not np.all(np.isfinite(values)):
-        raise InitialStateError(f"the initial state must be finite numbers, got {values.tolist()}")
+    if not np.all(np.isfinite(initial.as_array())):
+        raise InitialStateError(
+            f"the initial state must be finite numbers, got {initial.as_array().tolist()}"
+        )
     t_end = plan.duration if t_end is None else t_end
     check_steps(dt, t_end, control_period)
     q0, qd0 = initial_joints(plan, initial)
     period = dt if control_period is None else control_period
-    controller = FlatController(
-        plan, period, poles, xi0=xi0, eta0=eta0, guard=guard,
-        compensator_integrator=compensator_integrator,
-    )  # fmt: skip
-    run = simulate if control_period is not None else simulate_continuous
-    return run(controller, q0, qd0, t_end, plant, dt, integrator, progress)
+    stepped = make_controller(plan, controller, period, **options)
+    if control_period is None and isinstance(stepped, FlatController):
+        return simulate_continuous(stepped, q0, qd0, t_end, plant, dt, integrator, progress)
+    return simulate(stepped, q0, qd0, t_end, plant, dt, integrator, progress)
 
 
 def tracking_summary(result: TrackingResult, plan: Plan) -> list[str]:

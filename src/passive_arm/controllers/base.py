@@ -12,6 +12,7 @@ singularity guard, are written here once and serve plain floats (one run) and ar
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
@@ -91,6 +92,10 @@ def compensator_step(
 def measured_joints(q: ArrayLike, qd: ArrayLike) -> tuple[list[float], list[float]]:
     """The measured joint positions and velocities as three floats each, refused with the
     package's error when they are not three finite numbers each."""
+    if isinstance(q, list) and isinstance(qd, list) and len(q) == len(qd) == 3:  # simulator
+        values = q + qd
+        if all(type(v) is float for v in values) and math.isfinite(sum(values)):
+            return q, qd
     out = []
     for name, value in (("q", q), ("qd", qd)):
         try:

@@ -201,21 +201,21 @@ class FlatTrackingController:
         xi, eta = float(xi), float(eta)
         if not math.isfinite(sum(m) + xi + eta):
             raise NonFiniteInputError("the measured state and the compensator state", list(m[:6]))
+        x, y, theta, xd, yd, thetad = m[:6]
         flags = cp_derivatives(
-            m.x, m.y, math.cos(m.theta), math.sin(m.theta), m.xd, m.yd, m.thetad, xi, eta, K, gx, gy
+            x, y, math.cos(theta), math.sin(theta), xd, yd, thetad, xi, eta, K, gx, gy
         )
         desired = self.reference.flat_at(t)
         flag_rows = np.array(flags).reshape(4, 2)
-        gam = xi - K * m.thetad * m.thetad
+        gam = xi - K * thetad * thetad
         if mode == Mode.TRACK and not self.guard.gamma_ok(gam, self.sign):
             mode = Mode.HOLD  # the singularity: never divide by a tiny gamma
         if mode == Mode.HOLD:
-            tau1, tau2, *_ = partial_linearization(m, *self.guard.hold_acceleration(m.xd, m.yd))
+            tau1, tau2, *_ = partial_linearization(m, *self.guard.hold_acceleration(xd, yd))
             zero = np.zeros(2)
             tau = np.array([tau1, tau2])
-            return ControlOutput(
-                tau, 0.0, 0.0, flag_rows, desired, gam, zero, zero, m.thetad, Mode.HOLD
-            )
+            hold = Mode.HOLD
+            return ControlOutput(tau, 0.0, 0.0, flag_rows, desired, gam, zero, zero, thetad, hold)
         v, link = feedback(self.gains, desired, flags, K, self.sign, gx, gy, MATH_TRIG)
         tau1, tau2, *_ = partial_linearization(m, link.ax, link.ay)
         return ControlOutput(
@@ -227,7 +227,7 @@ class FlatTrackingController:
             gamma=gam,
             v=np.array(v),
             alpha=np.array([link.alpha1, link.alpha2]),
-            thetad=m.thetad,
+            thetad=thetad,
             mode=Mode.TRACK,
         )
 

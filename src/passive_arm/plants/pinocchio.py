@@ -49,7 +49,15 @@ class PinocchioPlant(Plant):
         else:
             self._arm = arm.perturbed(float(self.mass_scale), float(self.K_scale))
         self._friction = 0.0 if self.per_run else float(self.passive_friction)
+        self._friction_free = bool(np.all(np.asarray(self.passive_friction) == 0.0))
+        self._inverse_scale = 1.0 / np.asarray(self.mass_scale)[..., None]
+        self._inertia_change: tuple[Array, Array] | None = None
+        if self.per_run and np.any(np.asarray(self.K_scale) != 1.0):
+            J3 = arm.K * arm.m3 * arm.d3  # the passive link's inertia about its joint
+            c = np.asarray((np.asarray(self.K_scale) - 1.0) * J3, dtype=float)
+            self._inertia_change = (c, np.array([t.omega for t in arm.twists]))
         self._data: pin.Data | None = None
+        self._applied = np.zeros(3)
         self._pool: tuple[int, pin.ModelPool] | None = None
 
     @property
@@ -78,31 +86,29 @@ class PinocchioPlant(Plant):
         if self._data is None:
             self._data = self._arm.model.createData()
         q1, q2, q3 = q
-        v3 = qd[2]
-        applied = np.array((tau[0], tau[1], -self._friction * v3 if self._friction else 0.0))
+        applied = self._applied  # the caller's torques written into one buffer: no new array
+        applied[0], applied[1] = tau
+        applied[2] = -self._friction * qd[2] if self._friction else 0.0
         config = self._arm.configuration_of(q1, q2, q3)
         qdd: list[float] = pin.aba(
-            self._arm.model, self._data, config, np.array(qd, dtype=float), applied
+            self._arm.model, self._data, config, np.array(qd), applied
         ).tolist()
         return qdd
 
     def accelerations_batch(self, q: Array, qd: Array, tau: Array) -> Array:
-        runs = q.shape[0]
-        applied = np.zeros((runs, 3))
+        applied = np.empty((q.shape[0], 3))
         applied[:, :2] = tau
-        applied[:, 2] = -np.asarray(self.passive_friction) * qd[:, 2]
+        applied[:, 2] = 0.0 if self._friction_free else -self.passive_friction * qd[:, 2]
         if not self.per_run:
             return self._aba(q, qd, applied)
-        scale = np.broadcast_to(self.mass_scale, (runs,))
-        a0 = self._aba(q, qd, applied / scale[:, None])
-        k = np.broadcast_to(self.K_scale, (runs,))
-        if np.all(k == 1.0):
+        applied *= self._inverse_scale
+        a0 = self._aba(q, qd, applied)
+        if self._inertia_change is None:
             return a0
         # M' = s (M + c w w^T), c = (k - 1)(I3 + m3 d3^2): Sherman-Morrison with u = M^-1 w
-        arm = self.nominal
-        w = np.array([t.omega for t in arm.twists])
-        c = (k - 1.0) * arm.K * arm.m3 * arm.d3
-        u = self._aba(q, qd, applied / scale[:, None] + w) - a0
+        c, w = self._inertia_change
+        applied += w
+        u = self._aba(q, qd, applied) - a0
         factor = c * (a0 @ w) / (1.0 + c * (u @ w))
         return np.asarray(a0 - factor[:, None] * u)
 
