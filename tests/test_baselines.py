@@ -12,6 +12,7 @@ from passive_arm import MOTION_TO_REST, REST_TO_REST, LinkState
 from passive_arm.baselines.arai import arai_plan
 from passive_arm.baselines.compare import HEADER, compare
 from passive_arm.baselines.flatsys import flatsys_plan
+from passive_arm.exceptions import BaselineTaskError
 
 
 def _ends(motion, task) -> None:  # type: ignore[no-untyped-def]
@@ -42,6 +43,8 @@ def test_arai_needs_rest_states(rrr) -> None:  # type: ignore[no-untyped-def]
         arai_plan(rrr, MOTION_TO_REST.start, MOTION_TO_REST.goal, 10.0)
     with pytest.raises(ValueError, match="parallel"):
         arai_plan(rrr, LinkState(0.5, 1.0, 0.0), LinkState(1.5, 1.5, 0.0), 10.0)
+    with pytest.raises(BaselineTaskError, match=r"^Arai et al. \(3 phases\): its maneuvers go"):
+        arai_plan(rrr, MOTION_TO_REST.start, MOTION_TO_REST.goal, 10.0)
 
 
 @pytest.mark.parametrize("task", [REST_TO_REST, MOTION_TO_REST], ids=lambda t: t.name)

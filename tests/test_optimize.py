@@ -60,3 +60,12 @@ def test_no_plan_within_the_effort_limits(rrr) -> None:  # type: ignore[no-untyp
         optimize_compensator(
             rrr, REST_TO_REST.start, REST_TO_REST.goal, 1.0, objective="torque", max_evaluations=60
         )
+
+
+def test_unknown_objective(rrr) -> None:  # type: ignore[no-untyped-def]
+    from passive_arm.exceptions import UnknownObjectiveError
+
+    with pytest.raises(
+        UnknownObjectiveError, match=r"^unknown objective 'speed'; choose 'margin' or 'torque'$"
+    ):
+        optimize_compensator(rrr, REST_TO_REST.start, REST_TO_REST.goal, 10.0, objective="speed")  # type: ignore[arg-type]

@@ -27,6 +27,7 @@ from passive_arm import (
     plan_motion,
 )
 from passive_arm import kinematics as kin
+from passive_arm.exceptions import InvalidBranchError, InvalidPairError, InvalidTimesError
 
 PASSIVE_TORQUE_BOUND = 1e-8  # N m
 
@@ -243,10 +244,28 @@ def test_times_outside_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
     plan = MOTION_TO_REST.plan(rrr)
     with pytest.raises(ValueError, match=r"times must lie in \[0, T\]"):
         plan.sample([11.0])
+    with pytest.raises(InvalidTimesError, match=r"^times must be finite numbers, got \[nan"):
+        plan.joints([0.0, math.nan])
+
+
+def test_bad_branch_and_pair(rrr) -> None:  # type: ignore[no-untyped-def]
+    start, goal = REST_TO_REST.start, REST_TO_REST.goal
+    with pytest.raises(InvalidBranchError, match=r"^branch must be \+1, -1 or None \(automatic\)"):
+        plan_motion(rrr, start, goal, 10.0, branch=2)
+    with pytest.raises(InvalidPairError, match=r"^eta must be a pair \(start, goal\), got \[0.0\]"):
+        plan_motion(rrr, start, goal, 10.0, eta=(0.0,))
 
 
 def test_every_error_is_a_passive_arm_error() -> None:
-    for error in (CompensatorSignError, SingularityError, WorkspaceError, InvalidSamplesError):
+    for error in (
+        CompensatorSignError,
+        SingularityError,
+        WorkspaceError,
+        InvalidSamplesError,
+        InvalidTimesError,
+        InvalidBranchError,
+        InvalidPairError,
+    ):
         assert issubclass(error, PassiveArmError) and issubclass(error, ValueError)
 
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from passive_arm import REST_TO_REST, LinkState, PassiveArmError, SingularityError, plan_motion
-from passive_arm.exceptions import InfeasibleTimingError
+from passive_arm.exceptions import InfeasibleTimingError, NotATranslationError
 from passive_arm.phases import Segment, plan_phases, pure_translation
 from passive_arm.timing import check_limits, scale_to_limits, shortest_duration, time_scaled
 
@@ -82,8 +82,10 @@ def test_via_point_on_a_plan_reproduces_it(rrr) -> None:  # type: ignore[no-unty
 
 
 def test_pure_translation_must_be_along_the_link(rrr) -> None:  # type: ignore[no-untyped-def]
-    with pytest.raises(ValueError, match="along its own axis"):
+    with pytest.raises(ValueError, match="along its own axis") as info:
         pure_translation(rrr, LinkState(0.5, 1.0, 0.0), LinkState(0.5, 2.0, 0.0), 10.0)
+    assert isinstance(info.value, NotATranslationError)
+    assert info.value.goal[:2] == (0.5, 2.0)
 
 
 def test_time_scaling_keeps_the_path_and_scales_torques_by_k_squared(rrr) -> None:  # type: ignore[no-untyped-def]

@@ -6,6 +6,7 @@ that explains it, and says what to do next in its message.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
@@ -74,6 +75,42 @@ class InvalidSamplesError(PassiveArmError, ValueError):
         super().__init__(f"samples must be at least 2 (start and goal), got {samples}")
 
 
+class InvalidTimesError(PassiveArmError, ValueError):
+    """Times at which a plan is evaluated that are not finite or fall outside [0, T]."""
+
+    def __init__(self, duration: float, low: float, high: float) -> None:
+        self.duration = duration
+        self.low = low
+        self.high = high
+        if math.isfinite(low) and math.isfinite(high):
+            rule = f"lie in [0, T] = [0, {duration:g}] s"
+        else:
+            rule = "be finite numbers"
+        super().__init__(
+            f"times must {rule}, got [{low:g}, {high:g}]; evaluate the plan at times within its "
+            "duration (plan.times(samples) gives equally spaced ones)"
+        )
+
+
+class InvalidBranchError(PassiveArmError, ValueError):
+    """A branch of the actuated pair's inverse kinematics that is not +1, -1 or None."""
+
+    def __init__(self, branch: object) -> None:
+        self.branch = branch
+        super().__init__(f"branch must be +1, -1 or None (automatic), got {branch}")
+
+
+class InvalidPairError(PassiveArmError, ValueError):
+    """Boundary values that should come as a (start, goal) pair but do not."""
+
+    def __init__(self, name: str, values: Sequence[float]) -> None:
+        self.name = name
+        self.values = tuple(values)
+        super().__init__(
+            f"{name} must be a pair (start, goal), got {list(self.values)}; give two numbers"
+        )
+
+
 class CompensatorSignError(PassiveArmError, ValueError):
     """The boundary values of gamma are zero or of opposite signs (eq. (8), Section 4).
 
@@ -118,6 +155,20 @@ class WorkspaceError(PassiveArmError, ValueError):
         super().__init__(
             f"{where}: link-3 base ({x:.4g}, {y:.4g}) m is outside the workspace ({reason}); "
             "move the start or goal, or change the duration or compensator values"
+        )
+
+
+class InvalidPlantError(PassiveArmError, ValueError):
+    """A perturbed copy of an arm that would not be a physical plant."""
+
+    def __init__(self, mass_scale: float, K_scale: float, reason: str) -> None:
+        self.mass_scale = mass_scale
+        self.K_scale = K_scale
+        self.reason = reason
+        super().__init__(
+            f"cannot scale the arm's masses by {mass_scale} and K by {K_scale}: {reason}; give "
+            "positive scales, and a K scale large enough to keep the passive link's inertia I3 "
+            "positive"
         )
 
 
@@ -193,6 +244,39 @@ class InvalidMarginError(PassiveArmError, ValueError):
 
 class OptimizationError(PassiveArmError, ValueError):
     """The compensator optimizer found no usable plan."""
+
+
+class UnknownObjectiveError(PassiveArmError, ValueError):
+    """An optimization objective that does not exist."""
+
+    def __init__(self, objective: str, choices: Sequence[str]) -> None:
+        self.objective = objective
+        self.choices = tuple(choices)
+        super().__init__(
+            f"unknown objective '{objective}'; choose "
+            + " or ".join(f"'{choice}'" for choice in self.choices)
+        )
+
+
+class BaselineTaskError(PassiveArmError, ValueError):
+    """A task that a baseline planner is not built for (it says which and why)."""
+
+    def __init__(self, baseline: str, reason: str) -> None:
+        self.baseline = baseline
+        self.reason = reason
+        super().__init__(f"{baseline}: {reason}")
+
+
+class NotATranslationError(PassiveArmError, ValueError):
+    """A start and goal that a pure translation of the passive link along its axis cannot join."""
+
+    def __init__(self, start: Iterable[float], goal: Iterable[float]) -> None:
+        self.start = tuple(float(v) for v in start)
+        self.goal = tuple(float(v) for v in goal)
+        super().__init__(
+            "a pure translation keeps theta and moves the link along its own axis; the goal must "
+            "have the start's angle and lie on the line of the link"
+        )
 
 
 class TimingOptionsError(PassiveArmError, ValueError):

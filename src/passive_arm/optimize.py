@@ -23,6 +23,7 @@ from passive_arm.exceptions import (
     OptimizationError,
     PassiveArmError,
     SingularityError,
+    UnknownObjectiveError,
 )
 from passive_arm.flat import LinkState, gamma
 from passive_arm.model import Arm
@@ -30,6 +31,7 @@ from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, plan_motion
 from passive_arm.trajectory import Plan
 
 Objective = Literal["margin", "torque"]
+OBJECTIVES: tuple[Objective, ...] = ("margin", "torque")
 
 
 @dataclass(frozen=True)
@@ -66,8 +68,8 @@ def optimize_compensator(
     |gamma| stays above ``margin`` [m/s^2]; a :class:`SingularityError` says so when none does.
     Either way, plans whose torques exceed the URDF's effort limits are not considered.
     """
-    if objective not in ("margin", "torque"):
-        raise ValueError(f"unknown objective '{objective}'; choose 'margin' or 'torque'")
+    if objective not in OBJECTIVES:
+        raise UnknownObjectiveError(objective, OBJECTIVES)
     if not (math.isfinite(margin) and margin > 0.0):
         raise InvalidMarginError(margin)
     sign = math.copysign(1.0, float(gamma(xi[0], start.thetad, arm.K)) or -1.0)

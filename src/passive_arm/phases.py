@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from passive_arm.exceptions import NotATranslationError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
 from passive_arm.planner import DEFAULT_ETA, plan_motion
@@ -115,17 +116,15 @@ def pure_translation(arm: Arm, start: LinkState, goal: LinkState, duration: floa
 
     The CP accelerates uniformly over the first half and decelerates over the second, so gamma is
     +-4 d / T^2 throughout (d the distance) and xi changes sign at the midpoint. Raises
-    ``ValueError`` if the displacement is not along the link (theta must stay constant).
+    :class:`~passive_arm.exceptions.NotATranslationError` if the displacement is not along the
+    link (theta must stay constant).
     """
     e = np.array([math.cos(start.theta), math.sin(start.theta)])
     d = np.array([goal.x - start.x, goal.y - start.y])
     distance = float(np.linalg.norm(d))
     turned = math.remainder(goal.theta - start.theta, 2.0 * math.pi)
     if distance == 0.0 or abs(turned) > 1e-9 or abs(e[0] * d[1] - e[1] * d[0]) > 1e-9 * distance:
-        raise ValueError(
-            "a pure translation keeps theta and moves the link along its own axis; the goal must "
-            "have the start's angle and lie on the line of the link"
-        )
+        raise NotATranslationError(start.as_array(), goal.as_array())
     along = float(e @ d) / distance  # +1 forwards along the link, -1 backwards
     acceleration = 4.0 * distance / duration**2
     speed = 0.5 * acceleration * duration

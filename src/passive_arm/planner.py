@@ -18,7 +18,9 @@ from passive_arm import kinematics, polynomial
 from passive_arm.exceptions import (
     ArmSingularityError,
     CompensatorSignError,
+    InvalidBranchError,
     InvalidDurationError,
+    InvalidPairError,
     NonFiniteInputError,
     SingularityError,
     WorkspaceError,
@@ -73,7 +75,7 @@ def plan_motion(
     if duration <= 0.0:
         raise InvalidDurationError(duration)
     if branch not in (None, 1, -1):
-        raise ValueError(f"branch must be +1, -1 or None (automatic), got {branch}")
+        raise InvalidBranchError(branch)
 
     gamma_s = float(gamma(xi_s, start.thetad, arm.K))
     gamma_g = float(gamma(xi_g, goal.thetad, arm.K))
@@ -115,7 +117,7 @@ def plan_motion(
 def _pair(name: str, values: Sequence[float]) -> tuple[float, float]:
     array = np.asarray(values, dtype=float).reshape(-1)
     if array.shape != (2,):
-        raise ValueError(f"{name} must be a pair (start, goal), got {list(array)}")
+        raise InvalidPairError(name, array.tolist())
     _check_finite(name, array)
     return float(array[0]), float(array[1])
 

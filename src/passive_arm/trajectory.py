@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from passive_arm import kinematics, polynomial
 from passive_arm.dynamics import default_threads, inverse_dynamics
-from passive_arm.exceptions import InvalidSamplesError
+from passive_arm.exceptions import InvalidSamplesError, InvalidTimesError
 from passive_arm.flat import LinkMotion, LinkState, link_from_flat
 from passive_arm.model import Arm
 
@@ -247,13 +247,10 @@ class Plan:
     def _check_times(self, t: ArrayLike) -> Array:
         times = np.asarray(t, dtype=float).reshape(-1)
         if not np.all(np.isfinite(times)):
-            raise ValueError("times must be finite numbers")
+            raise InvalidTimesError(self.duration, float(times.min()), float(times.max()))
         tolerance = 1e-9 * max(self.duration, 1.0)
         if times.size and (times.min() < -tolerance or times.max() > self.duration + tolerance):
-            raise ValueError(
-                f"times must lie in [0, T] = [0, {self.duration:g}] s, got "
-                f"[{times.min():g}, {times.max():g}]"
-            )
+            raise InvalidTimesError(self.duration, float(times.min()), float(times.max()))
         return np.asarray(np.clip(times, 0.0, self.duration), dtype=np.float64)
 
 

@@ -21,8 +21,11 @@ from passive_arm.baselines.motion import (
     rest_to_rest_profile,
     to_joints,
 )
+from passive_arm.exceptions import BaselineTaskError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
+
+_NAME = "Arai et al. (3 phases)"
 
 
 def arai_plan(
@@ -31,7 +34,7 @@ def arai_plan(
     """Translation, rotation about the CP, translation: ``duration`` [s] in all, rest to rest."""
     begin = time.perf_counter()
     if any((start.xd, start.yd, start.thetad, goal.xd, goal.yd, goal.thetad)):
-        raise ValueError("Arai et al.'s maneuvers go from rest to rest; give rest states")
+        raise BaselineTaskError(_NAME, "its maneuvers go from rest to rest; give rest states")
     K = arm.K
     e_s = np.array([math.cos(start.theta), math.sin(start.theta)])
     e_g = np.array([math.cos(goal.theta), math.sin(goal.theta)])
@@ -39,7 +42,11 @@ def arai_plan(
     cp_g = np.array([goal.x, goal.y]) + K * e_g
     A = np.column_stack([e_s, -e_g])
     if abs(np.linalg.det(A)) < 1e-9:
-        raise ValueError("start and goal links are parallel: the lines meet nowhere to rotate")
+        raise BaselineTaskError(
+            _NAME,
+            "start and goal links are parallel: the lines meet nowhere to rotate; turn the goal "
+            "link, or plan the motion with plan_motion",
+        )
     s, u = np.linalg.solve(A, cp_g - cp_s)
     c = cp_s + s * e_s
     turn = math.remainder(goal.theta - start.theta, 2.0 * math.pi)
@@ -74,4 +81,4 @@ def arai_plan(
     )
     link = LinkTrajectory(t, p, pd, pdd, theta, thetad, thetadd, stops=2)
     joints, tau = to_joints(arm, link)
-    return BaselineMotion("Arai et al. (3 phases)", link, joints, tau, time.perf_counter() - begin)
+    return BaselineMotion(_NAME, link, joints, tau, time.perf_counter() - begin)

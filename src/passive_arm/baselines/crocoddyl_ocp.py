@@ -17,6 +17,7 @@ import pinocchio as pin
 from passive_arm import kinematics
 from passive_arm.baselines.motion import BaselineMotion, LinkTrajectory
 from passive_arm.dynamics import inverse_dynamics
+from passive_arm.exceptions import BaselineTaskError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
 from passive_arm.trajectory import JointMotion
@@ -47,7 +48,9 @@ def crocoddyl_plan(
     """Rest-to-rest optimal motion from start to goal in ``duration`` [s] (soft goal)."""
     crocoddyl = _crocoddyl()
     if any((start.xd, start.yd, start.thetad, goal.xd, goal.yd, goal.thetad)):
-        raise ValueError("this baseline is set up from rest to rest; give rest states")
+        raise BaselineTaskError(
+            "Crocoddyl box-FDDP", "this baseline is set up from rest to rest; give rest states"
+        )
     begin = time.perf_counter()
     state = crocoddyl.StateMultibody(arm.model)
     selection = np.vstack([np.eye(2), np.zeros((1, 2))])
