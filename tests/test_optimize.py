@@ -68,4 +68,4 @@ def test_unknown_objective(rrr) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(
         UnknownObjectiveError, match=r"^unknown objective 'speed'; choose 'margin' or 'torque'$"
     ):
-        optimize_compensator(rrr, REST_TO_REST.start, REST_TO_REST.goal, 10.0, objective="speed")  # type: ignore[arg-type]
+        optimize_compensator(rrr, REST_TO_REST.start, REST_TO_REST.goal, 10.0, objective="speed")

@@ -19,6 +19,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from passive_arm.angles import wrap_angle
 from passive_arm.flat import Real
 from passive_arm.model import Arm, Twist2
 
@@ -260,8 +261,7 @@ def _solve(arm: Arm, p: Array, signs: Array) -> InverseKinematics:
         conditioning = np.abs(along) / max(math.hypot(bx, by), 1e-300)
     for k in range(2):
         if arm.joint_types[k] == "R":
-            angle = roots[..., k]  # wrapped into [-pi, pi)
-            angle -= 2.0 * np.pi * np.floor((angle + np.pi) * (0.5 / np.pi))
+            roots[..., k] = wrap_angle(roots[..., k])
     return InverseKinematics(roots, reachable, det, conditioning)
 
 
@@ -314,4 +314,4 @@ def joint_positions(arm: Arm, x: float, y: float, theta: float, branch: int) -> 
     qa = ik.candidates[roots[0], 0]
     t1, t2, t3 = arm.twists
     q3 = (theta - arm.theta_zero - t1.omega * qa[0] - t2.omega * qa[1]) / t3.omega
-    return np.array([qa[0], qa[1], np.angle(np.exp(1j * q3))])
+    return np.array([qa[0], qa[1], wrap_angle(q3)])

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from passive_arm.angles import whole_turns, wrap_angle
 from passive_arm.exceptions import NotATranslationError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
@@ -83,9 +84,7 @@ class PhasedPlan:
             begin = self.plans[j].joints([0.0]).q[0]
             for axis in range(3):
                 if arm.joint_types[axis] == "R":
-                    turns[axis] += (
-                        2.0 * math.pi * round((end[axis] - begin[axis]) / (2.0 * math.pi))
-                    )
+                    turns[axis] += whole_turns(float(begin[axis]), float(end[axis]))
         return turns
 
 
@@ -122,7 +121,7 @@ def pure_translation(arm: Arm, start: LinkState, goal: LinkState, duration: floa
     e = np.array([math.cos(start.theta), math.sin(start.theta)])
     d = np.array([goal.x - start.x, goal.y - start.y])
     distance = float(np.linalg.norm(d))
-    turned = math.remainder(goal.theta - start.theta, 2.0 * math.pi)
+    turned = wrap_angle(goal.theta - start.theta)
     if distance == 0.0 or abs(turned) > 1e-9 or abs(e[0] * d[1] - e[1] * d[0]) > 1e-9 * distance:
         raise NotATranslationError(start.as_array(), goal.as_array())
     along = float(e @ d) / distance  # +1 forwards along the link, -1 backwards

@@ -15,6 +15,7 @@ import numpy as np
 from numpy.polynomial import Polynomial
 
 from passive_arm import kinematics, polynomial
+from passive_arm.angles import continuous_angles, preferred_turn
 from passive_arm.exceptions import (
     ArmSingularityError,
     CompensatorSignError,
@@ -27,14 +28,7 @@ from passive_arm.exceptions import (
 )
 from passive_arm.flat import LinkState, flat_outputs, gamma
 from passive_arm.model import Arm
-from passive_arm.trajectory import (
-    Plan,
-    RawMotion,
-    Reference,
-    continuous_angles,
-    preferred_turn,
-    select_branch,
-)
+from passive_arm.trajectory import Plan, RawMotion, Reference, select_branch
 
 DEFAULT_XI: tuple[float, float] = (-0.1, -0.1)
 DEFAULT_ETA: tuple[float, float] = (0.0, 0.0)

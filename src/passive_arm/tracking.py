@@ -13,12 +13,13 @@ from typing import Literal
 import numpy as np
 
 from passive_arm import kinematics
+from passive_arm.angles import preferred_turn
 from passive_arm.controller import DEFAULT_POLES, FlatTrackingController, Gains
 from passive_arm.exceptions import InitialStateError, WorkspaceError
 from passive_arm.flat import LinkState, gamma
 from passive_arm.planner import CONDITIONING_THRESHOLD
 from passive_arm.simulation import Integrator, Plant, TrackingResult, check_steps, simulate
-from passive_arm.trajectory import Plan, preferred_turn, select_branch
+from passive_arm.trajectory import Plan, select_branch
 
 
 def initial_joints(plan: Plan, initial: LinkState) -> tuple[np.ndarray, np.ndarray]:

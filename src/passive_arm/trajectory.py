@@ -10,7 +10,6 @@ fixes how many turns theta and the revolute joints have made at any time.
 from __future__ import annotations
 
 import dataclasses
-import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TypeVar
@@ -19,6 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm import kinematics, polynomial
+from passive_arm.angles import preferred_turn, whole_turns
 from passive_arm.dynamics import default_threads, inverse_dynamics
 from passive_arm.exceptions import InvalidSamplesError, InvalidTimesError
 from passive_arm.flat import LinkMotion, LinkState, link_from_flat
@@ -26,7 +26,6 @@ from passive_arm.model import Arm
 
 Array = NDArray[np.float64]
 
-_TWO_PI = 2.0 * math.pi
 _ORDERS = 5  # CP derivatives 0..4: the flat flags and the input v
 _BLOCK = 4096  # samples evaluated together (see Plan._evaluate)
 
@@ -237,7 +236,7 @@ class Plan:
 
     def _align(self, t: ArrayLike, raw: Array, reference: Array) -> Array:
         ref = np.interp(np.asarray(t, dtype=float).reshape(-1), self._ref().times, reference)
-        return np.asarray(raw + _TWO_PI * np.round((ref - raw) / _TWO_PI))
+        return np.asarray(raw + whole_turns(raw, ref))
 
     def _ref(self) -> Reference:
         if self.reference is None:
@@ -259,20 +258,6 @@ def select_branch(ik: kinematics.InverseKinematics, branch: int) -> tuple[Array,
     pick = np.where(np.sign(ik.det[0]) == branch, 0, 1)
     index = np.arange(pick.size)
     return np.asarray(ik.candidates[pick, index]), np.asarray(ik.conditioning[pick, index])
-
-
-def continuous_angles(raw: Array, start: float) -> Array:
-    """Unwrap angles sampled finely along a motion, the first one shifted to equal ``start``."""
-    out = np.asarray(np.unwrap(raw), dtype=np.float64)
-    return np.asarray(out + _TWO_PI * np.round((start - out[0]) / _TWO_PI), dtype=np.float64)
-
-
-def preferred_turn(value: float, lower: float, upper: float) -> float:
-    """The angle value + 2 pi k within [lower, upper] nearest to 0 (nearest to 0 if none is)."""
-    candidates = value + _TWO_PI * np.arange(-4, 5)
-    inside = candidates[(candidates >= lower - 1e-12) & (candidates <= upper + 1e-12)]
-    pool = inside if inside.size else candidates
-    return float(pool[np.argmin(np.abs(pool))])
 
 
 _NO_JOINTS = JointMotion(q=np.zeros((0, 3)), qd=np.zeros((0, 3)), qdd=np.zeros((0, 3)))

@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 
+from passive_arm.angles import wrap_angle
 from passive_arm.baselines.motion import (
     BaselineMotion,
     LinkTrajectory,
@@ -49,7 +50,7 @@ def arai_plan(
         )
     s, u = np.linalg.solve(A, cp_g - cp_s)
     c = cp_s + s * e_s
-    turn = math.remainder(goal.theta - start.theta, 2.0 * math.pi)
+    turn = wrap_angle(goal.theta - start.theta)
     travel = np.array([abs(s), abs(turn) * K, abs(u)])
     durations = duration * np.sqrt(travel) / np.sum(np.sqrt(travel))
     pieces = []

@@ -15,10 +15,10 @@ from typing import Any
 
 import numpy as np
 
+from passive_arm.angles import continuous_angles
 from passive_arm.baselines.motion import BaselineMotion, LinkTrajectory, to_joints
 from passive_arm.flat import LinkState, flat_outputs, fourth_derivative, gamma, link_from_flat
 from passive_arm.model import Arm
-from passive_arm.trajectory import continuous_angles
 
 
 def _control() -> Any:

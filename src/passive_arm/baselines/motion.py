@@ -2,17 +2,17 @@
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from passive_arm import kinematics
+from passive_arm.angles import continuous_angles, whole_turns, wrap_angle
 from passive_arm.dynamics import inverse_dynamics
 from passive_arm.exceptions import WorkspaceError
 from passive_arm.model import Arm
-from passive_arm.trajectory import JointMotion, continuous_angles, select_branch
+from passive_arm.trajectory import JointMotion, select_branch
 
 Array = NDArray[np.float64]
 
@@ -58,13 +58,11 @@ def to_joints(arm: Arm, link: LinkTrajectory, branch: int = 1) -> tuple[JointMot
     qa = qa.copy()
     for k in range(2):
         if arm.joint_types[k] == "R":
-            qa[:, k] = continuous_angles(
-                qa[:, k], float(np.remainder(qa[0, k] + math.pi, 2 * math.pi) - math.pi)
-            )
+            qa[:, k] = continuous_angles(qa[:, k], wrap_angle(float(qa[0, k])))
     q, qd, qdd = kinematics.joint_motion(
         arm, qa, link.pd, link.pdd, link.theta, link.thetad, link.thetadd
     )
-    q[:, 2] -= 2.0 * math.pi * round(q[0, 2] / (2.0 * math.pi))
+    q[:, 2] += whole_turns(float(q[0, 2]), 0.0)
     return JointMotion(q, qd, qdd), inverse_dynamics(arm, q, qd, qdd)
 
 
