@@ -2,14 +2,18 @@
 
 from __future__ import annotations
 
+import dataclasses
+import math
+
 import numpy as np
 import pinocchio as pin
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from passive_arm import BUNDLED_ROBOTS
+from passive_arm import BUNDLED_ROBOTS, ArmSingularityError, WorkspaceError
 from passive_arm import kinematics as kin
+from passive_arm.exceptions import InvalidBranchError
 
 triple = st.lists(st.floats(-1.2, 1.2), min_size=3, max_size=3).map(np.array)
 
@@ -113,3 +117,54 @@ def test_one_branch_alone_is_the_root_with_that_sign(arms, name) -> None:  # typ
         assert np.allclose(conditioning, ik.conditioning[pick, index], atol=1e-12)
         if arm.kind != "PPR":
             assert np.all(np.sign(np.linalg.det(kin.jacobian(arm, qa))) == branch)
+
+
+@pytest.mark.parametrize("name", BUNDLED_ROBOTS)
+def test_solve_point_is_a_root_on_its_branch(arms, name) -> None:  # type: ignore[no-untyped-def]
+    arm = arms[name]
+    solution = kin.solve_point(arm, 0.5, 1.0)
+    assert np.allclose(kin.base_position(arm, solution.qa[None])[0], [0.5, 1.0], atol=1e-12)
+    J = kin.jacobian(arm, solution.qa[None])[0]
+    if arm.kind != "PPR":
+        assert np.sign(np.linalg.det(J)) == solution.branch
+    norms = np.prod(np.linalg.norm(J, axis=0))
+    assert solution.conditioning == pytest.approx(abs(np.linalg.det(J)) / norms)
+    assert np.all(solution.qa >= arm.lower_limits[:2]) and np.all(
+        solution.qa <= arm.upper_limits[:2]
+    )
+
+
+def test_solve_point_prefers_the_positive_branch(rrr) -> None:  # type: ignore[no-untyped-def]
+    assert kin.solve_point(rrr, 0.5, 1.0).branch == 1
+    assert kin.solve_point(rrr, 0.5, 1.0, branch=-1).branch == -1
+    with pytest.raises(InvalidBranchError, match="branch must be"):
+        kin.solve_point(rrr, 0.5, 1.0, branch=0)
+
+
+def test_solve_point_refuses_what_it_cannot_use(arms) -> None:  # type: ignore[no-untyped-def]
+    rrr, ppr = arms["rrr"], arms["ppr"]
+    with pytest.raises(
+        WorkspaceError, match=r"^here: .*\(beyond the reach of the actuated joints\)"
+    ):
+        kin.solve_point(rrr, 3.5, 0.0, where="here")
+    only = kin.solve_point(ppr, 0.5, 0.5).branch
+    with pytest.raises(WorkspaceError, match=f"branch {-only:+d} is not available here"):
+        kin.solve_point(ppr, 0.5, 0.5, branch=-only)
+    with pytest.raises(WorkspaceError, match="joint 'joint1' would be at 3"):
+        kin.solve_point(ppr, 3.0, 1.0)
+    q2 = np.linspace(-1.0, 1.0, 100001)  # around the stretched arm, q2 = 0
+    J = kin.jacobian(rrr, np.column_stack([np.zeros_like(q2), q2]))
+    stretched = q2[np.argmin(np.abs(np.linalg.det(J)))]
+    x, y = kin.base_position(rrr, np.array([[0.0, stretched]]))[0]
+    with pytest.raises(ArmSingularityError, match="kinematic singularity"):
+        kin.solve_point(rrr, x, y)
+
+
+def test_solve_point_compares_revolute_limits_modulo_two_pi(rrr) -> None:  # type: ignore[no-untyped-def]
+    """Limits [2 pi - 0.5, 2 pi + 1.5] on joint 1: the root q1 = -0.08 lies in them one turn up."""
+    lower, upper = rrr.lower_limits.copy(), rrr.upper_limits.copy()
+    lower[0], upper[0] = 2.0 * math.pi - 0.5, 2.0 * math.pi + 1.5
+    shifted = dataclasses.replace(rrr, lower_limits=lower, upper_limits=upper)
+    plain, turned = kin.solve_point(rrr, 0.5, 1.0), kin.solve_point(shifted, 0.5, 1.0)
+    assert turned.qa[0] == pytest.approx(plain.qa[0] + 2.0 * math.pi)
+    assert turned.qa[1] == plain.qa[1] and turned.branch == plain.branch

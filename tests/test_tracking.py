@@ -3,7 +3,9 @@ plan, the singularity guard, robustness scenarios and bad input."""
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
+import math
 
 import numpy as np
 import pytest
@@ -22,7 +24,7 @@ from passive_arm.controller import ControlOutput
 from passive_arm.robustness import perturbed_arm, robustness_scenarios
 from passive_arm.simulation import TRACK_COLUMNS, _compensator_step
 from passive_arm.tasks import TRACKING_START
-from passive_arm.tracking import track
+from passive_arm.tracking import initial_joints, track
 
 
 @pytest.fixture(scope="module")
@@ -126,6 +128,17 @@ def test_tracking_csv(plan, tmp_path) -> None:  # type: ignore[no-untyped-def]
 def test_initial_state_outside_the_workspace(plan) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(WorkspaceError, match=r"^initial state: link-3 base \(4, 0\) m"):
         track(plan, LinkState(4.0, 0.0, 0.0))
+
+
+def test_initial_joints_follow_the_planners_limit_rule(rrr) -> None:  # type: ignore[no-untyped-def]
+    """Joint 1 limited to [2 pi - 0.5, 2 pi + 1.5]: the plan and the initial joints agree on the
+    turn, rather than the tracking set-up refusing a start the planner accepted."""
+    lower, upper = rrr.lower_limits.copy(), rrr.upper_limits.copy()
+    lower[0], upper[0] = 2.0 * math.pi - 0.5, 2.0 * math.pi + 1.5
+    plan = REST_TO_REST.plan(dataclasses.replace(rrr, lower_limits=lower, upper_limits=upper))
+    q0, qd0 = initial_joints(plan, plan.start)
+    assert np.allclose(q0, plan.joints([0.0]).q[0], atol=1e-12) and np.allclose(qd0, 0.0)
+    assert lower[0] <= initial_joints(plan, TRACKING_START)[0][0] <= upper[0]
 
 
 @pytest.mark.parametrize(

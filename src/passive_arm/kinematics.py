@@ -19,11 +19,15 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
-from passive_arm.angles import wrap_angle
+from passive_arm.angles import preferred_turn, wrap_angle
+from passive_arm.exceptions import ArmSingularityError, InvalidBranchError, WorkspaceError
 from passive_arm.flat import Real
 from passive_arm.model import Arm, Twist2
 
 Array = NDArray[np.float64]
+
+CONDITIONING_THRESHOLD = 1e-3
+"""Smallest |det J| / (|J_1| |J_2|) of the actuated Jacobian (sine of the angle between columns)."""
 
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])
 
@@ -301,17 +305,87 @@ def joint_motion(
     return out[0], out[1], out[2]
 
 
-def joint_positions(arm: Arm, x: float, y: float, theta: float, branch: int) -> Array:
+class PointSolution(NamedTuple):
+    """The actuated coordinates ``qa`` (2,) [rad or m] that put the link-3 base at a point, the
+    ``branch`` (sign of det J) they lie on and their ``conditioning`` (see
+    :data:`CONDITIONING_THRESHOLD`)."""
+
+    qa: Array
+    branch: int
+    conditioning: float
+
+
+def solve_point(
+    arm: Arm, x: float, y: float, branch: int | None = None, where: str = "point"
+) -> PointSolution:
+    """The actuated pair's solution putting the link-3 base at (x, y) [m], checked.
+
+    The point must be within reach, a solution within the joint limits (a revolute joint's limits
+    compared modulo 2 pi, the returned angle being the turn within them), away from the arm's
+    kinematic singularities, and on ``branch`` (None: +1 if it is within the limits, else -1).
+    Each failure raises its error naming ``where``: a :class:`WorkspaceError` with the reason, an
+    :class:`ArmSingularityError`, an :class:`InvalidBranchError`.
+    """
+    if branch not in (None, 1, -1):
+        raise InvalidBranchError(branch)
+    point = np.array([x, y], dtype=float)
+    ik = solve_positions(arm, point[None])
+    if not ik.reachable[0]:
+        raise WorkspaceError(where, point, "beyond the reach of the actuated joints")
+    roots, conditioning, signs = ik.candidates[:, 0], ik.conditioning[:, 0], np.sign(ik.det[:, 0])
+    within = np.all(_joints_within_limits(arm, roots), axis=-1)
+    if not within.any():
+        raise WorkspaceError(where, point, _limit_reason(arm, roots[0]))
+    if conditioning[within].max() < CONDITIONING_THRESHOLD:
+        raise ArmSingularityError(where, point, float(conditioning.max()))
+    for chosen in (1, -1) if branch is None else (branch,):
+        usable = (signs == chosen) & within
+        if usable.any():
+            k = int(np.argmax(usable))
+            qa = roots[k].copy()
+            for j in range(2):
+                if arm.joint_types[j] == "R":
+                    qa[j] = preferred_turn(float(qa[j]), arm.lower_limits[j], arm.upper_limits[j])
+            return PointSolution(qa, chosen, float(conditioning[k]))
+    if branch is None:
+        raise WorkspaceError(where, point, "no branch of the actuated pair is within the limits")
+    raise WorkspaceError(
+        where, point, f"branch {branch:+d} is not available here; use the other branch"
+    )
+
+
+def _joints_within_limits(arm: Arm, qa: Array) -> NDArray[np.bool_]:
+    """Which actuated coordinates (..., 2) lie within their limits, revolute ones modulo 2 pi."""
+    lower, upper = arm.lower_limits[:2], arm.upper_limits[:2]
+    shifted = qa.copy()
+    for k in range(2):
+        if arm.joint_types[k] == "R" and np.isfinite(lower[k]):
+            shifted[..., k] = lower[k] + np.mod(qa[..., k] - lower[k], 2.0 * math.pi)
+    return np.asarray((shifted >= lower - 1e-12) & (shifted <= upper + 1e-12))
+
+
+def _limit_reason(arm: Arm, qa: Array) -> str:
+    """Which joint of the root qa (2,) is outside its limits, for the error message."""
+    outside = ~_joints_within_limits(arm, qa)
+    for k in range(2):
+        if outside[k]:
+            name, lo, hi = arm.joint_names[k], arm.lower_limits[k], arm.upper_limits[k]
+            return (
+                f"joint '{name}' would be at {qa[k]:.4g}, outside its limits [{lo:.4g}, {hi:.4g}]"
+            )
+    return "no solution of the actuated pair lies within the joint limits"
+
+
+def joint_positions(
+    arm: Arm, x: float, y: float, theta: float, branch: int | None = None, where: str = "point"
+) -> Array:
     """Joint coordinates (3,) putting the link-3 base at (x, y) [m] with link angle theta [rad].
 
-    ``branch`` is the sign of the actuated Jacobian's determinant. Raises ``ValueError`` if the
-    point is out of reach or no root has that sign.
+    ``branch`` is the sign of the actuated Jacobian's determinant (None: see
+    :func:`solve_point`, which checks the point and raises its errors naming ``where``); q3 is
+    wrapped into [-pi, pi).
     """
-    ik = solve_positions(arm, np.array([[x, y]]))
-    roots = [k for k in range(2) if np.sign(ik.det[k, 0]) == branch]
-    if not ik.reachable[0] or not roots:
-        raise ValueError(f"({x:g}, {y:g}) m cannot be reached on branch {branch:+d}")
-    qa = ik.candidates[roots[0], 0]
+    qa = solve_point(arm, x, y, branch, where).qa
     t1, t2, t3 = arm.twists
     q3 = (theta - arm.theta_zero - t1.omega * qa[0] - t2.omega * qa[1]) / t3.omega
     return np.array([qa[0], qa[1], wrap_angle(q3)])

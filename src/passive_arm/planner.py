@@ -34,8 +34,6 @@ DEFAULT_XI: tuple[float, float] = (-0.1, -0.1)
 DEFAULT_ETA: tuple[float, float] = (0.0, 0.0)
 GAMMA_THRESHOLD = 1e-3
 """Smallest |gamma| [m/s^2] a plan may reach: theta_dot and the torques grow like 1/gamma."""
-CONDITIONING_THRESHOLD = 1e-3
-"""Smallest |det J| / (|J_1| |J_2|) of the actuated Jacobian (sine of the angle between columns)."""
 
 _GRID_INTERVALS = 1024
 _GRID_REFINEMENTS = 4
@@ -77,9 +75,8 @@ def plan_motion(
         raise CompensatorSignError(gamma_s, gamma_g)
     sign = 1.0 if gamma_s > 0.0 else -1.0
 
-    start_ik = _check_reachable(arm, "start", np.array([start.x, start.y]))
-    _check_reachable(arm, "goal", np.array([goal.x, goal.y]))
-    branch = _choose_branch(arm, start_ik, np.array([start.x, start.y]), branch)
+    branch = kinematics.solve_point(arm, start.x, start.y, branch, "start").branch
+    kinematics.solve_point(arm, goal.x, goal.y, None, "goal")
 
     flags_s = flat_outputs(start.as_array(), xi_s, eta_s, arm.K, arm.gravity)
     flags_g = flat_outputs(goal.as_array(), xi_g, eta_g, arm.K, arm.gravity)
@@ -119,57 +116,6 @@ def _pair(name: str, values: Sequence[float]) -> tuple[float, float]:
 def _check_finite(what: str, values: np.ndarray) -> None:
     if not np.all(np.isfinite(values)):
         raise NonFiniteInputError(what, values.tolist())
-
-
-def _check_reachable(arm: Arm, where: str, point: np.ndarray) -> kinematics.InverseKinematics:
-    """The actuated pair's solutions at ``point``, refused if none is usable."""
-    ik = kinematics.solve_positions(arm, point[None])
-    if not ik.reachable[0]:
-        raise WorkspaceError(where, point, "beyond the reach of the actuated joints")
-    within = _within_limits(arm, ik.candidates[:, 0])
-    if not within.any():
-        raise WorkspaceError(where, point, _limit_reason(arm, ik.candidates[0, 0]))
-    if ik.conditioning[within, 0].max() < CONDITIONING_THRESHOLD:
-        raise ArmSingularityError(where, point, float(ik.conditioning[:, 0].max()))
-    return ik
-
-
-def _within_limits(arm: Arm, qa: np.ndarray) -> np.ndarray:
-    """Which actuated coordinates (..., 2) lie within the limits, revolute ones modulo 2 pi."""
-    lower, upper = arm.lower_limits[:2], arm.upper_limits[:2]
-    shifted = qa.copy()
-    for k in range(2):
-        if arm.joint_types[k] == "R" and np.isfinite(lower[k]):
-            shifted[..., k] = lower[k] + np.mod(qa[..., k] - lower[k], 2.0 * math.pi)
-    return np.asarray(np.all((shifted >= lower - 1e-12) & (shifted <= upper + 1e-12), axis=-1))
-
-
-def _limit_reason(arm: Arm, qa: np.ndarray) -> str:
-    for k in range(2):
-        name, lo, hi = arm.joint_names[k], arm.lower_limits[k], arm.upper_limits[k]
-        if not lo - 1e-12 <= qa[k] <= hi + 1e-12:
-            return (
-                f"joint '{name}' would be at {qa[k]:.4g}, outside its limits [{lo:.4g}, {hi:.4g}]"
-            )
-    return "no solution of the actuated pair lies within the joint limits"
-
-
-def _choose_branch(
-    arm: Arm, ik: kinematics.InverseKinematics, point: np.ndarray, branch: int | None
-) -> int:
-    """The branch (sign of det J_a) at the start: the given one if usable, else +1, else -1."""
-    signs = np.sign(ik.det[:, 0])
-    within = _within_limits(arm, ik.candidates[:, 0])
-    if branch is not None:
-        if not np.any((signs == branch) & within):
-            raise WorkspaceError(
-                "start", point, f"branch {branch:+d} is not available here; use the other branch"
-            )
-        return branch
-    for preferred in (1, -1):
-        if np.any((signs == preferred) & within):
-            return preferred
-    raise WorkspaceError("start", point, "no branch of the actuated pair is within the limits")
 
 
 def _minimum_gamma(
@@ -246,7 +192,7 @@ def _checked_motion(plan: Plan, t: np.ndarray) -> tuple[RawMotion, np.ndarray, n
             f"at t = {t[k]:.4g} s", points[k], "beyond the reach of the actuated joints"
         )
     qa, conditioning = select_branch(raw.ik, plan.branch)
-    bad = conditioning < CONDITIONING_THRESHOLD
+    bad = conditioning < kinematics.CONDITIONING_THRESHOLD
     if bad.any():
         k = int(np.argmax(bad))
         raise ArmSingularityError(f"at t = {t[k]:.4g} s", points[k], float(conditioning[k]))

@@ -15,32 +15,21 @@ import numpy as np
 from passive_arm import kinematics
 from passive_arm.angles import preferred_turn
 from passive_arm.controller import DEFAULT_POLES, FlatTrackingController, Gains
-from passive_arm.exceptions import InitialStateError, WorkspaceError
+from passive_arm.exceptions import InitialStateError
 from passive_arm.flat import LinkState, gamma
-from passive_arm.planner import CONDITIONING_THRESHOLD
 from passive_arm.simulation import Integrator, Plant, TrackingResult, check_steps, simulate
-from passive_arm.trajectory import Plan, select_branch
+from passive_arm.trajectory import Plan
 
 
 def initial_joints(plan: Plan, initial: LinkState) -> tuple[np.ndarray, np.ndarray]:
-    """Joint positions and velocities (3,) of the arm at link state ``initial``, plan's branch."""
+    """Joint positions and velocities (3,) of the arm at link state ``initial``, plan's branch.
+
+    The point is checked by :func:`~passive_arm.kinematics.solve_point`, which raises its errors
+    naming the "initial state"."""
     arm = plan.arm
-    point = np.array([initial.x, initial.y])
-    ik = kinematics.solve_positions(arm, point[None])
-    if not ik.reachable[0]:
-        raise WorkspaceError("initial state", point, "beyond the reach of the actuated joints")
-    if plan.branch not in np.sign(ik.det[:, 0]):
-        raise WorkspaceError(
-            "initial state", point, f"not reachable on the plan's branch {plan.branch:+d}"
-        )
-    qa, conditioning = select_branch(ik, plan.branch)
-    lower, upper = arm.lower_limits[:2], arm.upper_limits[:2]
-    if np.any(qa[0] < lower - 1e-12) or np.any(qa[0] > upper + 1e-12):
-        raise WorkspaceError("initial state", point, f"joints {qa[0]} outside their limits")
-    if conditioning[0] < CONDITIONING_THRESHOLD:
-        raise WorkspaceError("initial state", point, "the arm is at a kinematic singularity")
+    qa = kinematics.solve_point(arm, initial.x, initial.y, plan.branch, "initial state").qa
     q, qd, _ = kinematics.joint_motion(
-        arm, qa, np.array([[initial.xd, initial.yd]]), np.zeros((1, 2)),
+        arm, qa[None], np.array([[initial.xd, initial.yd]]), np.zeros((1, 2)),
         np.array([initial.theta]), np.array([initial.thetad]), np.zeros(1),
     )  # fmt: skip
     q[0, 2] = preferred_turn(float(q[0, 2]), arm.lower_limits[2], arm.upper_limits[2])

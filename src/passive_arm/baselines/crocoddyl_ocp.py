@@ -72,8 +72,8 @@ def crocoddyl_plan(
             data.Mtau[:, :] = selection.T
 
     actuation = PassiveLast()
-    q0 = kinematics.joint_positions(arm, start.x, start.y, start.theta, branch)
-    qg = kinematics.joint_positions(arm, goal.x, goal.y, goal.theta, branch)
+    q0 = kinematics.joint_positions(arm, start.x, start.y, start.theta, branch, "start")
+    qg = kinematics.joint_positions(arm, goal.x, goal.y, goal.theta, branch, "goal")
     x0 = np.r_[arm.configuration(q0), np.zeros(3)]
     xg = np.r_[arm.configuration(qg), np.zeros(3)]
 
