@@ -275,3 +275,18 @@ def test_inverse_kinematics_branch_is_the_jacobian_sign(arms) -> None:  # type: 
         q = plan.joints(plan.times(101)).q
         det = np.linalg.det(kin.jacobian(arm, q[:, :2]))
         assert np.all(np.sign(det) == plan.branch)
+
+
+def test_raw_motion_is_the_plans_motion_before_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
+    """The planner's building block needs only the polynomials: it agrees with the finished plan
+    up to whole turns of theta."""
+    from passive_arm.trajectory import raw_motion
+
+    plan = MOTION_TO_REST.plan(rrr)
+    t = plan.times(301)
+    raw = raw_motion(rrr, plan.coefficients, plan.duration, plan.sign, t)
+    link = plan.link(t)
+    assert np.array_equal(raw.flags, plan.flat(t))
+    assert np.array_equal(raw.link.x, link.x) and np.array_equal(raw.link.y, link.y)
+    turns = (link.theta - raw.link.theta) / (2.0 * math.pi)
+    assert np.allclose(turns, np.round(turns), atol=1e-12)

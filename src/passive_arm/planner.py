@@ -28,7 +28,7 @@ from passive_arm.exceptions import (
 )
 from passive_arm.flat import LinkState, flat_outputs, gamma
 from passive_arm.model import Arm
-from passive_arm.trajectory import Plan, RawMotion, Reference, select_branch
+from passive_arm.trajectory import Plan, RawMotion, Reference, raw_motion, select_branch
 
 DEFAULT_XI: tuple[float, float] = (-0.1, -0.1)
 DEFAULT_ETA: tuple[float, float] = (0.0, 0.0)
@@ -86,6 +86,7 @@ def plan_motion(
     if gamma_min < gamma_threshold:
         raise SingularityError(t_min, gamma_min, gamma_threshold)
 
+    reference = _reference(arm, coefficients, float(duration), sign, branch, start.theta)
     plan = Plan(
         arm=arm,
         start=start,
@@ -97,10 +98,8 @@ def plan_motion(
         sign=sign,
         branch=branch,
         min_gamma=(t_min, sign * gamma_min),
-        reference=None,
+        reference=reference,
     )
-    reference = _reference(plan)
-    plan = plan.with_reference(reference)
     _check_passive_limits(plan, reference.times)
     return plan
 
@@ -136,17 +135,29 @@ def _minimum_gamma(
     return float(lam[k] * duration), float(np.sqrt(max(values[k], 0.0)))
 
 
-def _reference(plan: Plan) -> Reference:
-    """A grid fine enough that no continuous angle moves by more than pi/8 between neighbours.
+def _reference(
+    arm: Arm,
+    coefficients: np.ndarray,
+    duration: float,
+    sign: float,
+    branch: int,
+    theta_start: float,
+) -> Reference:
+    """A grid fine enough that no continuous angle moves by more than pi/8 between neighbours,
+    for the CP polynomials ``coefficients`` over ``duration`` with gamma of ``sign``.
 
     It fixes the winding of theta and of the revolute joints at any time, and is where the
     workspace, the joint limits and the arm's singularities are checked.
     """
-    arm = plan.arm
-    t = np.linspace(0.0, plan.duration, _GRID_INTERVALS + 1)
+
+    def checked(t: np.ndarray) -> tuple[RawMotion, np.ndarray, np.ndarray]:
+        raw = raw_motion(arm, coefficients, duration, sign, t)
+        return raw, *_checked_motion(raw, branch, t)
+
+    t = np.linspace(0.0, duration, _GRID_INTERVALS + 1)
     revolute = [True] + [arm.joint_types[k] == "R" for k in range(2)]
     for _ in range(_GRID_REFINEMENTS):
-        raw, qa, points = _checked_motion(plan, t)
+        raw, qa, points = checked(t)
         pd = np.column_stack([raw.link.xd, raw.link.yd])
         qda, _ = kinematics.actuated_rates(arm, qa, pd, raw.link.base_acceleration)
         rates = np.abs(np.column_stack([raw.link.thetad, qda]))[:, revolute].max(axis=1)
@@ -162,8 +173,8 @@ def _reference(plan: Plan) -> Reference:
             + [t[-1:]]
         )
     else:
-        raw, qa, points = _checked_motion(plan, t)
-    theta = continuous_angles(raw.link.theta, plan.start.theta)
+        raw, qa, points = checked(t)
+    theta = continuous_angles(raw.link.theta, theta_start)
     qa = qa.copy()
     for k in range(2):
         if arm.joint_types[k] == "R":
@@ -181,9 +192,9 @@ def _reference(plan: Plan) -> Reference:
     return Reference(times=t, theta=theta, qa=qa)
 
 
-def _checked_motion(plan: Plan, t: np.ndarray) -> tuple[RawMotion, np.ndarray, np.ndarray]:
-    """Motion on a grid, refused where the base is out of reach or the arm is singular."""
-    raw = plan.raw_motion(t)
+def _checked_motion(raw: RawMotion, branch: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The roots (N, 2) on ``branch`` of a motion on the grid t and its base positions (N, 2),
+    refused where the base is out of reach or the arm is singular."""
     points = np.column_stack([raw.link.x, raw.link.y])
     bad = ~raw.ik.reachable
     if bad.any():
@@ -191,12 +202,12 @@ def _checked_motion(plan: Plan, t: np.ndarray) -> tuple[RawMotion, np.ndarray, n
         raise WorkspaceError(
             f"at t = {t[k]:.4g} s", points[k], "beyond the reach of the actuated joints"
         )
-    qa, conditioning = select_branch(raw.ik, plan.branch)
+    qa, conditioning = select_branch(raw.ik, branch)
     bad = conditioning < kinematics.CONDITIONING_THRESHOLD
     if bad.any():
         k = int(np.argmax(bad))
         raise ArmSingularityError(f"at t = {t[k]:.4g} s", points[k], float(conditioning[k]))
-    return raw, qa, points
+    return qa, points
 
 
 def _check_passive_limits(plan: Plan, grid: np.ndarray) -> None:

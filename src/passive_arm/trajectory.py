@@ -98,11 +98,7 @@ class Plan:
     sign: float
     branch: int
     min_gamma: tuple[float, float]
-    reference: Reference | None = field(repr=False)
-
-    def with_reference(self, reference: Reference) -> Plan:
-        """The same plan with its continuity reference set (used by the planner)."""
-        return dataclasses.replace(self, reference=reference)
+    reference: Reference = field(repr=False)
 
     def times(self, samples: int) -> Array:
         """``samples`` equally spaced times from 0 to T [s]."""
@@ -137,13 +133,6 @@ class Plan:
     def _derivative_rows(self) -> Array:
         return self._derivatives.reshape(polynomial.DEGREE + 1, -1)
 
-    def raw_motion(self, t: ArrayLike) -> RawMotion:
-        """Link motion and both inverse-kinematics branches, angles not yet continuous."""
-        flags = self.flat(t)
-        link = link_from_flat(flags, self.arm.K, self.sign, self.arm.gravity)
-        ik = kinematics.solve_positions(self.arm, np.column_stack([link.x, link.y]))
-        return RawMotion(flags, link, ik)
-
     def link(self, t: ArrayLike) -> LinkMotion:
         """Passive-link and compensator motion at times t, with theta continuous."""
         return self._evaluate(self._check_times(t))[1]
@@ -151,7 +140,7 @@ class Plan:
     def _flat_and_link(self, times: Array) -> tuple[Array, LinkMotion]:
         flags = self._flat(times)
         link = link_from_flat(flags, self.arm.K, self.sign, self.arm.gravity)
-        theta = self._align(times, link.theta, self._ref().theta)
+        theta = self._align(times, link.theta, self.reference.theta)
         return flags, dataclasses.replace(link, theta=theta)
 
     def joints(self, t: ArrayLike) -> JointMotion:
@@ -210,7 +199,7 @@ class Plan:
         return flags, link, motion, tau
 
     def _joints(self, t: Array, link: LinkMotion) -> JointMotion:
-        arm, ref = self.arm, self._ref()
+        arm, ref = self.arm, self.reference
         p = np.column_stack([link.x, link.y])
         qa, _ = kinematics.branch_positions(arm, p, self.branch)
         for k in range(2):
@@ -225,7 +214,7 @@ class Plan:
 
     def _passive_offset(self) -> float:
         """Whole turns added to q3 so that it starts nearest to 0 (within its limits, if any)."""
-        arm, ref = self.arm, self._ref()
+        arm, ref = self.arm, self.reference
         t1, t2, t3 = arm.twists
         q3_start = (
             ref.theta[0] - arm.theta_zero - t1.omega * ref.qa[0, 0] - t2.omega * ref.qa[0, 1]
@@ -235,22 +224,36 @@ class Plan:
         )
 
     def _align(self, t: ArrayLike, raw: Array, reference: Array) -> Array:
-        ref = np.interp(np.asarray(t, dtype=float).reshape(-1), self._ref().times, reference)
+        ref = np.interp(np.asarray(t, dtype=float).reshape(-1), self.reference.times, reference)
         return np.asarray(raw + whole_turns(raw, ref))
 
-    def _ref(self) -> Reference:
-        if self.reference is None:
-            raise RuntimeError("this plan has no reference grid; build plans with plan_motion()")
-        return self.reference
-
     def _check_times(self, t: ArrayLike) -> Array:
-        times = np.asarray(t, dtype=float).reshape(-1)
-        if not np.all(np.isfinite(times)):
-            raise InvalidTimesError(self.duration, float(times.min()), float(times.max()))
-        tolerance = 1e-9 * max(self.duration, 1.0)
-        if times.size and (times.min() < -tolerance or times.max() > self.duration + tolerance):
-            raise InvalidTimesError(self.duration, float(times.min()), float(times.max()))
-        return np.asarray(np.clip(times, 0.0, self.duration), dtype=np.float64)
+        return _check_times(t, self.duration)
+
+
+def raw_motion(
+    arm: Arm, coefficients: Array, duration: float, sign: float, t: ArrayLike
+) -> RawMotion:
+    """Link motion and both inverse-kinematics branches at times t [s] in [0, T] of the CP
+    polynomials ``coefficients`` (2, 8) over ``duration`` T [s] with gamma of ``sign``, angles
+    not yet continuous: what the planner checks, and builds a plan's reference from."""
+    times = _check_times(t, duration)
+    derivatives = polynomial.derivative_table(coefficients, duration, _ORDERS)
+    flags = polynomial.evaluate_table(derivatives, times, duration)
+    link = link_from_flat(flags, arm.K, sign, arm.gravity)
+    ik = kinematics.solve_positions(arm, np.column_stack([link.x, link.y]))
+    return RawMotion(flags, link, ik)
+
+
+def _check_times(t: ArrayLike, duration: float) -> Array:
+    """Times t as an array (N,), refused unless finite and in [0, T] (up to rounding)."""
+    times = np.asarray(t, dtype=float).reshape(-1)
+    if not np.all(np.isfinite(times)):
+        raise InvalidTimesError(duration, float(times.min()), float(times.max()))
+    tolerance = 1e-9 * max(duration, 1.0)
+    if times.size and (times.min() < -tolerance or times.max() > duration + tolerance):
+        raise InvalidTimesError(duration, float(times.min()), float(times.max()))
+    return np.asarray(np.clip(times, 0.0, duration), dtype=np.float64)
 
 
 def select_branch(ik: kinematics.InverseKinematics, branch: int) -> tuple[Array, Array]:
