@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import threading
 from pathlib import Path
 
 import numpy as np
@@ -19,6 +20,7 @@ from passive_arm import (
     URDFParseError,
     load_arm,
 )
+from passive_arm.exceptions import InvalidPlantError
 
 coordinates = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).map(np.array)
 
@@ -141,3 +143,76 @@ def test_one_state_configuration_equals_the_vectorized_one(arms, name) -> None: 
         assert np.array_equal(arm.configuration(q[k]), rows[k])
         assert np.array_equal(arm.configuration(q[k].tolist()), rows[k])
         assert np.array_equal(arm.configuration_of(*q[k].tolist()), rows[k])
+
+
+def test_perturbed_arm_scales_masses_and_K(rrr) -> None:  # type: ignore[no-untyped-def]
+    heavy = rrr.perturbed(mass_scale=1.1, K_scale=1.05)
+    assert heavy.name == "rrr-perturbed" and rrr.name == "rrr"
+    assert heavy.m3 == pytest.approx(1.1 * rrr.m3) and heavy.d3 == pytest.approx(rrr.d3)
+    assert pytest.approx(1.05 * rrr.K) == heavy.K
+    q = np.array([0.3, 1.0, -0.5])
+    assert heavy.mass_matrix(q)[0, 0] > 1.05 * rrr.mass_matrix(q)[0, 0]
+    same = rrr.perturbed()
+    assert np.array_equal(same.mass_matrix(q), rrr.mass_matrix(q)) and same.K == rrr.K
+
+
+def test_perturbed_arm_keeps_the_locked_joints() -> None:
+    from passive_arm.ur5 import ur5_urdf
+
+    arm = load_arm(
+        ur5_urdf(),
+        actuated=("shoulder_lift_joint", "elbow_joint"),
+        passive="wrist_1_joint",
+        lock={"wrist_2_joint": 1.0},
+    )
+    assert arm.locked is not None
+    heavy = arm.perturbed(mass_scale=1.2)
+    assert heavy.locked is arm.locked and heavy.missing_meshes == arm.missing_meshes
+
+
+@pytest.mark.parametrize(
+    ("scales", "message"),
+    [
+        ((0.0, 1.0), "scales must be positive"),
+        ((1.0, -1.0), "scales must be positive"),
+        ((1.0, 0.01), "K would need a negative inertia I3"),
+    ],
+)
+def test_perturbed_arm_refuses_unphysical_scales(rrr, scales, message) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(InvalidPlantError, match=message) as info:
+        rrr.perturbed(*scales)
+    assert (info.value.mass_scale, info.value.K_scale) == scales
+    assert isinstance(info.value, ValueError)
+
+
+def test_model_pools_are_per_thread(rrr) -> None:  # type: ignore[no-untyped-def]
+    """A batched call writes into its pool's Data: two threads never share one."""
+    mine = rrr.model_pool(2)
+    assert rrr.model_pool(2) is mine
+    theirs: list[pin.ModelPool] = []
+    worker = threading.Thread(target=lambda: theirs.append(rrr.model_pool(2)))
+    worker.start()
+    worker.join()
+    assert theirs[0] is not mine
+
+
+def test_dynamics_from_several_threads_at_once(rrr) -> None:  # type: ignore[no-untyped-def]
+    from passive_arm.dynamics import inverse_dynamics
+
+    rng = np.random.default_rng(3)
+    q, qd, qdd = rng.normal(size=(3, 6000, 3))
+    expected = inverse_dynamics(rrr, q, qd, qdd, threads=2)
+    M = rrr.mass_matrix(q[0])
+    results: list[bool] = []
+
+    def work() -> None:
+        for _ in range(5):
+            same = np.array_equal(inverse_dynamics(rrr, q, qd, qdd, threads=2), expected)
+            results.append(same and np.array_equal(rrr.mass_matrix(q[0]), M))
+
+    workers = [threading.Thread(target=work) for _ in range(4)]
+    for worker in workers:
+        worker.start()
+    for worker in workers:
+        worker.join()
+    assert results == [True] * 20

@@ -22,7 +22,8 @@ from numpy.typing import NDArray
 from passive_arm.angles import preferred_turn, wrap_angle
 from passive_arm.exceptions import ArmSingularityError, InvalidBranchError, WorkspaceError
 from passive_arm.flat import Real
-from passive_arm.model import Arm, Twist2
+from passive_arm.model import Arm
+from passive_arm.plane import Twist2
 
 Array = NDArray[np.float64]
 

@@ -8,49 +8,22 @@ limits.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from passive_arm.flat import LinkState
-from passive_arm.model import Arm, _build_arm
+from passive_arm.model import Arm
 from passive_arm.simulation import Event, Plant
 from passive_arm.tracking import track
 from passive_arm.trajectory import Plan
 
 
 def perturbed_arm(arm: Arm, mass_scale: float = 1.0, K_scale: float = 1.0) -> Arm:
-    """A copy of ``arm`` with every link's mass and inertia times ``mass_scale`` and the passive
-    link's inertia about its joint changed so that K becomes ``K_scale`` times K (m3, d3 kept)."""
-    if not (mass_scale > 0.0 and K_scale > 0.0):
-        raise ValueError(f"scales must be positive, got mass {mass_scale}, K {K_scale}")
-    model = pin.Model(arm.model)
-    for joint_id in range(1, model.njoints):
-        inertia = model.inertias[joint_id]
-        model.inertias[joint_id] = pin.Inertia(
-            mass_scale * inertia.mass, inertia.lever, mass_scale * inertia.inertia
-        )
-    passive_id = arm.passive_joint_id
-    inertia = model.inertias[passive_id]
-    m3, d3 = inertia.mass, arm.d3
-    about_joint = arm.K * m3 * d3  # I3 + m3 d3^2
-    new_I3 = K_scale * about_joint - m3 * d3**2
-    if new_I3 <= 0.0:
-        raise ValueError(f"K x {K_scale} would need a negative inertia I3 = {new_I3:.3g} kg m^2")
-    data = model.createData()
-    pin.computeJointJacobians(model, data, pin.neutral(model))
-    axis = np.asarray(pin.getJointJacobian(model, data, passive_id, pin.LOCAL))[3:, -1]
-    axis = axis / np.linalg.norm(axis)
-    change = (new_I3 - mass_scale * arm.I3) * np.outer(axis, axis)
-    rotational = np.asarray(inertia.inertia) + change
-    model.inertias[passive_id] = pin.Inertia(inertia.mass, inertia.lever, rotational)
-    efforts = tuple(float(e) for e in arm.effort_limits)
-    perturbed = _build_arm(f"{arm.name}-perturbed", arm.urdf_path, model, arm.joint_names, efforts)
-    return dataclasses.replace(perturbed, locked=arm.locked, missing_meshes=arm.missing_meshes)
+    """``arm`` with scaled masses and K: see :meth:`~passive_arm.model.Arm.perturbed`."""
+    return arm.perturbed(mass_scale, K_scale)
 
 
 @dataclass(frozen=True)
@@ -70,13 +43,11 @@ def robustness_scenarios(arm: Arm, peak_torques: ArrayLike) -> tuple[Scenario, .
     limits = 0.8 * np.abs(np.asarray(peak_torques, dtype=float))
     return (
         Scenario("exact", "plant = controller's model", Plant()),
-        Scenario(
-            "mass +10%", "every link's mass and inertia x 1.1", Plant(perturbed_arm(arm, 1.1))
-        ),
+        Scenario("mass +10%", "every link's mass and inertia x 1.1", Plant(arm.perturbed(1.1))),
         Scenario(
             "K +5%",
             "passive link inertia about its joint x 1.05, so K x 1.05",
-            Plant(perturbed_arm(arm, 1.0, 1.05)),
+            Plant(arm.perturbed(1.0, 1.05)),
         ),
         Scenario(
             "passive friction",
