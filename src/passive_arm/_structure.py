@@ -128,6 +128,22 @@ def _locked_configuration(
     return reference
 
 
+def zero_configuration(
+    model: pin.Model, data: pin.Data, passive_id: int, passive: str
+) -> tuple[NDArray[np.float64], NDArray[np.float64], pin.SE3]:
+    """At the zero configuration: the world Jacobian (6, 3) and local Jacobian (6, 3) of the
+    passive joint's frame and its placement, refused if the passive joint is prismatic."""
+    pin.computeJointJacobians(model, data, pin.neutral(model))
+    pin.updateFramePlacements(model, data)
+    spatial = np.asarray(pin.getJointJacobian(model, data, passive_id, pin.WORLD))
+    local = np.asarray(pin.getJointJacobian(model, data, passive_id, pin.LOCAL))
+    if np.linalg.norm(local[:3, 2]) > AXIS_TOLERANCE:
+        raise ArmStructureError(
+            f"the passive joint '{passive}' is prismatic; it must be revolute or continuous"
+        )
+    return spatial, local, data.oMi[passive_id].copy()
+
+
 def twists(
     names: list[str], spatial: NDArray[np.float64], plane: Plane
 ) -> tuple[tuple[JointType, JointType, JointType], tuple[Twist2, Twist2, Twist2]]:

@@ -205,69 +205,93 @@ _BOTH_ROOTS = np.array([[1.0], [-1.0]])
 
 def _solve(arm: Arm, p: Array, signs: Array) -> InverseKinematics:
     """The roots taken with the signs (k, 1) of the square roots in their construction."""
-    t1, t2, _ = arm.twists
-    p0 = arm.base_position_zero
-    n = p.shape[0]
-    w1, w2 = t1.omega, t2.omega
+    w1, w2 = arm.twists[0].omega, arm.twists[1].omega
     if w1 == 0.0 and w2 == 0.0:
-        A = np.column_stack([t1.v, t2.v])
-        qa = np.linalg.solve(A, (p - p0).T).T
-        roots = np.stack([qa] * len(signs))
-        reachable = np.ones(n, dtype=bool)
-        det = np.full((len(signs), n), float(np.linalg.det(A)))
-        conditioning = np.abs(det)
+        roots, reachable, det, conditioning = _solve_pp(arm, p, signs)
     elif w1 != 0.0 and w2 != 0.0:
-        c1, c2 = _centre(t1), _centre(t2)
-        (ax, ay), (bx, by) = (c2 - c1).tolist(), (p0 - c2).tolist()
-        dx, dy = p[:, 0] - c1[0], p[:, 1] - c1[1]
-        r2 = dx * dx + dy * dy
-        length_a, length_b = math.hypot(ax, ay), math.hypot(bx, by)
-        cos_arg = (r2 - length_a**2 - length_b**2) / (2.0 * length_a * length_b)
-        reachable = np.abs(cos_arg) <= 1.0
-        spread = np.arccos(np.clip(cos_arg, -1.0, 1.0))
-        phi = math.atan2(ay, ax) - math.atan2(by, bx) + signs * spread
-        c, s = np.cos(phi), np.sin(phi)
-        rbx, rby = c * bx - s * by, s * bx + c * by  # R(phi) b
-        q1 = (np.arctan2(dy, dx) - np.arctan2(ay + rby, ax + rbx)) / w1
-        roots = np.stack([q1, phi / w2], axis=-1)
-        cross = ax * rby - ay * rbx
-        det = w1 * w2 * cross
-        conditioning = np.abs(cross) / np.maximum(np.sqrt(r2) * length_b, 1e-300)
+        roots, reachable, det, conditioning = _solve_rr(arm, p, signs)
     elif w1 != 0.0:
-        c1 = _centre(t1)
-        b = p0 - c1
-        dx, dy = p[:, 0] - c1[0], p[:, 1] - c1[1]
-        r2 = dx * dx + dy * dy
-        bv = float(b @ t2.v)
-        disc = bv**2 - float(b @ b) + r2
-        reachable = disc >= 0.0
-        root = np.sqrt(np.maximum(disc, 0.0))
-        along = signs * root  # arm . v2 = bv + q2
-        q2 = along - bv
-        arm_x, arm_y = b[0] + q2 * t2.v[0], b[1] + q2 * t2.v[1]
-        q1 = (np.arctan2(dy, dx) - np.arctan2(arm_y, arm_x)) / w1
-        roots = np.stack([q1, q2], axis=-1)
-        det = -w1 * along
-        conditioning = np.abs(along) / np.maximum(np.sqrt(r2), 1e-300)
+        roots, reachable, det, conditioning = _solve_rp(arm, p, signs)
     else:
-        c2 = _centre(t2)
-        (bx, by) = (p0 - c2).tolist()
-        dx, dy = p[:, 0] - c2[0], p[:, 1] - c2[1]
-        dv = dx * t1.v[0] + dy * t1.v[1]
-        disc = dv**2 - (dx * dx + dy * dy) + bx * bx + by * by
-        reachable = disc >= 0.0
-        root = np.sqrt(np.maximum(disc, 0.0))
-        q1 = dv + signs * root
-        ux, uy = dx - q1 * t1.v[0], dy - q1 * t1.v[1]  # u = p - joint 2's moved centre
-        phi = np.arctan2(uy, ux) - math.atan2(by, bx)
-        roots = np.stack([q1, phi / w2], axis=-1)
-        along = dv - q1  # v1 . u
-        det = w2 * along
-        conditioning = np.abs(along) / max(math.hypot(bx, by), 1e-300)
+        roots, reachable, det, conditioning = _solve_pr(arm, p, signs)
     for k in range(2):
         if arm.joint_types[k] == "R":
             roots[..., k] = wrap_angle(roots[..., k])
     return InverseKinematics(roots, reachable, det, conditioning)
+
+
+_Roots = tuple[Array, NDArray[np.bool_], Array, Array]
+"""Roots (k, N, 2), reachable (N,), det J (k, N) and conditioning (k, N) of one pair kind."""
+
+
+def _solve_pp(arm: Arm, p: Array, signs: Array) -> _Roots:
+    """Two prismatic joints: one linear solve, the same root for both signs."""
+    t1, t2, _ = arm.twists
+    n = p.shape[0]
+    A = np.column_stack([t1.v, t2.v])
+    qa = np.linalg.solve(A, (p - arm.base_position_zero).T).T
+    roots = np.stack([qa] * len(signs))
+    det = np.full((len(signs), n), float(np.linalg.det(A)))
+    return roots, np.ones(n, dtype=bool), det, np.abs(det)
+
+
+def _solve_rr(arm: Arm, p: Array, signs: Array) -> _Roots:
+    """Two revolute joints: the triangle of the two centres and the point (law of cosines)."""
+    t1, t2, _ = arm.twists
+    w1, w2 = t1.omega, t2.omega
+    c1, c2 = _centre(t1), _centre(t2)
+    (ax, ay), (bx, by) = (c2 - c1).tolist(), (arm.base_position_zero - c2).tolist()
+    dx, dy = p[:, 0] - c1[0], p[:, 1] - c1[1]
+    r2 = dx * dx + dy * dy
+    length_a, length_b = math.hypot(ax, ay), math.hypot(bx, by)
+    cos_arg = (r2 - length_a**2 - length_b**2) / (2.0 * length_a * length_b)
+    reachable = np.abs(cos_arg) <= 1.0
+    spread = np.arccos(np.clip(cos_arg, -1.0, 1.0))
+    phi = math.atan2(ay, ax) - math.atan2(by, bx) + signs * spread
+    c, s = np.cos(phi), np.sin(phi)
+    rbx, rby = c * bx - s * by, s * bx + c * by  # R(phi) b
+    q1 = (np.arctan2(dy, dx) - np.arctan2(ay + rby, ax + rbx)) / w1
+    roots = np.stack([q1, phi / w2], axis=-1)
+    cross = ax * rby - ay * rbx
+    conditioning = np.abs(cross) / np.maximum(np.sqrt(r2) * length_b, 1e-300)
+    return roots, reachable, w1 * w2 * cross, conditioning
+
+
+def _solve_rp(arm: Arm, p: Array, signs: Array) -> _Roots:
+    """Revolute then prismatic: the distance from joint 1's centre fixes the stroke q2."""
+    t1, t2, _ = arm.twists
+    w1 = t1.omega
+    c1 = _centre(t1)
+    b = arm.base_position_zero - c1
+    dx, dy = p[:, 0] - c1[0], p[:, 1] - c1[1]
+    r2 = dx * dx + dy * dy
+    bv = float(b @ t2.v)
+    disc = bv**2 - float(b @ b) + r2
+    root = np.sqrt(np.maximum(disc, 0.0))
+    along = signs * root  # arm . v2 = bv + q2
+    q2 = along - bv
+    arm_x, arm_y = b[0] + q2 * t2.v[0], b[1] + q2 * t2.v[1]
+    q1 = (np.arctan2(dy, dx) - np.arctan2(arm_y, arm_x)) / w1
+    conditioning = np.abs(along) / np.maximum(np.sqrt(r2), 1e-300)
+    return np.stack([q1, q2], axis=-1), disc >= 0.0, -w1 * along, conditioning
+
+
+def _solve_pr(arm: Arm, p: Array, signs: Array) -> _Roots:
+    """Prismatic then revolute: the stroke q1 puts joint 2's centre at the link's distance."""
+    t1, t2, _ = arm.twists
+    w2 = t2.omega
+    c2 = _centre(t2)
+    (bx, by) = (arm.base_position_zero - c2).tolist()
+    dx, dy = p[:, 0] - c2[0], p[:, 1] - c2[1]
+    dv = dx * t1.v[0] + dy * t1.v[1]
+    disc = dv**2 - (dx * dx + dy * dy) + bx * bx + by * by
+    root = np.sqrt(np.maximum(disc, 0.0))
+    q1 = dv + signs * root
+    ux, uy = dx - q1 * t1.v[0], dy - q1 * t1.v[1]  # u = p - joint 2's moved centre
+    phi = np.arctan2(uy, ux) - math.atan2(by, bx)
+    along = dv - q1  # v1 . u
+    conditioning = np.abs(along) / max(math.hypot(bx, by), 1e-300)
+    return np.stack([q1, phi / w2], axis=-1), disc >= 0.0, w2 * along, conditioning
 
 
 def actuated_rates(arm: Arm, qa: Array, pd: Array, pdd: Array) -> tuple[Array, Array]:

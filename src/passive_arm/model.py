@@ -25,7 +25,6 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm._structure import (
-    AXIS_TOLERANCE,
     JointType,
     check_actuation,
     check_mass_matrix,
@@ -33,6 +32,7 @@ from passive_arm._structure import (
     passive_inertia,
     select_joints,
     twists,
+    zero_configuration,
 )
 from passive_arm.exceptions import ArmStructureError, InvalidPlantError, URDFParseError
 from passive_arm.plane import Plane, Twist2, plane_frame
@@ -301,17 +301,9 @@ def _build_arm(
     ):
         raise ArmStructureError(f"the joints {names} of '{path}' are not one serial chain")
     data = model.createData()
-    pin.computeJointJacobians(model, data, pin.neutral(model))
-    pin.updateFramePlacements(model, data)
     passive_id = movable[2]
-    spatial = np.asarray(pin.getJointJacobian(model, data, passive_id, pin.WORLD))
-    local = np.asarray(pin.getJointJacobian(model, data, passive_id, pin.LOCAL))
-    if np.linalg.norm(local[:3, 2]) > AXIS_TOLERANCE:
-        raise ArmStructureError(
-            f"the passive joint '{names[2]}' is prismatic; it must be revolute or continuous"
-        )
+    spatial, local, placement = zero_configuration(model, data, passive_id, names[2])
     normal = spatial[3:, 2] / np.linalg.norm(spatial[3:, 2])
-    placement = data.oMi[passive_id].copy()
     plane = plane_frame(normal, placement.translation, np.asarray(model.gravity.linear))
     types, joint_twists = twists(names, spatial, plane)
     m3, d3, I3, lever_perp = passive_inertia(model, passive_id, local)

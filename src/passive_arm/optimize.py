@@ -73,41 +73,15 @@ def optimize_compensator(
     if not (math.isfinite(margin) and margin > 0.0):
         raise InvalidMarginError(margin)
     sign = math.copysign(1.0, float(gamma(xi[0], start.thetad, arm.K)) or -1.0)
-    counter = {"n": 0}
-
-    def build(x: NDArray[np.float64]) -> Plan | None:
-        xi_pair = (sign * math.exp(x[0]) + arm.K * start.thetad**2,
-                   sign * math.exp(x[1]) + arm.K * goal.thetad**2)  # fmt: skip
-        try:
-            return plan_motion(arm, start, goal, duration, xi_pair, (x[2], x[3]), branch)
-        except PassiveArmError:
-            return None
-
-    limits = arm.effort_limits[:2]
-
-    def peaks(plan: Plan, count: int = samples) -> NDArray[np.float64]:
-        return np.asarray(np.max(np.abs(plan.torques(plan.times(count))[:, :2]), axis=0))
-
-    def cost(x: NDArray[np.float64]) -> float:
-        counter["n"] += 1
-        plan = build(x)
-        if plan is None:
-            return math.inf
-        peak = peaks(plan)
-        if np.any(peak > limits):  # beyond the URDF's effort limits: not a usable plan
-            return math.inf
-        margin_now = abs(plan.min_gamma[1])
-        if objective == "margin":
-            return -margin_now
-        return float(np.max(peak)) * (1.0 + 1e3 * max(0.0, margin - margin_now) / margin)
-
+    search = _Search(arm, start, goal, duration, branch, sign, objective, margin, samples)
     gamma_s = abs(float(gamma(xi[0], start.thetad, arm.K))) or 0.1
     gamma_g = abs(float(gamma(xi[1], goal.thetad, arm.K))) or 0.1
     x0 = np.array([math.log(gamma_s), math.log(gamma_g), float(eta[0]), float(eta[1])])
-    initial = build(x0)
-    best = _nelder_mead(cost, x0, scale=np.array([0.7, 0.7, 0.5, 0.5]), budget=max_evaluations)
-    plan = build(best)
-    if plan is None or not math.isfinite(cost(best)):
+    initial = search.build(x0)
+    scale = np.array([0.7, 0.7, 0.5, 0.5])
+    best = _nelder_mead(search.cost, x0, scale=scale, budget=max_evaluations)
+    plan = search.build(best)
+    if plan is None or not math.isfinite(search.cost(best)):
         # nothing feasible was found: the planner's own error says why, if it has one
         plan_motion(arm, start, goal, duration, xi, eta, branch)
         raise OptimizationError(
@@ -121,12 +95,61 @@ def optimize_compensator(
         objective=objective,
         initial_min_gamma=abs(initial.min_gamma[1]) if initial is not None else 0.0,
         min_gamma=abs(plan.min_gamma[1]),
-        initial_peak_torque=float(np.max(peaks(initial, 4001)))
+        initial_peak_torque=float(np.max(search.peaks(initial, 4001)))
         if initial is not None
         else math.inf,
-        peak_torque=float(np.max(peaks(plan, 4001))),
-        evaluations=counter["n"],
+        peak_torque=float(np.max(search.peaks(plan, 4001))),
+        evaluations=search.evaluations,
     )
+
+
+@dataclass
+class _Search:
+    """The search space (log |gamma_s|, log |gamma_g|, eta_s, eta_g) of one task and its cost;
+    ``evaluations`` counts the calls of :meth:`cost`."""
+
+    arm: Arm
+    start: LinkState
+    goal: LinkState
+    duration: float
+    branch: int | None
+    sign: float
+    objective: Objective
+    margin: float
+    samples: int
+    evaluations: int = 0
+
+    def build(self, x: NDArray[np.float64]) -> Plan | None:
+        """The plan of the point x, or None where the planner refuses it."""
+        K, start, goal = self.arm.K, self.start, self.goal
+        xi_pair = (self.sign * math.exp(x[0]) + K * start.thetad**2,
+                   self.sign * math.exp(x[1]) + K * goal.thetad**2)  # fmt: skip
+        try:
+            return plan_motion(
+                self.arm, start, goal, self.duration, xi_pair, (x[2], x[3]), self.branch
+            )
+        except PassiveArmError:
+            return None
+
+    def peaks(self, plan: Plan, count: int | None = None) -> NDArray[np.float64]:
+        """Peak |tau| (2,) of the actuated joints over ``count`` samples (default: samples)."""
+        times = plan.times(self.samples if count is None else count)
+        return np.asarray(np.max(np.abs(plan.torques(times)[:, :2]), axis=0))
+
+    def cost(self, x: NDArray[np.float64]) -> float:
+        """-min |gamma| or the peak torque (penalized below the margin); inf if infeasible."""
+        self.evaluations += 1
+        plan = self.build(x)
+        if plan is None:
+            return math.inf
+        peak = self.peaks(plan)
+        if np.any(peak > self.arm.effort_limits[:2]):  # beyond the URDF's effort limits
+            return math.inf
+        margin_now = abs(plan.min_gamma[1])
+        if self.objective == "margin":
+            return -margin_now
+        penalty = 1e3 * max(0.0, self.margin - margin_now) / self.margin
+        return float(np.max(peak)) * (1.0 + penalty)
 
 
 def _nelder_mead(

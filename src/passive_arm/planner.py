@@ -61,20 +61,8 @@ def plan_motion(
     """
     xi_s, xi_g = _pair("xi", xi)
     eta_s, eta_g = _pair("eta", eta)
-    _check_finite("start state", start.as_array())
-    _check_finite("goal state", goal.as_array())
-    _check_finite("duration", np.array([duration]))
-    if duration <= 0.0:
-        raise InvalidDurationError(duration)
-    if branch not in (None, 1, -1):
-        raise InvalidBranchError(branch)
-
-    gamma_s = float(gamma(xi_s, start.thetad, arm.K))
-    gamma_g = float(gamma(xi_g, goal.thetad, arm.K))
-    if gamma_s == 0.0 or gamma_g == 0.0 or (gamma_s > 0.0) != (gamma_g > 0.0):
-        raise CompensatorSignError(gamma_s, gamma_g)
-    sign = 1.0 if gamma_s > 0.0 else -1.0
-
+    _check_request(start, goal, duration, branch)
+    sign = _gamma_sign(arm, start, goal, xi_s, xi_g)
     branch = kinematics.solve_point(arm, start.x, start.y, branch, "start").branch
     kinematics.solve_point(arm, goal.x, goal.y, None, "goal")
 
@@ -102,6 +90,26 @@ def plan_motion(
     )
     _check_passive_limits(plan, reference.times)
     return plan
+
+
+def _check_request(start: LinkState, goal: LinkState, duration: float, branch: int | None) -> None:
+    """Finite states and duration, T > 0, and a branch that exists."""
+    _check_finite("start state", start.as_array())
+    _check_finite("goal state", goal.as_array())
+    _check_finite("duration", np.array([duration]))
+    if duration <= 0.0:
+        raise InvalidDurationError(duration)
+    if branch not in (None, 1, -1):
+        raise InvalidBranchError(branch)
+
+
+def _gamma_sign(arm: Arm, start: LinkState, goal: LinkState, xi_s: float, xi_g: float) -> float:
+    """The sign of gamma = xi - K thetad^2 (eq. (8)), which must be the same at both ends."""
+    gamma_s = float(gamma(xi_s, start.thetad, arm.K))
+    gamma_g = float(gamma(xi_g, goal.thetad, arm.K))
+    if gamma_s == 0.0 or gamma_g == 0.0 or (gamma_s > 0.0) != (gamma_g > 0.0):
+        raise CompensatorSignError(gamma_s, gamma_g)
+    return 1.0 if gamma_s > 0.0 else -1.0
 
 
 def _pair(name: str, values: Sequence[float]) -> tuple[float, float]:

@@ -53,25 +53,7 @@ def crocoddyl_plan(
         )
     begin = time.perf_counter()
     state = crocoddyl.StateMultibody(arm.model)
-    selection = np.vstack([np.eye(2), np.zeros((1, 2))])
-
-    class PassiveLast(crocoddyl.ActuationModelAbstract):  # type: ignore[misc, name-defined]
-        def __init__(self) -> None:
-            crocoddyl.ActuationModelAbstract.__init__(self, state, 2)
-
-        def calc(self, data: Any, x: np.ndarray, u: np.ndarray) -> None:
-            data.tau[:] = selection @ u
-
-        def calcDiff(self, data: Any, x: np.ndarray, u: np.ndarray) -> None:
-            data.dtau_du[:, :] = selection
-
-        def commands(self, data: Any, x: np.ndarray, tau: np.ndarray) -> None:
-            data.u[:] = tau[:2]
-
-        def torqueTransform(self, data: Any, x: np.ndarray, u: np.ndarray) -> None:
-            data.Mtau[:, :] = selection.T
-
-    actuation = PassiveLast()
+    actuation = _passive_last(crocoddyl, state)
     q0 = kinematics.joint_positions(arm, start.x, start.y, start.theta, branch, "start")
     qg = kinematics.joint_positions(arm, goal.x, goal.y, goal.theta, branch, "goal")
     x0 = np.r_[arm.configuration(q0), np.zeros(3)]
@@ -94,8 +76,41 @@ def crocoddyl_plan(
     solver = crocoddyl.SolverBoxFDDP(problem)
     solver.solve([x0] * (knots + 1), [np.zeros(2)] * knots, iterations)
     elapsed = time.perf_counter() - begin
+    link, joints, tau = _motion(arm, np.array(solver.xs), np.array(solver.us), duration)
+    name = f"Crocoddyl box-FDDP ({knots} knots, RK4)"
+    return BaselineMotion(name, link, joints, tau, elapsed)
 
-    xs, us = np.array(solver.xs), np.array(solver.us)
+
+def _passive_last(crocoddyl: Any, state: Any) -> Any:
+    """Crocoddyl's actuation model driving the first two joints only (tau3 = 0)."""
+    selection = np.vstack([np.eye(2), np.zeros((1, 2))])
+
+    class PassiveLast(crocoddyl.ActuationModelAbstract):  # type: ignore[misc]
+        def __init__(self) -> None:
+            crocoddyl.ActuationModelAbstract.__init__(self, state, 2)
+
+        def calc(self, data: Any, x: np.ndarray, u: np.ndarray) -> None:
+            data.tau[:] = selection @ u
+
+        def calcDiff(self, data: Any, x: np.ndarray, u: np.ndarray) -> None:
+            data.dtau_du[:, :] = selection
+
+        def commands(self, data: Any, x: np.ndarray, tau: np.ndarray) -> None:
+            data.u[:] = tau[:2]
+
+        def torqueTransform(self, data: Any, x: np.ndarray, u: np.ndarray) -> None:
+            data.Mtau[:, :] = selection.T
+
+    return PassiveLast()
+
+
+def _motion(
+    arm: Arm, xs: np.ndarray, us: np.ndarray, duration: float
+) -> tuple[LinkTrajectory, JointMotion, np.ndarray]:
+    """The link trajectory, joint motion and torques (N, 3) of the solver's knots: ABA
+    accelerations of the applied controls, and the passive torque that the knots' own
+    finite-difference accelerations would need."""
+    knots = len(us)
     t = np.linspace(0.0, duration, knots + 1)
     q = arm.joint_coordinates(xs[:, : arm.model.nq])
     q[:, 2] = np.unwrap(q[:, 2])
@@ -106,7 +121,6 @@ def crocoddyl_plan(
         [pin.aba(arm.model, data, arm.configuration(q[k]), qd[k], np.r_[u[k], 0.0])
          for k in range(knots + 1)]
     )  # fmt: skip
-    # the passive torque that the knots' own finite-difference accelerations would need
     tau_fd = inverse_dynamics(arm, q, qd, np.gradient(qd, t, axis=0))
     tau = np.column_stack([u, tau_fd[:, 2]])
     base = kinematics.base_position(arm, q[:, :2])
@@ -119,5 +133,4 @@ def crocoddyl_plan(
         t, base, pd, pdd, kinematics.link_angle(arm, q), kinematics.link_rate(arm, qd),
         kinematics.link_rate(arm, qdd), stops=0,
     )  # fmt: skip
-    name = f"Crocoddyl box-FDDP ({knots} knots, RK4)"
-    return BaselineMotion(name, link, JointMotion(q, qd, qdd), tau, elapsed)
+    return link, JointMotion(q, qd, qdd), tau
