@@ -39,6 +39,7 @@ from passive_arm.batch import simulate_batch  # noqa: E402
 from passive_arm.controller import FlatTrackingController, feedback  # noqa: E402
 from passive_arm.flat import MATH_TRIG, cp_derivatives  # noqa: E402
 from passive_arm.linearization import measured_values, partial_linearization  # noqa: E402
+from passive_arm.robustness import perturbed_arm  # noqa: E402
 from passive_arm.tracking import initial_joints  # noqa: E402
 
 Row = dict[str, object]
@@ -248,7 +249,7 @@ def simulation_table(t_end: float, batch: int) -> list[Row]:
         f"{serial} runs with mass errors, one track() after another",
         lambda: [
             track(plan, TRACKING_START, control_period=1e-3, t_end=t_end,
-                  plant=Plant(arm=arm.perturbed(mass_scale=float(s))))
+                  plant=Plant(arm=perturbed_arm(arm, mass_scale=float(s))))
             for s in scales[:serial]
         ],
         serial,

@@ -7,6 +7,7 @@ import pytest
 
 from passive_arm import REST_TO_REST, TRACKING_START, Plant, track
 from passive_arm.batch import simulate_batch
+from passive_arm.robustness import perturbed_arm
 from passive_arm.tracking import initial_joints
 
 
@@ -32,7 +33,7 @@ def test_mass_scaled_runs_equal_perturbed_plants(rrr, plan) -> None:  # type: ig
         mass_scale=scales, t_end=1.0, control_period=2e-3,
     )  # fmt: skip
     for k, scale in enumerate(scales):
-        plant = Plant(arm=rrr.perturbed(mass_scale=float(scale)))
+        plant = Plant(arm=perturbed_arm(rrr, mass_scale=float(scale)))
         single = track(plan, TRACKING_START, control_period=2e-3, t_end=1.0, plant=plant)
         assert np.allclose(batch.q[k], single.q[-1], atol=1e-9)
         events = [e.time for e in single.events if e.kind == "singularity"]

@@ -152,8 +152,7 @@ def test_perturbed_arm_scales_masses_and_K(rrr) -> None:  # type: ignore[no-unty
     assert pytest.approx(1.05 * rrr.K) == heavy.K
     q = np.array([0.3, 1.0, -0.5])
     assert heavy.mass_matrix(q)[0, 0] > 1.05 * rrr.mass_matrix(q)[0, 0]
-    same = rrr.perturbed()
-    assert np.array_equal(same.mass_matrix(q), rrr.mass_matrix(q)) and same.K == rrr.K
+    assert rrr.perturbed() is rrr
 
 
 def test_perturbed_arm_keeps_the_locked_joints() -> None:

@@ -92,10 +92,12 @@ class Arm:
     def perturbed(self, mass_scale: float = 1.0, K_scale: float = 1.0) -> Arm:
         """A copy with every link's mass and inertia times ``mass_scale`` and the passive link's
         inertia about its joint changed so that K becomes ``K_scale`` times K (d3 kept): a plant
-        that differs from the controller's model. Raises :class:`InvalidPlantError` for scales
-        that are not positive or that would make I3 negative."""
+        that differs from the controller's model, this arm itself for scales of 1. Raises
+        :class:`InvalidPlantError` for scales that are not positive or would make I3 negative."""
         if not (mass_scale > 0.0 and K_scale > 0.0):
             raise InvalidPlantError(mass_scale, K_scale, "scales must be positive")
+        if mass_scale == 1.0 and K_scale == 1.0:
+            return self
         model = pin.Model(self.model)
         for joint_id in range(1, model.njoints):
             inertia = model.inertias[joint_id]

@@ -43,11 +43,13 @@ def robustness_scenarios(arm: Arm, peak_torques: ArrayLike) -> tuple[Scenario, .
     limits = 0.8 * np.abs(np.asarray(peak_torques, dtype=float))
     return (
         Scenario("exact", "plant = controller's model", Plant()),
-        Scenario("mass +10%", "every link's mass and inertia x 1.1", Plant(arm.perturbed(1.1))),
+        Scenario(
+            "mass +10%", "every link's mass and inertia x 1.1", Plant(perturbed_arm(arm, 1.1))
+        ),
         Scenario(
             "K +5%",
             "passive link inertia about its joint x 1.05, so K x 1.05",
-            Plant(arm.perturbed(1.0, 1.05)),
+            Plant(perturbed_arm(arm, 1.0, 1.05)),
         ),
         Scenario(
             "passive friction",
