@@ -7,7 +7,8 @@ that a whole trajectory is inverted without a Python loop; the tests check each 
 Pinocchio's frame kinematics. The forward map is written component by component
 (:func:`base_frame`, :func:`frame_bias`), each trigonometric function evaluated once, and the
 inverse's Jacobian determinants come from its own construction: a plan of 10^5 samples is
-inverted in a few tens of numpy passes.
+inverted in a few tens of numpy passes. :func:`solve_point` is the one checked inverse of a single
+point (reach, joint limits, conditioning, branch) that the planner and the tracking set-up share.
 """
 
 from __future__ import annotations
