@@ -27,6 +27,7 @@ from passive_arm import (
     plan_motion,
 )
 from passive_arm import kinematics as kin
+from passive_arm.exceptions import InvalidBranchError, InvalidPairError, InvalidTimesError
 
 PASSIVE_TORQUE_BOUND = 1e-8  # N m
 
@@ -243,10 +244,28 @@ def test_times_outside_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
     plan = MOTION_TO_REST.plan(rrr)
     with pytest.raises(ValueError, match=r"times must lie in \[0, T\]"):
         plan.sample([11.0])
+    with pytest.raises(InvalidTimesError, match=r"^times must be finite numbers, got \[nan"):
+        plan.joints([0.0, math.nan])
+
+
+def test_bad_branch_and_pair(rrr) -> None:  # type: ignore[no-untyped-def]
+    start, goal = REST_TO_REST.start, REST_TO_REST.goal
+    with pytest.raises(InvalidBranchError, match=r"^branch must be \+1, -1 or None \(automatic\)"):
+        plan_motion(rrr, start, goal, 10.0, branch=2)
+    with pytest.raises(InvalidPairError, match=r"^eta must be a pair \(start, goal\), got \[0.0\]"):
+        plan_motion(rrr, start, goal, 10.0, eta=(0.0,))
 
 
 def test_every_error_is_a_passive_arm_error() -> None:
-    for error in (CompensatorSignError, SingularityError, WorkspaceError, InvalidSamplesError):
+    for error in (
+        CompensatorSignError,
+        SingularityError,
+        WorkspaceError,
+        InvalidSamplesError,
+        InvalidTimesError,
+        InvalidBranchError,
+        InvalidPairError,
+    ):
         assert issubclass(error, PassiveArmError) and issubclass(error, ValueError)
 
 
@@ -256,3 +275,18 @@ def test_inverse_kinematics_branch_is_the_jacobian_sign(arms) -> None:  # type: 
         q = plan.joints(plan.times(101)).q
         det = np.linalg.det(kin.jacobian(arm, q[:, :2]))
         assert np.all(np.sign(det) == plan.branch)
+
+
+def test_raw_motion_is_the_plans_motion_before_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
+    """The planner's building block needs only the polynomials: it agrees with the finished plan
+    up to whole turns of theta."""
+    from passive_arm.trajectory import raw_motion
+
+    plan = MOTION_TO_REST.plan(rrr)
+    t = plan.times(301)
+    raw = raw_motion(rrr, plan.coefficients, plan.duration, plan.sign, t)
+    link = plan.link(t)
+    assert np.array_equal(raw.flags, plan.flat(t))
+    assert np.array_equal(raw.link.x, link.x) and np.array_equal(raw.link.y, link.y)
+    turns = (link.theta - raw.link.theta) / (2.0 * math.pi)
+    assert np.allclose(turns, np.round(turns), atol=1e-12)

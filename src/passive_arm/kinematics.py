@@ -7,7 +7,8 @@ that a whole trajectory is inverted without a Python loop; the tests check each 
 Pinocchio's frame kinematics. The forward map is written component by component
 (:func:`base_frame`, :func:`frame_bias`), each trigonometric function evaluated once, and the
 inverse's Jacobian determinants come from its own construction: a plan of 10^5 samples is
-inverted in a few tens of numpy passes.
+inverted in a few tens of numpy passes. :func:`solve_point` is the one checked inverse of a single
+point (reach, joint limits, conditioning, branch) that the planner and the tracking set-up share.
 """
 
 from __future__ import annotations
@@ -19,10 +20,16 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import NDArray
 
+from passive_arm.angles import preferred_turn, wrap_angle
+from passive_arm.exceptions import ArmSingularityError, InvalidBranchError, WorkspaceError
 from passive_arm.flat import Real
-from passive_arm.model import Arm, Twist2
+from passive_arm.model import Arm
+from passive_arm.plane import Twist2
 
 Array = NDArray[np.float64]
+
+CONDITIONING_THRESHOLD = 1e-3
+"""Smallest |det J| / (|J_1| |J_2|) of the actuated Jacobian (sine of the angle between columns)."""
 
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])
 
@@ -199,70 +206,93 @@ _BOTH_ROOTS = np.array([[1.0], [-1.0]])
 
 def _solve(arm: Arm, p: Array, signs: Array) -> InverseKinematics:
     """The roots taken with the signs (k, 1) of the square roots in their construction."""
-    t1, t2, _ = arm.twists
-    p0 = arm.base_position_zero
-    n = p.shape[0]
-    w1, w2 = t1.omega, t2.omega
+    w1, w2 = arm.twists[0].omega, arm.twists[1].omega
     if w1 == 0.0 and w2 == 0.0:
-        A = np.column_stack([t1.v, t2.v])
-        qa = np.linalg.solve(A, (p - p0).T).T
-        roots = np.stack([qa] * len(signs))
-        reachable = np.ones(n, dtype=bool)
-        det = np.full((len(signs), n), float(np.linalg.det(A)))
-        conditioning = np.abs(det)
+        roots, reachable, det, conditioning = _solve_pp(arm, p, signs)
     elif w1 != 0.0 and w2 != 0.0:
-        c1, c2 = _centre(t1), _centre(t2)
-        (ax, ay), (bx, by) = (c2 - c1).tolist(), (p0 - c2).tolist()
-        dx, dy = p[:, 0] - c1[0], p[:, 1] - c1[1]
-        r2 = dx * dx + dy * dy
-        length_a, length_b = math.hypot(ax, ay), math.hypot(bx, by)
-        cos_arg = (r2 - length_a**2 - length_b**2) / (2.0 * length_a * length_b)
-        reachable = np.abs(cos_arg) <= 1.0
-        spread = np.arccos(np.clip(cos_arg, -1.0, 1.0))
-        phi = math.atan2(ay, ax) - math.atan2(by, bx) + signs * spread
-        c, s = np.cos(phi), np.sin(phi)
-        rbx, rby = c * bx - s * by, s * bx + c * by  # R(phi) b
-        q1 = (np.arctan2(dy, dx) - np.arctan2(ay + rby, ax + rbx)) / w1
-        roots = np.stack([q1, phi / w2], axis=-1)
-        cross = ax * rby - ay * rbx
-        det = w1 * w2 * cross
-        conditioning = np.abs(cross) / np.maximum(np.sqrt(r2) * length_b, 1e-300)
+        roots, reachable, det, conditioning = _solve_rr(arm, p, signs)
     elif w1 != 0.0:
-        c1 = _centre(t1)
-        b = p0 - c1
-        dx, dy = p[:, 0] - c1[0], p[:, 1] - c1[1]
-        r2 = dx * dx + dy * dy
-        bv = float(b @ t2.v)
-        disc = bv**2 - float(b @ b) + r2
-        reachable = disc >= 0.0
-        root = np.sqrt(np.maximum(disc, 0.0))
-        along = signs * root  # arm . v2 = bv + q2
-        q2 = along - bv
-        arm_x, arm_y = b[0] + q2 * t2.v[0], b[1] + q2 * t2.v[1]
-        q1 = (np.arctan2(dy, dx) - np.arctan2(arm_y, arm_x)) / w1
-        roots = np.stack([q1, q2], axis=-1)
-        det = -w1 * along
-        conditioning = np.abs(along) / np.maximum(np.sqrt(r2), 1e-300)
+        roots, reachable, det, conditioning = _solve_rp(arm, p, signs)
     else:
-        c2 = _centre(t2)
-        (bx, by) = (p0 - c2).tolist()
-        dx, dy = p[:, 0] - c2[0], p[:, 1] - c2[1]
-        dv = dx * t1.v[0] + dy * t1.v[1]
-        disc = dv**2 - (dx * dx + dy * dy) + bx * bx + by * by
-        reachable = disc >= 0.0
-        root = np.sqrt(np.maximum(disc, 0.0))
-        q1 = dv + signs * root
-        ux, uy = dx - q1 * t1.v[0], dy - q1 * t1.v[1]  # u = p - joint 2's moved centre
-        phi = np.arctan2(uy, ux) - math.atan2(by, bx)
-        roots = np.stack([q1, phi / w2], axis=-1)
-        along = dv - q1  # v1 . u
-        det = w2 * along
-        conditioning = np.abs(along) / max(math.hypot(bx, by), 1e-300)
+        roots, reachable, det, conditioning = _solve_pr(arm, p, signs)
     for k in range(2):
         if arm.joint_types[k] == "R":
-            angle = roots[..., k]  # wrapped into [-pi, pi)
-            angle -= 2.0 * np.pi * np.floor((angle + np.pi) * (0.5 / np.pi))
+            roots[..., k] = wrap_angle(roots[..., k])
     return InverseKinematics(roots, reachable, det, conditioning)
+
+
+_Roots = tuple[Array, NDArray[np.bool_], Array, Array]
+"""Roots (k, N, 2), reachable (N,), det J (k, N) and conditioning (k, N) of one pair kind."""
+
+
+def _solve_pp(arm: Arm, p: Array, signs: Array) -> _Roots:
+    """Two prismatic joints: one linear solve, the same root for both signs."""
+    t1, t2, _ = arm.twists
+    n = p.shape[0]
+    A = np.column_stack([t1.v, t2.v])
+    qa = np.linalg.solve(A, (p - arm.base_position_zero).T).T
+    roots = np.stack([qa] * len(signs))
+    det = np.full((len(signs), n), float(np.linalg.det(A)))
+    return roots, np.ones(n, dtype=bool), det, np.abs(det)
+
+
+def _solve_rr(arm: Arm, p: Array, signs: Array) -> _Roots:
+    """Two revolute joints: the triangle of the two centres and the point (law of cosines)."""
+    t1, t2, _ = arm.twists
+    w1, w2 = t1.omega, t2.omega
+    c1, c2 = _centre(t1), _centre(t2)
+    (ax, ay), (bx, by) = (c2 - c1).tolist(), (arm.base_position_zero - c2).tolist()
+    dx, dy = p[:, 0] - c1[0], p[:, 1] - c1[1]
+    r2 = dx * dx + dy * dy
+    length_a, length_b = math.hypot(ax, ay), math.hypot(bx, by)
+    cos_arg = (r2 - length_a**2 - length_b**2) / (2.0 * length_a * length_b)
+    reachable = np.abs(cos_arg) <= 1.0
+    spread = np.arccos(np.clip(cos_arg, -1.0, 1.0))
+    phi = math.atan2(ay, ax) - math.atan2(by, bx) + signs * spread
+    c, s = np.cos(phi), np.sin(phi)
+    rbx, rby = c * bx - s * by, s * bx + c * by  # R(phi) b
+    q1 = (np.arctan2(dy, dx) - np.arctan2(ay + rby, ax + rbx)) / w1
+    roots = np.stack([q1, phi / w2], axis=-1)
+    cross = ax * rby - ay * rbx
+    conditioning = np.abs(cross) / np.maximum(np.sqrt(r2) * length_b, 1e-300)
+    return roots, reachable, w1 * w2 * cross, conditioning
+
+
+def _solve_rp(arm: Arm, p: Array, signs: Array) -> _Roots:
+    """Revolute then prismatic: the distance from joint 1's centre fixes the stroke q2."""
+    t1, t2, _ = arm.twists
+    w1 = t1.omega
+    c1 = _centre(t1)
+    b = arm.base_position_zero - c1
+    dx, dy = p[:, 0] - c1[0], p[:, 1] - c1[1]
+    r2 = dx * dx + dy * dy
+    bv = float(b @ t2.v)
+    disc = bv**2 - float(b @ b) + r2
+    root = np.sqrt(np.maximum(disc, 0.0))
+    along = signs * root  # arm . v2 = bv + q2
+    q2 = along - bv
+    arm_x, arm_y = b[0] + q2 * t2.v[0], b[1] + q2 * t2.v[1]
+    q1 = (np.arctan2(dy, dx) - np.arctan2(arm_y, arm_x)) / w1
+    conditioning = np.abs(along) / np.maximum(np.sqrt(r2), 1e-300)
+    return np.stack([q1, q2], axis=-1), disc >= 0.0, -w1 * along, conditioning
+
+
+def _solve_pr(arm: Arm, p: Array, signs: Array) -> _Roots:
+    """Prismatic then revolute: the stroke q1 puts joint 2's centre at the link's distance."""
+    t1, t2, _ = arm.twists
+    w2 = t2.omega
+    c2 = _centre(t2)
+    (bx, by) = (arm.base_position_zero - c2).tolist()
+    dx, dy = p[:, 0] - c2[0], p[:, 1] - c2[1]
+    dv = dx * t1.v[0] + dy * t1.v[1]
+    disc = dv**2 - (dx * dx + dy * dy) + bx * bx + by * by
+    root = np.sqrt(np.maximum(disc, 0.0))
+    q1 = dv + signs * root
+    ux, uy = dx - q1 * t1.v[0], dy - q1 * t1.v[1]  # u = p - joint 2's moved centre
+    phi = np.arctan2(uy, ux) - math.atan2(by, bx)
+    along = dv - q1  # v1 . u
+    conditioning = np.abs(along) / max(math.hypot(bx, by), 1e-300)
+    return np.stack([q1, phi / w2], axis=-1), disc >= 0.0, w2 * along, conditioning
 
 
 def actuated_rates(arm: Arm, qa: Array, pd: Array, pdd: Array) -> tuple[Array, Array]:
@@ -301,17 +331,87 @@ def joint_motion(
     return out[0], out[1], out[2]
 
 
-def joint_positions(arm: Arm, x: float, y: float, theta: float, branch: int) -> Array:
+class PointSolution(NamedTuple):
+    """The actuated coordinates ``qa`` (2,) [rad or m] that put the link-3 base at a point, the
+    ``branch`` (sign of det J) they lie on and their ``conditioning`` (see
+    :data:`CONDITIONING_THRESHOLD`)."""
+
+    qa: Array
+    branch: int
+    conditioning: float
+
+
+def solve_point(
+    arm: Arm, x: float, y: float, branch: int | None = None, where: str = "point"
+) -> PointSolution:
+    """The actuated pair's solution putting the link-3 base at (x, y) [m], checked.
+
+    The point must be within reach, a solution within the joint limits (a revolute joint's limits
+    compared modulo 2 pi, the returned angle being the turn within them), away from the arm's
+    kinematic singularities, and on ``branch`` (None: +1 if it is within the limits, else -1).
+    Each failure raises its error naming ``where``: a :class:`WorkspaceError` with the reason, an
+    :class:`ArmSingularityError`, an :class:`InvalidBranchError`.
+    """
+    if branch not in (None, 1, -1):
+        raise InvalidBranchError(branch)
+    point = np.array([x, y], dtype=float)
+    ik = solve_positions(arm, point[None])
+    if not ik.reachable[0]:
+        raise WorkspaceError(where, point, "beyond the reach of the actuated joints")
+    roots, conditioning, signs = ik.candidates[:, 0], ik.conditioning[:, 0], np.sign(ik.det[:, 0])
+    within = np.all(_joints_within_limits(arm, roots), axis=-1)
+    if not within.any():
+        raise WorkspaceError(where, point, _limit_reason(arm, roots[0]))
+    if conditioning[within].max() < CONDITIONING_THRESHOLD:
+        raise ArmSingularityError(where, point, float(conditioning.max()))
+    for chosen in (1, -1) if branch is None else (branch,):
+        usable = (signs == chosen) & within
+        if usable.any():
+            k = int(np.argmax(usable))
+            qa = roots[k].copy()
+            for j in range(2):
+                if arm.joint_types[j] == "R":
+                    qa[j] = preferred_turn(float(qa[j]), arm.lower_limits[j], arm.upper_limits[j])
+            return PointSolution(qa, chosen, float(conditioning[k]))
+    if branch is None:
+        raise WorkspaceError(where, point, "no branch of the actuated pair is within the limits")
+    raise WorkspaceError(
+        where, point, f"branch {branch:+d} is not available here; use the other branch"
+    )
+
+
+def _joints_within_limits(arm: Arm, qa: Array) -> NDArray[np.bool_]:
+    """Which actuated coordinates (..., 2) lie within their limits, revolute ones modulo 2 pi."""
+    lower, upper = arm.lower_limits[:2], arm.upper_limits[:2]
+    shifted = qa.copy()
+    for k in range(2):
+        if arm.joint_types[k] == "R" and np.isfinite(lower[k]):
+            shifted[..., k] = lower[k] + np.mod(qa[..., k] - lower[k], 2.0 * math.pi)
+    return np.asarray((shifted >= lower - 1e-12) & (shifted <= upper + 1e-12))
+
+
+def _limit_reason(arm: Arm, qa: Array) -> str:
+    """Which joint of the root qa (2,) is outside its limits, for the error message."""
+    outside = ~_joints_within_limits(arm, qa)
+    for k in range(2):
+        if outside[k]:
+            name, lo, hi = arm.joint_names[k], arm.lower_limits[k], arm.upper_limits[k]
+            return (
+                f"joint '{name}' would be at {qa[k]:.4g}, outside its limits [{lo:.4g}, {hi:.4g}]"
+            )
+    return "no solution of the actuated pair lies within the joint limits"
+
+
+def joint_positions(
+    arm: Arm, x: float, y: float, theta: float, branch: int | None = None, where: str = "point"
+) -> Array:
     """Joint coordinates (3,) putting the link-3 base at (x, y) [m] with link angle theta [rad].
 
-    ``branch`` is the sign of the actuated Jacobian's determinant. Raises ``ValueError`` if the
-    point is out of reach or no root has that sign.
+    ``branch`` is the sign of the actuated Jacobian's determinant (None: see
+    :func:`solve_point`, which checks the point and raises its errors naming ``where``); q3 is
+    wrapped into [-pi, pi).
     """
-    ik = solve_positions(arm, np.array([[x, y]]))
-    roots = [k for k in range(2) if np.sign(ik.det[k, 0]) == branch]
-    if not ik.reachable[0] or not roots:
-        raise ValueError(f"({x:g}, {y:g}) m cannot be reached on branch {branch:+d}")
-    qa = ik.candidates[roots[0], 0]
+    qa = solve_point(arm, x, y, branch, where).qa
     t1, t2, t3 = arm.twists
     q3 = (theta - arm.theta_zero - t1.omega * qa[0] - t2.omega * qa[1]) / t3.omega
-    return np.array([qa[0], qa[1], np.angle(np.exp(1j * q3))])
+    return np.array([qa[0], qa[1], wrap_angle(q3)])

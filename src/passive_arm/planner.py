@@ -15,31 +15,25 @@ import numpy as np
 from numpy.polynomial import Polynomial
 
 from passive_arm import kinematics, polynomial
+from passive_arm.angles import continuous_angles, preferred_turn
 from passive_arm.exceptions import (
     ArmSingularityError,
     CompensatorSignError,
+    InvalidBranchError,
     InvalidDurationError,
+    InvalidPairError,
     NonFiniteInputError,
     SingularityError,
     WorkspaceError,
 )
 from passive_arm.flat import LinkState, flat_outputs, gamma
 from passive_arm.model import Arm
-from passive_arm.trajectory import (
-    Plan,
-    RawMotion,
-    Reference,
-    continuous_angles,
-    preferred_turn,
-    select_branch,
-)
+from passive_arm.trajectory import Plan, RawMotion, Reference, raw_motion, select_branch
 
 DEFAULT_XI: tuple[float, float] = (-0.1, -0.1)
 DEFAULT_ETA: tuple[float, float] = (0.0, 0.0)
 GAMMA_THRESHOLD = 1e-3
 """Smallest |gamma| [m/s^2] a plan may reach: theta_dot and the torques grow like 1/gamma."""
-CONDITIONING_THRESHOLD = 1e-3
-"""Smallest |det J| / (|J_1| |J_2|) of the actuated Jacobian (sine of the angle between columns)."""
 
 _GRID_INTERVALS = 1024
 _GRID_REFINEMENTS = 4
@@ -67,23 +61,10 @@ def plan_motion(
     """
     xi_s, xi_g = _pair("xi", xi)
     eta_s, eta_g = _pair("eta", eta)
-    _check_finite("start state", start.as_array())
-    _check_finite("goal state", goal.as_array())
-    _check_finite("duration", np.array([duration]))
-    if duration <= 0.0:
-        raise InvalidDurationError(duration)
-    if branch not in (None, 1, -1):
-        raise ValueError(f"branch must be +1, -1 or None (automatic), got {branch}")
-
-    gamma_s = float(gamma(xi_s, start.thetad, arm.K))
-    gamma_g = float(gamma(xi_g, goal.thetad, arm.K))
-    if gamma_s == 0.0 or gamma_g == 0.0 or (gamma_s > 0.0) != (gamma_g > 0.0):
-        raise CompensatorSignError(gamma_s, gamma_g)
-    sign = 1.0 if gamma_s > 0.0 else -1.0
-
-    start_ik = _check_reachable(arm, "start", np.array([start.x, start.y]))
-    _check_reachable(arm, "goal", np.array([goal.x, goal.y]))
-    branch = _choose_branch(arm, start_ik, np.array([start.x, start.y]), branch)
+    _check_request(start, goal, duration, branch)
+    sign = _gamma_sign(arm, start, goal, xi_s, xi_g)
+    branch = kinematics.solve_point(arm, start.x, start.y, branch, "start").branch
+    kinematics.solve_point(arm, goal.x, goal.y, None, "goal")
 
     flags_s = flat_outputs(start.as_array(), xi_s, eta_s, arm.K, arm.gravity)
     flags_g = flat_outputs(goal.as_array(), xi_g, eta_g, arm.K, arm.gravity)
@@ -93,6 +74,7 @@ def plan_motion(
     if gamma_min < gamma_threshold:
         raise SingularityError(t_min, gamma_min, gamma_threshold)
 
+    reference = _reference(arm, coefficients, float(duration), sign, branch, start.theta)
     plan = Plan(
         arm=arm,
         start=start,
@@ -104,18 +86,36 @@ def plan_motion(
         sign=sign,
         branch=branch,
         min_gamma=(t_min, sign * gamma_min),
-        reference=None,
+        reference=reference,
     )
-    reference = _reference(plan)
-    plan = plan.with_reference(reference)
     _check_passive_limits(plan, reference.times)
     return plan
+
+
+def _check_request(start: LinkState, goal: LinkState, duration: float, branch: int | None) -> None:
+    """Finite states and duration, T > 0, and a branch that exists."""
+    _check_finite("start state", start.as_array())
+    _check_finite("goal state", goal.as_array())
+    _check_finite("duration", np.array([duration]))
+    if duration <= 0.0:
+        raise InvalidDurationError(duration)
+    if branch not in (None, 1, -1):
+        raise InvalidBranchError(branch)
+
+
+def _gamma_sign(arm: Arm, start: LinkState, goal: LinkState, xi_s: float, xi_g: float) -> float:
+    """The sign of gamma = xi - K thetad^2 (eq. (8)), which must be the same at both ends."""
+    gamma_s = float(gamma(xi_s, start.thetad, arm.K))
+    gamma_g = float(gamma(xi_g, goal.thetad, arm.K))
+    if gamma_s == 0.0 or gamma_g == 0.0 or (gamma_s > 0.0) != (gamma_g > 0.0):
+        raise CompensatorSignError(gamma_s, gamma_g)
+    return 1.0 if gamma_s > 0.0 else -1.0
 
 
 def _pair(name: str, values: Sequence[float]) -> tuple[float, float]:
     array = np.asarray(values, dtype=float).reshape(-1)
     if array.shape != (2,):
-        raise ValueError(f"{name} must be a pair (start, goal), got {list(array)}")
+        raise InvalidPairError(name, array.tolist())
     _check_finite(name, array)
     return float(array[0]), float(array[1])
 
@@ -123,57 +123,6 @@ def _pair(name: str, values: Sequence[float]) -> tuple[float, float]:
 def _check_finite(what: str, values: np.ndarray) -> None:
     if not np.all(np.isfinite(values)):
         raise NonFiniteInputError(what, values.tolist())
-
-
-def _check_reachable(arm: Arm, where: str, point: np.ndarray) -> kinematics.InverseKinematics:
-    """The actuated pair's solutions at ``point``, refused if none is usable."""
-    ik = kinematics.solve_positions(arm, point[None])
-    if not ik.reachable[0]:
-        raise WorkspaceError(where, point, "beyond the reach of the actuated joints")
-    within = _within_limits(arm, ik.candidates[:, 0])
-    if not within.any():
-        raise WorkspaceError(where, point, _limit_reason(arm, ik.candidates[0, 0]))
-    if ik.conditioning[within, 0].max() < CONDITIONING_THRESHOLD:
-        raise ArmSingularityError(where, point, float(ik.conditioning[:, 0].max()))
-    return ik
-
-
-def _within_limits(arm: Arm, qa: np.ndarray) -> np.ndarray:
-    """Which actuated coordinates (..., 2) lie within the limits, revolute ones modulo 2 pi."""
-    lower, upper = arm.lower_limits[:2], arm.upper_limits[:2]
-    shifted = qa.copy()
-    for k in range(2):
-        if arm.joint_types[k] == "R" and np.isfinite(lower[k]):
-            shifted[..., k] = lower[k] + np.mod(qa[..., k] - lower[k], 2.0 * math.pi)
-    return np.asarray(np.all((shifted >= lower - 1e-12) & (shifted <= upper + 1e-12), axis=-1))
-
-
-def _limit_reason(arm: Arm, qa: np.ndarray) -> str:
-    for k in range(2):
-        name, lo, hi = arm.joint_names[k], arm.lower_limits[k], arm.upper_limits[k]
-        if not lo - 1e-12 <= qa[k] <= hi + 1e-12:
-            return (
-                f"joint '{name}' would be at {qa[k]:.4g}, outside its limits [{lo:.4g}, {hi:.4g}]"
-            )
-    return "no solution of the actuated pair lies within the joint limits"
-
-
-def _choose_branch(
-    arm: Arm, ik: kinematics.InverseKinematics, point: np.ndarray, branch: int | None
-) -> int:
-    """The branch (sign of det J_a) at the start: the given one if usable, else +1, else -1."""
-    signs = np.sign(ik.det[:, 0])
-    within = _within_limits(arm, ik.candidates[:, 0])
-    if branch is not None:
-        if not np.any((signs == branch) & within):
-            raise WorkspaceError(
-                "start", point, f"branch {branch:+d} is not available here; use the other branch"
-            )
-        return branch
-    for preferred in (1, -1):
-        if np.any((signs == preferred) & within):
-            return preferred
-    raise WorkspaceError("start", point, "no branch of the actuated pair is within the limits")
 
 
 def _minimum_gamma(
@@ -194,17 +143,29 @@ def _minimum_gamma(
     return float(lam[k] * duration), float(np.sqrt(max(values[k], 0.0)))
 
 
-def _reference(plan: Plan) -> Reference:
-    """A grid fine enough that no continuous angle moves by more than pi/8 between neighbours.
+def _reference(
+    arm: Arm,
+    coefficients: np.ndarray,
+    duration: float,
+    sign: float,
+    branch: int,
+    theta_start: float,
+) -> Reference:
+    """A grid fine enough that no continuous angle moves by more than pi/8 between neighbours,
+    for the CP polynomials ``coefficients`` over ``duration`` with gamma of ``sign``.
 
     It fixes the winding of theta and of the revolute joints at any time, and is where the
     workspace, the joint limits and the arm's singularities are checked.
     """
-    arm = plan.arm
-    t = np.linspace(0.0, plan.duration, _GRID_INTERVALS + 1)
+
+    def checked(t: np.ndarray) -> tuple[RawMotion, np.ndarray, np.ndarray]:
+        raw = raw_motion(arm, coefficients, duration, sign, t)
+        return raw, *_checked_motion(raw, branch, t)
+
+    t = np.linspace(0.0, duration, _GRID_INTERVALS + 1)
     revolute = [True] + [arm.joint_types[k] == "R" for k in range(2)]
     for _ in range(_GRID_REFINEMENTS):
-        raw, qa, points = _checked_motion(plan, t)
+        raw, qa, points = checked(t)
         pd = np.column_stack([raw.link.xd, raw.link.yd])
         qda, _ = kinematics.actuated_rates(arm, qa, pd, raw.link.base_acceleration)
         rates = np.abs(np.column_stack([raw.link.thetad, qda]))[:, revolute].max(axis=1)
@@ -220,8 +181,8 @@ def _reference(plan: Plan) -> Reference:
             + [t[-1:]]
         )
     else:
-        raw, qa, points = _checked_motion(plan, t)
-    theta = continuous_angles(raw.link.theta, plan.start.theta)
+        raw, qa, points = checked(t)
+    theta = continuous_angles(raw.link.theta, theta_start)
     qa = qa.copy()
     for k in range(2):
         if arm.joint_types[k] == "R":
@@ -239,9 +200,9 @@ def _reference(plan: Plan) -> Reference:
     return Reference(times=t, theta=theta, qa=qa)
 
 
-def _checked_motion(plan: Plan, t: np.ndarray) -> tuple[RawMotion, np.ndarray, np.ndarray]:
-    """Motion on a grid, refused where the base is out of reach or the arm is singular."""
-    raw = plan.raw_motion(t)
+def _checked_motion(raw: RawMotion, branch: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The roots (N, 2) on ``branch`` of a motion on the grid t and its base positions (N, 2),
+    refused where the base is out of reach or the arm is singular."""
     points = np.column_stack([raw.link.x, raw.link.y])
     bad = ~raw.ik.reachable
     if bad.any():
@@ -249,12 +210,12 @@ def _checked_motion(plan: Plan, t: np.ndarray) -> tuple[RawMotion, np.ndarray, n
         raise WorkspaceError(
             f"at t = {t[k]:.4g} s", points[k], "beyond the reach of the actuated joints"
         )
-    qa, conditioning = select_branch(raw.ik, plan.branch)
-    bad = conditioning < CONDITIONING_THRESHOLD
+    qa, conditioning = select_branch(raw.ik, branch)
+    bad = conditioning < kinematics.CONDITIONING_THRESHOLD
     if bad.any():
         k = int(np.argmax(bad))
         raise ArmSingularityError(f"at t = {t[k]:.4g} s", points[k], float(conditioning[k]))
-    return raw, qa, points
+    return qa, points
 
 
 def _check_passive_limits(plan: Plan, grid: np.ndarray) -> None:
