@@ -118,3 +118,15 @@ def test_bad_construction_and_order(plan) -> None:  # type: ignore[no-untyped-de
         controller.update(0.0, q, qd)
     with pytest.raises(InitialStateError, match="must have the plan's sign"):
         make_controller(plan, "flat", xi0=0.5).reset(q, qd)
+
+
+def test_the_paper_case_ends_alike_on_both_engines(rrr, plan) -> None:  # type: ignore[no-untyped-def]
+    pytest.importorskip("mujoco")
+    errors = [
+        track(plan, TRACKING_START, control_period=1e-3, plant=make_plant(rrr, engine=e)).error_at(
+            plan.duration
+        )
+        for e in ("pinocchio", "mujoco")
+    ]
+    assert errors[0] < 2e-3  # the 1 kHz sampling error, first order in the period
+    assert abs(errors[0] - errors[1]) < 1e-9
