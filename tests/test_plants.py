@@ -14,7 +14,6 @@ from passive_arm import (
     TorqueLimits,
     make_plant,
 )
-from passive_arm.robustness import perturbed_arm
 
 
 def _states(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -77,7 +76,7 @@ def test_torque_limits_clip_and_noise_restarts_with_its_seed(rrr) -> None:  # ty
 
 def test_make_plant_composes_the_options(rrr) -> None:  # type: ignore[no-untyped-def]
     plant = make_plant(rrr, mass_scale=1.1, K_scale=1.05, passive_friction=0.01)
-    heavy = perturbed_arm(rrr, 1.1, 1.05)
+    heavy = rrr.perturbed(1.1, 1.05)
     assert pytest.approx(heavy.K) == plant.arm.K and plant.arm.m3 == pytest.approx(heavy.m3)
     assert plant.measurement_noise() is None
     assert make_plant(rrr, noise=(0.0, 0.0)).measurement_noise() is None

@@ -91,16 +91,7 @@ def simulate_batch(
     per_sample = max(1, round(control_period / dt))
     period = per_sample * dt
     samples = round(t_end / period)
-    if plant is None:
-        scales, k_scales, friction = (
-            np.broadcast_to(np.asarray(v, float), (runs,))
-            for v in (mass_scale, K_scale, passive_friction)
-        )
-        plant = PinocchioPlant(plan.arm, scales, k_scales, friction, threads=threads)
-    if plant.measurement_noise() is not None:
-        raise InvalidPlantError(
-            "the batch has no measurement noise; run noisy plants one by one with track()"
-        )
+    plant = _batch_plant(plan, runs, plant, (mass_scale, K_scale, passive_friction), threads)
     gains = Gains.from_poles([float(p) for p in np.ravel(poles)])
     loop = _BatchLoop(plan, gains, threads, runs, guard)
 
@@ -127,6 +118,27 @@ def simulate_batch(
         eta = np.where(tracking, eta_next, eta)
     t = np.arange(errors.shape[0], dtype=np.float64) * period
     return BatchResult(t, errors, q, qd, ~np.isnan(singular_time), singular_time)
+
+
+def _batch_plant(
+    plan: Plan,
+    runs: int,
+    plant: Plant | None,
+    errors: tuple[ArrayLike, ArrayLike, ArrayLike],
+    threads: int | None,
+) -> Plant:
+    """The given plant, or Pinocchio's with the per-run (mass, K, friction) errors; refused with
+    measurement noise, which the batch does not draw."""
+    if plant is None:
+        scales, k_scales, friction = (
+            np.broadcast_to(np.asarray(v, float), (runs,)) for v in errors
+        )
+        plant = PinocchioPlant(plan.arm, scales, k_scales, friction, threads=threads)
+    if plant.measurement_noise() is not None:
+        raise InvalidPlantError(
+            "the batch has no measurement noise; run noisy plants one by one with track()"
+        )
+    return plant
 
 
 class BatchControl(NamedTuple):

@@ -365,3 +365,15 @@ class UnknownChoiceError(PassiveArmError, ValueError):
         self.value = value
         self.choices = tuple(choices)
         super().__init__(f"unknown {what} '{value}'; choose {' or '.join(map(repr, self.choices))}")
+
+
+class MissingExtraError(PassiveArmError, ImportError):
+    """An optional part of passive-arm whose package is not installed."""
+
+    def __init__(self, feature: str, package: str, extra: str) -> None:
+        self.feature = feature
+        self.package = package
+        self.extra = extra
+        super().__init__(
+            f'{feature} needs {package}, which is not installed: pip install "passive-arm[{extra}]"'
+        )

@@ -334,6 +334,7 @@ def _build_arm(
             "of mass must be off its joint axis"
         )
     com_dir = plane.vector_to_plane(placement.rotation @ lever_perp)
+    # the one place an Arm is made: a keyword per field (62 lines in all, 21 of them this call)
     return Arm(
         name=name,
         urdf_path=path,

@@ -9,6 +9,7 @@ passive joint, measurement noise or torque limits.
 from __future__ import annotations
 
 import functools
+import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
@@ -23,11 +24,6 @@ from passive_arm.model import Arm
 from passive_arm.plants import Engine, Plant
 from passive_arm.tracking import track
 from passive_arm.trajectory import Plan
-
-
-def perturbed_arm(arm: Arm, mass_scale: float = 1.0, K_scale: float = 1.0) -> Arm:
-    """``arm`` with scaled masses and K: see :meth:`~passive_arm.model.Arm.perturbed`."""
-    return arm.perturbed(mass_scale, K_scale)
 
 
 @dataclass(frozen=True)
@@ -158,3 +154,137 @@ def run_robustness(
                 )
             )
     return tuple(rows)
+
+
+@dataclass(frozen=True)
+class MonteCarloRun:
+    """One random plant of a Monte Carlo study and what tracking did on it."""
+
+    run: int
+    mass_scale: float
+    K_scale: float
+    friction: float
+    final_error: float
+    max_error: float
+    stopped: bool
+    first_event: str
+    first_event_time: float
+
+    def succeeded(self, tolerance: float) -> bool:
+        """Within ``tolerance`` [m] of the goal CP at T, without a stop."""
+        return not self.stopped and self.final_error <= tolerance
+
+
+@dataclass(frozen=True)
+class MonteCarloResult:
+    """A Monte Carlo study of one controller: its runs and the success rate within
+    ``tolerance`` [m] at T, with a Wilson 95 % confidence interval."""
+
+    controller: str
+    tolerance: float
+    runs: tuple[MonteCarloRun, ...]
+
+    @property
+    def successes(self) -> int:
+        return sum(r.succeeded(self.tolerance) for r in self.runs)
+
+    @property
+    def rate(self) -> float:
+        return self.successes / len(self.runs)
+
+    @property
+    def interval(self) -> tuple[float, float]:
+        """Wilson score interval of the success rate at 95 % confidence."""
+        return wilson_interval(self.successes, len(self.runs))
+
+    def summary(self) -> str:
+        low, high = self.interval
+        return (
+            f"{self.controller}: {self.successes}/{len(self.runs)} runs within "
+            f"{100 * self.tolerance:g} cm of the goal CP at T without a stop "
+            f"({100 * self.rate:.1f} %, 95 % interval {100 * low:.1f} to {100 * high:.1f} %)"
+        )
+
+
+def wilson_interval(successes: int, trials: int, z: float = 1.959964) -> tuple[float, float]:
+    """Wilson score interval for a binomial proportion (z = 1.96: 95 %)."""
+    if trials <= 0:
+        raise UnknownChoiceError("number of runs (a positive count)", trials, ("1, 2, ...",))
+    p = successes / trials
+    denominator = 1.0 + z * z / trials
+    centre = (p + z * z / (2 * trials)) / denominator
+    half = z * math.sqrt(p * (1 - p) / trials + z * z / (4 * trials * trials)) / denominator
+    low = 0.0 if successes == 0 else max(0.0, centre - half)  # exact at the ends
+    high = 1.0 if successes == trials else min(1.0, centre + half)
+    return low, high
+
+
+def random_plant_errors(
+    seed: int, runs: int, mass_error: float = 0.1, K_error: float = 0.05, friction_max: float = 0.01
+) -> list[tuple[float, float, float, int]]:
+    """(mass scale, K scale, friction [N m s/rad], noise seed) per run, uniform in
+    [1 - mass_error, 1 + mass_error], [1 - K_error, 1 + K_error] and [0, friction_max]; run i
+    has its own generator (spawned from ``seed``), so it does not depend on how many runs there
+    are or where they run."""
+    out = []
+    for child in np.random.SeedSequence(seed).spawn(runs):
+        rng = np.random.default_rng(child)
+        mass = rng.uniform(1.0 - mass_error, 1.0 + mass_error)
+        k = rng.uniform(1.0 - K_error, 1.0 + K_error)
+        friction = rng.uniform(0.0, friction_max)
+        out.append((float(mass), float(k), float(friction), int(rng.integers(2**31))))
+    return out
+
+
+def monte_carlo(
+    plan: Plan,
+    initial: LinkState,
+    controller: str = "flat",
+    runs: int = 100,
+    seed: int = 0,
+    mass_error: float = 0.1,
+    K_error: float = 0.05,
+    friction_max: float = 0.01,
+    noise: tuple[float, float] | None = (1e-5, 1e-4),
+    tolerance: float = 0.01,
+    control_period: float = 1e-3,
+    dt: float = 1e-3,
+    progress: Callable[[float], None] | None = None,
+) -> MonteCarloResult:
+    """Track ``plan`` from ``initial`` on ``runs`` random plants (see
+    :func:`random_plant_errors`) with measurement ``noise``, sampled at ``control_period`` [s].
+
+    A run succeeds when it ends within ``tolerance`` [m] of the goal CP at T without a stop.
+    """
+    if not (isinstance(runs, int) and runs > 0):
+        raise UnknownChoiceError("number of runs (a positive count)", runs, ("1, 2, ...",))
+    rows = []
+    for k, (mass, K_scale, friction, noise_seed) in enumerate(
+        random_plant_errors(seed, runs, mass_error, K_error, friction_max)
+    ):
+        plant = plants.make_plant(
+            plan.arm, mass_scale=mass, K_scale=K_scale, passive_friction=friction, noise=noise,
+            seed=noise_seed,
+        )  # fmt: skip
+        result = track(
+            plan, initial, controller=controller, control_period=control_period, dt=dt,
+            plant=plant,
+        )  # fmt: skip
+        norm = np.linalg.norm(result.cp_error, axis=1)
+        stops = [e for e in result.events if e.kind in (EventKind.SINGULARITY, EventKind.DIVERGED)]
+        first = stops[0] if stops else None
+        run = MonteCarloRun(
+            run=k,
+            mass_scale=mass,
+            K_scale=K_scale,
+            friction=friction,
+            final_error=result.error_at(plan.duration),
+            max_error=float(norm.max()),
+            stopped=first is not None,
+            first_event="none" if first is None else str(first.kind),
+            first_event_time=math.nan if first is None else first.time,
+        )
+        rows.append(run)
+        if progress is not None:
+            progress((k + 1) / runs)
+    return MonteCarloResult(controller, tolerance, tuple(rows))

@@ -17,7 +17,7 @@ import pinocchio as pin
 from passive_arm import kinematics
 from passive_arm.baselines.motion import BaselineMotion, LinkTrajectory
 from passive_arm.dynamics import inverse_dynamics
-from passive_arm.exceptions import BaselineTaskError
+from passive_arm.exceptions import BaselineTaskError, MissingExtraError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
 from passive_arm.trajectory import JointMotion
@@ -27,10 +27,7 @@ def _crocoddyl() -> Any:
     try:
         import crocoddyl
     except ImportError as error:
-        raise ImportError(
-            f"the Crocoddyl baseline needs crocoddyl ({error}); "
-            "pip install 'passive-arm[crocoddyl]'"
-        ) from None
+        raise MissingExtraError("the Crocoddyl baseline", "crocoddyl", "crocoddyl") from error
     return crocoddyl
 
 

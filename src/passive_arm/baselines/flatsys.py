@@ -17,6 +17,7 @@ import numpy as np
 
 from passive_arm.angles import continuous_angles
 from passive_arm.baselines.motion import BaselineMotion, LinkTrajectory, to_joints
+from passive_arm.exceptions import MissingExtraError
 from passive_arm.flat import LinkState, flat_outputs, fourth_derivative, gamma, link_from_flat
 from passive_arm.model import Arm
 
@@ -25,10 +26,7 @@ def _control() -> Any:
     try:
         import control.flatsys
     except ImportError as error:
-        raise ImportError(
-            f"the flatsys baseline needs python-control ({error}); "
-            "pip install 'passive-arm[baselines]'"
-        ) from None
+        raise MissingExtraError("the flatsys baseline", "python-control", "baselines") from error
     return control.flatsys
 
 

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from passive_arm.exceptions import InvalidPlantError
+from passive_arm.exceptions import InvalidPlantError, MissingExtraError
 from passive_arm.model import Arm
 from passive_arm.plants.base import Array, Plant
 from passive_arm.plants.mjcf import mjcf
@@ -24,9 +24,7 @@ from passive_arm.plants.mjcf import mjcf
 try:
     import mujoco
 except ImportError as error:  # pragma: no cover - depends on the environment
-    raise ImportError(
-        'MuJoCoPlant needs MuJoCo: pip install "passive-arm[mujoco]" (or pip install mujoco)'
-    ) from error
+    raise MissingExtraError("the MuJoCo plant", "mujoco", "mujoco") from error
 
 
 class MuJoCoPlant(Plant):

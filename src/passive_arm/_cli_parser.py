@@ -1,0 +1,322 @@
+"""The ``passive-arm`` command's arguments: one parser, one function per command or group."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import NoReturn
+
+from passive_arm.controllers import CONTROLLERS
+from passive_arm.plants import ENGINES
+from passive_arm.robots import BUNDLED_ROBOTS
+from passive_arm.tasks import REST_TO_REST
+
+EXIT_USAGE = 2
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr and exit status 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see --help)\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = Parser(
+        prog="passive-arm",
+        description=(
+            "Plan motions of planar arms with a passive last joint (De Luca and Oriolo, 2000)."
+        ),
+    )
+    commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
+
+    for add in (_add_plan, _add_track, _add_robustness, _add_ur5, _add_demo):
+        add(commands)
+    return parser
+
+
+def _add_plan(commands: argparse._SubParsersAction[Parser]) -> None:
+    plan = commands.add_parser("plan", help="plan a state-to-state motion and export it as CSV")
+    add_plan_arguments(plan)
+    plan.add_argument(
+        "--samples",
+        type=int,
+        default=1001,
+        metavar="N",
+        help="number of samples in [0, T] (default: 1001)",
+    )
+    plan.add_argument("--out", type=Path, metavar="FILE.csv", help="write the samples as CSV")
+    plan.add_argument(
+        "--html", type=Path, metavar="FILE.html", help="write the animated 3D scene (offline)"
+    )
+
+
+def _add_track(commands: argparse._SubParsersAction[Parser]) -> None:
+    track = commands.add_parser(
+        "track", help="simulate the closed-loop tracking of a plan (Section 5 of the paper)"
+    )
+    add_plan_arguments(track)
+    track.add_argument(
+        "--initial",
+        nargs=3,
+        type=float,
+        metavar=("X", "Y", "THETA_DEG"),
+        help="start of the arm, at rest (default: the plan's start; with no plan arguments, "
+        "the paper's tracking case 0.5 0.9 15)",
+    )
+    track.add_argument("--initial-xi", type=float, metavar="XI0", help="default: XI_S")
+    track.add_argument("--initial-eta", type=float, default=0.0, metavar="ETA0")
+    track.add_argument(
+        "--poles", type=float, default=-2.0, metavar="P", help="one pole for all [1/s] (-2)"
+    )
+    track.add_argument("--dt", type=float, default=1e-3, help="integration step [s] (1e-3)")
+    track.add_argument(
+        "--control-period",
+        type=float,
+        metavar="P",
+        help="sampled-data controller period [s] (default: continuous)",
+    )
+    track.add_argument("--integrator", choices=("rk4", "rk45"), default="rk4")
+    track.add_argument(
+        "--controller",
+        choices=tuple(CONTROLLERS),
+        default="flat",
+        help="tracking controller (default: flat, the paper's; others need --control-period, "
+        "default 1 ms for them)",
+    )
+    add_plant_arguments(track)
+    track.add_argument("--t-end", type=float, metavar="T_END", help="end time [s] (default: T)")
+    track.add_argument("--out", type=Path, metavar="FILE.csv", help="write the run as CSV")
+    track.add_argument(
+        "--html", type=Path, metavar="FILE.html", help="write the animated 3D scene (offline)"
+    )
+
+
+def _add_robustness(commands: argparse._SubParsersAction[Parser]) -> None:
+    robustness = commands.add_parser(
+        "robustness",
+        help="track the paper's plan on plants that differ from the model; print a table",
+    )
+    robustness.add_argument("--dt", type=float, default=1e-3, help="integration step [s]")
+    robustness.add_argument(
+        "--control-period",
+        type=float,
+        default=1e-3,
+        metavar="P",
+        help="sampled-data period [s] (default: 1e-3)",
+    )
+    robustness.add_argument(
+        "--controllers",
+        nargs="+",
+        choices=tuple(CONTROLLERS),
+        default=list(CONTROLLERS),
+        metavar="KIND",
+        help=f"controllers side by side (default: all: {' '.join(CONTROLLERS)})",
+    )
+    robustness.add_argument(
+        "--engine", choices=ENGINES, default="pinocchio", help="the plants' rigid-body engine"
+    )
+
+
+def _add_ur5(commands: argparse._SubParsersAction[Parser]) -> None:
+    ur5 = commands.add_parser(
+        "ur5",
+        help="the UR5 of example-robot-data with a passive wrist_1: plans with/without gravity",
+    )
+    ur5.add_argument(
+        "--out",
+        type=Path,
+        default=Path("passive-arm-ur5"),
+        metavar="DIR",
+        help="output folder (default: ./passive-arm-ur5)",
+    )
+
+
+def _add_demo(commands: argparse._SubParsersAction[Parser]) -> None:
+    demo = commands.add_parser("demo", help="the paper's two planning examples on the 3R arm")
+    demo.add_argument(
+        "--out",
+        type=Path,
+        default=Path("passive-arm-demo"),
+        metavar="DIR",
+        help="output folder for CSVs and figures (default: ./passive-arm-demo)",
+    )
+
+
+PLAN_OPTIONS = (
+    "--robot", "--urdf", "--actuated", "--passive", "--lock", "--gravity", "--start",
+    "--start-velocity", "--goal", "--goal-velocity", "--duration", "--xi", "--eta", "--branch",
+    "--optimize", "--margin", "--torque-limit", "--velocity-limit", "--keep-path",
+)  # fmt: skip
+
+
+def add_plan_arguments(parser: argparse.ArgumentParser) -> None:
+    """The arguments that make a plan: the arm, the two states, the timing and the compensator."""
+    for add in (_add_arm_arguments, _add_state_arguments, _add_compensator_arguments):
+        add(parser)
+    _add_limit_arguments(parser)
+
+
+def _add_arm_arguments(parser: argparse.ArgumentParser) -> None:
+    robot = parser.add_mutually_exclusive_group()
+    robot.add_argument("--robot", choices=BUNDLED_ROBOTS, help="bundled arm (default: rrr)")
+    robot.add_argument("--urdf", type=Path, metavar="PATH", help="your own URDF file")
+    parser.add_argument(
+        "--actuated",
+        nargs=2,
+        metavar=("J1", "J2"),
+        help="the two actuated joints (default: the two movable joints before the passive one)",
+    )
+    parser.add_argument(
+        "--passive", metavar="J3", help='the passive joint (default: the one with effort="0")'
+    )
+    parser.add_argument(
+        "--lock",
+        action="append",
+        type=lock_value,
+        default=[],
+        metavar="NAME=VALUE",
+        help="lock another joint at VALUE [rad or m] (repeatable; default: 0)",
+    )
+    parser.add_argument(
+        "--gravity",
+        choices=("on", "off"),
+        default="on",
+        help="'off' models a horizontally mounted arm (default: the URDF's gravity)",
+    )
+
+
+def _add_state_arguments(parser: argparse.ArgumentParser) -> None:
+    for end, state in (("start", REST_TO_REST.start), ("goal", REST_TO_REST.goal)):
+        position = [state.x, state.y, round(math.degrees(state.theta), 9)]
+        parser.add_argument(
+            f"--{end}",
+            nargs=3,
+            type=float,
+            metavar=("X", "Y", "THETA_DEG"),
+            default=position,
+            help=f"{end} of the link-3 base [m] and link angle [deg] (default: the paper's "
+            f"{' '.join(f'{v:g}' for v in position)})",
+        )
+        parser.add_argument(
+            f"--{end}-velocity",
+            nargs=3,
+            type=float,
+            metavar=("XD", "YD", "THETAD_DEG_S"),
+            default=[0.0, 0.0, 0.0],
+            help=f"{end} velocity [m/s, m/s, deg/s] (default: rest)",
+        )
+
+
+def _add_compensator_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--duration",
+        type=float,
+        default=REST_TO_REST.duration,
+        metavar="T",
+        help="duration T [s] (default: 10)",
+    )
+    for name, values, unit in (
+        ("xi", REST_TO_REST.xi, "m/s^2"),
+        ("eta", REST_TO_REST.eta, "m/s^3"),
+    ):
+        parser.add_argument(
+            f"--{name}",
+            nargs=2,
+            type=float,
+            default=list(values),
+            metavar=(f"{name.upper()}_S", f"{name.upper()}_G"),
+            help=f"compensator {name} at start and goal [{unit}] (default: "
+            f"{' '.join(f'{v:g}' for v in values)})",
+        )
+    parser.add_argument(
+        "--branch",
+        choices=("auto", "+1", "-1"),
+        default="auto",
+        help="inverse-kinematics branch: sign of the actuated Jacobian determinant",
+    )
+
+
+def _add_limit_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--optimize",
+        choices=("margin", "torque"),
+        help="choose xi and eta (starting from --xi, --eta): 'margin' maximizes min |gamma|, "
+        "'torque' minimizes the peak torque keeping |gamma| >= --margin",
+    )
+    parser.add_argument(
+        "--torque-limit",
+        nargs=2,
+        type=float,
+        metavar=("TAU1", "TAU2"),
+        help="choose the shortest duration whose actuated torques stay within these [N m or N]",
+    )
+    parser.add_argument(
+        "--velocity-limit",
+        type=float,
+        metavar="QD",
+        help="choose the shortest duration whose joint speeds stay within this [rad/s or m/s]",
+    )
+    parser.add_argument(
+        "--keep-path",
+        action="store_true",
+        help="with limits: re-time the CP path planned in --duration instead of re-planning "
+        "(exact without gravity; xi and eta scale with the timing)",
+    )
+    parser.add_argument(
+        "--margin",
+        type=float,
+        default=0.05,
+        help="smallest |gamma| [m/s^2] allowed with --optimize torque (default: 0.05)",
+    )
+
+
+def add_plant_arguments(parser: argparse.ArgumentParser) -> None:
+    """The simulated plant: its engine and how it differs from the controller's model."""
+    parser.add_argument(
+        "--engine",
+        choices=ENGINES,
+        default="pinocchio",
+        help="the simulated plant's rigid-body engine (mujoco needs the mujoco extra)",
+    )
+    parser.add_argument(
+        "--plant-mass-scale",
+        type=float,
+        default=1.0,
+        metavar="S",
+        help="the plant's masses and inertias are S times the model's (default: 1)",
+    )
+    parser.add_argument(
+        "--plant-K-scale",
+        type=float,
+        default=1.0,
+        metavar="S",
+        help="the plant's passive link has S times the model's K (default: 1)",
+    )
+    parser.add_argument(
+        "--plant-friction",
+        type=float,
+        default=0.0,
+        metavar="B",
+        help="viscous friction on the plant's passive joint [N m s/rad] (default: 0)",
+    )
+    parser.add_argument(
+        "--noise",
+        nargs=2,
+        type=float,
+        metavar=("SQ", "SQD"),
+        help="Gaussian measurement noise: standard deviations on positions [rad or m] and "
+        "velocities [rad/s or m/s]",
+    )
+
+
+def lock_value(text: str) -> tuple[str, float]:
+    name, sep, value = text.partition("=")
+    try:
+        number = float(value)
+    except ValueError:
+        number = math.nan
+    if not sep or not name or not math.isfinite(number):
+        raise argparse.ArgumentTypeError(f"expected NAME=VALUE with a finite number, got '{text}'")
+    return name, number
