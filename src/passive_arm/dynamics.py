@@ -1,4 +1,5 @@
-"""Rigid-body dynamics of the arm through Pinocchio: inverse dynamics over whole trajectories.
+"""Rigid-body dynamics of the arm through Pinocchio: inverse dynamics over whole trajectories,
+forward dynamics and its linearization.
 
 RNEA is called through Pinocchio's batched C++ entry point ``rneaInParallel``, so that a
 trajectory of N samples costs one Python call.
@@ -7,6 +8,7 @@ trajectory of N samples costs one Python call.
 from __future__ import annotations
 
 import os
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -59,3 +61,37 @@ def forward_dynamics(arm: Arm, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> A
             np.asarray(tau, dtype=float),
         )
     ).copy()
+
+
+class LinearModel(NamedTuple):
+    """The joint dynamics linearized in the state x = (q, qd) and the actuated torques (tau1,
+    tau2): dx/dt = A dx + B dtau at each of N samples; ``A`` (N, 6, 6), ``B`` (N, 6, 2)."""
+
+    A: Array
+    B: Array
+
+
+def linearized_dynamics(arm: Arm, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> LinearModel:
+    """A and B of the joint dynamics at N samples (N, 3) of (q, qd, tau) (docs/derivations.md, D10).
+
+    One ``computeABADerivatives`` per sample: A = [[0, I], [dqdd/dq, dqdd/dqd]] and
+    B = [[0], [M^-1[:, :2]]], the passive joint taking no torque (D2). M^-1 is symmetrized from
+    its upper triangle, the part Pinocchio is sure to fill.
+    """
+    config = arm.configuration(np.atleast_2d(np.asarray(q, dtype=float)))
+    velocity = np.atleast_2d(np.asarray(qd, dtype=float))
+    torque = np.atleast_2d(np.asarray(tau, dtype=float))
+    model, data = arm.model, arm.model.createData()
+    n = config.shape[0]
+    A = np.zeros((n, 6, 6))
+    A[:, :3, 3:] = np.eye(3)
+    minv = np.empty((n, 3, 3))
+    for k in range(n):
+        dq, dv, minv[k] = pin.computeABADerivatives(model, data, config[k], velocity[k], torque[k])
+        A[k, 3:, :3] = dq
+        A[k, 3:, 3:] = dv
+    upper = np.triu_indices(3, 1)
+    minv[:, upper[1], upper[0]] = minv[:, upper[0], upper[1]]
+    B = np.zeros((n, 6, 2))
+    B[:, 3:, :] = minv[:, :, :2]
+    return LinearModel(A, B)

@@ -281,3 +281,31 @@ class UnknownChoiceError(PassiveArmError, ValueError):
         self.value = value
         self.choices = tuple(choices)
         super().__init__(f"unknown {what} '{value}'; choose {' or '.join(map(repr, self.choices))}")
+
+
+class InvalidWeightsError(PassiveArmError, ValueError):
+    """An LQR weight that is not of the right shape, finite, symmetric and (semi-)definite."""
+
+    def __init__(self, name: str, value: object, requirement: str, found: str) -> None:
+        self.name = name
+        self.value = value
+        self.requirement = requirement
+        self.found = found
+        super().__init__(
+            f"the weight {name} must be {requirement}, got {found}; give diagonal weights "
+            "(position_weight, velocity_weight >= 0, torque_weight > 0) or Q (6, 6) positive "
+            "semi-definite and R (2, 2) positive definite"
+        )
+
+
+class PlanTooShortError(PassiveArmError, ValueError):
+    """A plan that lasts fewer control periods than a sampled-data controller needs."""
+
+    def __init__(self, duration: float, period: float, minimum: int) -> None:
+        self.duration = duration
+        self.period = period
+        self.minimum = minimum
+        super().__init__(
+            f"the plan lasts {duration:g} s, fewer than {minimum} control periods of {period:g} s; "
+            f"use a period of at most {duration / minimum:g} s or plan a longer motion"
+        )

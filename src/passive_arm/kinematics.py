@@ -25,6 +25,7 @@ from passive_arm.model import Arm, Twist2
 Array = NDArray[np.float64]
 
 _J = np.array([[0.0, -1.0], [1.0, 0.0]])
+_TURN = 2.0 * math.pi
 
 
 def _centre(twist: Twist2) -> Array:
@@ -315,3 +316,12 @@ def joint_positions(arm: Arm, x: float, y: float, theta: float, branch: int) -> 
     t1, t2, t3 = arm.twists
     q3 = (theta - arm.theta_zero - t1.omega * qa[0] - t2.omega * qa[1]) / t3.omega
     return np.array([qa[0], qa[1], np.angle(np.exp(1j * q3))])
+
+
+def wrap_angle(angle: Real) -> Real:
+    """An angle [rad] wrapped to [-pi, pi), floats or arrays alike: the difference of two
+    revolute joint positions taken the short way round."""
+    if isinstance(angle, float):
+        return angle - _TURN * math.floor((angle + math.pi) / _TURN)
+    wrapped: Real = angle - _TURN * np.floor((angle + math.pi) / _TURN)
+    return wrapped

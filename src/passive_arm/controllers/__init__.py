@@ -24,10 +24,14 @@ from passive_arm.controllers.flat import (
     FlatTrackingController,
     Gains,
 )
+from passive_arm.controllers.tvlqr import LQRWeights, TVLQRController
 from passive_arm.exceptions import InvalidControllerOptionError, UnknownControllerError
 from passive_arm.trajectory import Plan
 
-CONTROLLERS: dict[str, type[Controller]] = {FlatController.kind: FlatController}
+CONTROLLERS: dict[str, type[Controller]] = {
+    FlatController.kind: FlatController,
+    TVLQRController.kind: TVLQRController,
+}
 """The controller classes by kind."""
 
 
@@ -37,7 +41,9 @@ def make_controller(
     """A controller of ``kind`` tracking ``plan``, stepped every ``period`` [s].
 
     ``options`` go to the controller's class (for ``"flat"``: poles or gains, xi0, eta0, guard,
-    compensator_integrator; see :class:`~passive_arm.controllers.flat.FlatController`).
+    compensator_integrator, see :class:`~passive_arm.controllers.flat.FlatController`; for
+    ``"tvlqr"``: position_weight, velocity_weight, torque_weight, final_weight, Q, R, see
+    :class:`~passive_arm.controllers.tvlqr.TVLQRController`).
     """
     if kind not in CONTROLLERS:
         raise UnknownControllerError(kind, tuple(CONTROLLERS))
@@ -61,6 +67,8 @@ __all__ = [
     "FlatTrackingController",
     "Gains",
     "Guard",
+    "LQRWeights",
+    "TVLQRController",
     "compensator_step",
     "make_controller",
     "measured_joints",

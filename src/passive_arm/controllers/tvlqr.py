@@ -1,0 +1,230 @@
+"""Time-varying LQR on the joint state along a plan.
+
+The joint dynamics are linearized along the planned (q, qd, tau) at every control period,
+discretized for the zero-order hold of the torques (docs/derivations.md, D10), and a backward
+discrete Riccati recursion gives one gain per period: tau = tau_plan(t_k) - K_k (x - x_plan(t_k)),
+x = (q, qd). Unlike the flat controller of Section 5 it never divides by gamma, so it has no
+singularity to stop at; but it stabilizes the plan only where the linearization holds.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from passive_arm.controllers.base import Controller, measured_joints
+from passive_arm.dynamics import LinearModel, linearized_dynamics
+from passive_arm.events import EventKind, Mode
+from passive_arm.exceptions import (
+    ControllerStateError,
+    InvalidWeightsError,
+    NonFiniteInputError,
+    PlanTooShortError,
+)
+from passive_arm.kinematics import wrap_angle
+from passive_arm.trajectory import Plan
+
+Array = NDArray[np.float64]
+
+MIN_PLAN_PERIODS = 10
+"""Fewest control periods a plan must last: below this its samples at the period, held by the
+zero-order hold, no longer describe its torques, and the gains hardly leave the final weight."""
+
+_RESYMMETRIZE = 50
+"""The Riccati matrix is symmetrized every this many periods against rounding drift."""
+
+
+def _weight_matrix(name: str, value: ArrayLike, size: int, definite: bool) -> Array:
+    """``value`` as a finite symmetric (size, size) matrix, positive definite or semi-definite,
+    else :class:`~passive_arm.exceptions.InvalidWeightsError`."""
+    kind = "positive definite" if definite else "positive semi-definite"
+    requirement = f"a symmetric {kind} ({size}, {size}) matrix"
+    try:
+        matrix = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidWeightsError(name, value, requirement, "something else") from None
+    if matrix.shape != (size, size):
+        raise InvalidWeightsError(name, value, requirement, f"shape {matrix.shape}")
+    if not np.all(np.isfinite(matrix)):
+        raise InvalidWeightsError(name, value, requirement, "entries that are not finite")
+    scale = max(1.0, float(np.abs(matrix).max()))
+    asymmetry = float(np.abs(matrix - matrix.T).max())
+    if asymmetry > 1e-9 * scale:
+        raise InvalidWeightsError(name, value, requirement, f"an asymmetry of {asymmetry:.3g}")
+    symmetric: Array = 0.5 * (matrix + matrix.T)
+    smallest = float(np.linalg.eigvalsh(symmetric)[0])
+    if smallest <= 0.0 if definite else smallest < -1e-12 * scale:
+        raise InvalidWeightsError(name, value, requirement, f"smallest eigenvalue {smallest:.3g}")
+    return symmetric
+
+
+def _weight(name: str, value: float, positive: bool) -> float:
+    """A diagonal weight as a finite float, > 0 or >= 0."""
+    requirement = "a finite number " + ("> 0" if positive else ">= 0")
+    if not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise InvalidWeightsError(name, value, requirement, "not one")
+    if value < 0.0 or (positive and value == 0.0):
+        raise InvalidWeightsError(name, value, requirement, "one out of range")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class LQRWeights:
+    """The quadratic cost sum_k x_k' Q x_k + u_k' R u_k + x_end' final x_end of the errors in
+    x = (q, qd) [rad or m, rad/s or m/s] and in the actuated torques u [N m or N].
+
+    ``Q`` (6, 6) positive semi-definite, ``R`` (2, 2) positive definite, ``final`` (6, 6)
+    positive semi-definite; checked on construction.
+    """
+
+    Q: Array
+    R: Array
+    final: Array
+
+    def __post_init__(self) -> None:
+        _weight_matrix("Q", self.Q, 6, definite=False)
+        _weight_matrix("R", self.R, 2, definite=True)
+        _weight_matrix("final_weight", self.final, 6, definite=False)
+
+    @classmethod
+    def from_options(
+        cls,
+        position_weight: float,
+        velocity_weight: float,
+        torque_weight: float,
+        final_weight: float | ArrayLike | None,
+        Q: ArrayLike | None,
+        R: ArrayLike | None,
+    ) -> LQRWeights:
+        """Diagonal weights, each overridden by a matrix where one is given; ``final_weight`` a
+        number (times the identity), a matrix, or None for Q itself."""
+        if Q is None:
+            qp = _weight("position_weight", position_weight, positive=False)
+            qv = _weight("velocity_weight", velocity_weight, positive=False)
+            Q = np.diag([qp] * 3 + [qv] * 3)
+        if R is None:
+            R = np.eye(2) * _weight("torque_weight", torque_weight, positive=True)
+        if isinstance(final_weight, (int, float)):
+            final_weight = np.eye(6) * _weight("final_weight", final_weight, positive=False)
+        state = _weight_matrix("Q", Q, 6, definite=False)
+        final = state if final_weight is None else final_weight
+        return cls(
+            state,
+            _weight_matrix("R", R, 2, definite=True),
+            _weight_matrix("final_weight", final, 6, definite=False),
+        )
+
+
+def discretize(model: LinearModel, h: float) -> LinearModel:
+    """Zero-order-hold model x_{k+1} = A_k x_k + B_k u_k over periods of h [s] (D10).
+
+    ``model`` holds the continuous A, B at the N knots t_k = k h; the step from knot k uses their
+    mean over knots k and k+1 in the series exp(A h) = I + A h + A^2 h^2 / 2, which matches the
+    time-varying flow to O(h^3); the last knot's step uses its own A, B (the goal, held).
+    Returns N steps.
+    """
+    A = model.A.copy()
+    B = model.B.copy()
+    A[:-1] = 0.5 * (model.A[:-1] + model.A[1:])
+    B[:-1] = 0.5 * (model.B[:-1] + model.B[1:])
+    half = 0.5 * h * h
+    return LinearModel(np.eye(6) + A * h + (A @ A) * half, B * h + (A @ B) * half)
+
+
+def riccati_gains(model: LinearModel, weights: LQRWeights) -> Array:
+    """Gains K_k (N, 2, 6) of the discrete model's N steps, u_k = -K_k x_k, by the backward
+    Riccati recursion from P_N = ``weights.final``:
+    K_k = (R + B'PB)^-1 B'PA, P_k = Q + A'PA - (B'PA)' K_k.
+
+    A'PA, B'PA and B'PB come from one product [A B]' P [A B] and the 2 x 2 solve is written out:
+    a knot costs a few numpy calls, and the recursion is most of the controller's construction.
+    """
+    n = model.A.shape[0]
+    AB = np.concatenate((model.A, model.B), axis=2)
+    ABt = np.ascontiguousarray(AB.transpose(0, 2, 1))
+    gains = np.empty((n, 2, 6))
+    Q, P = weights.Q, weights.final.copy()
+    r11, r12, r21, r22 = weights.R.ravel().tolist()
+    for k in range(n - 1, -1, -1):
+        W = ABt[k] @ (P @ AB[k])
+        BPA = W[6:, :6]
+        (s11, s12), (s21, s22) = W[6:, 6:].tolist()
+        s11, s12, s21, s22 = s11 + r11, s12 + r12, s21 + r21, s22 + r22
+        det = s11 * s22 - s12 * s21
+        gain = np.array(((s22 / det, -s12 / det), (-s21 / det, s11 / det))) @ BPA
+        gains[k] = gain
+        P = Q + W[:6, :6] - BPA.T @ gain
+        if k % _RESYMMETRIZE == 0:
+            P = 0.5 * (P + P.T)
+    return gains
+
+
+class TVLQRController(Controller):
+    """Time-varying LQR along ``plan``, stepped once per ``period`` [s].
+
+    ``position_weight`` [1/rad^2 or 1/m^2], ``velocity_weight`` [s^2/rad^2 or s^2/m^2] and
+    ``torque_weight`` [1/(N m)^2 or 1/N^2] make the diagonal weights; ``Q`` (6, 6) and ``R`` (2, 2)
+    replace them; ``final_weight`` (a number times the identity, or (6, 6); default Q) weighs the
+    state error at T. The gains are computed here, one per period. After T it holds the goal with
+    the last gain (event ``end_of_plan``, mode hold).
+    """
+
+    kind = "tvlqr"
+
+    def __init__(
+        self,
+        plan: Plan,
+        period: float = 1e-3,
+        position_weight: float = 10.0,
+        velocity_weight: float = 100.0,
+        torque_weight: float = 0.1,
+        final_weight: float | ArrayLike | None = None,
+        Q: ArrayLike | None = None,
+        R: ArrayLike | None = None,
+    ) -> None:
+        super().__init__(plan, period)
+        if plan.duration < MIN_PLAN_PERIODS * self.period * (1.0 - 1e-9):
+            raise PlanTooShortError(plan.duration, self.period, MIN_PLAN_PERIODS)
+        self.weights = LQRWeights.from_options(
+            position_weight, velocity_weight, torque_weight, final_weight, Q, R
+        )
+        knots = math.ceil(plan.duration / self.period - 1e-9) + 1
+        sample = plan.sample(np.minimum(np.arange(knots) * self.period, plan.duration))
+        self.x_reference = np.hstack((sample.joints.q, sample.joints.qd))
+        """Planned joint state (N, 6) at the knots t_k = k h, the last one at T."""
+        self.tau_reference = sample.tau[:, :2].copy()
+        """Planned actuated torques (N, 2) at the knots [N m or N]."""
+        linear = linearized_dynamics(plan.arm, sample.joints.q, sample.joints.qd, sample.tau)
+        self.gains = riccati_gains(discretize(linear, self.period), self.weights)
+        """Feedback gains K_k (N, 2, 6) of tau = tau_plan - K_k (x - x_plan)."""
+        self._angles = [i for i, kind in enumerate(plan.arm.joint_types) if kind == "R"]
+        self._started = False
+
+    def reset(self, q: ArrayLike, qd: ArrayLike) -> None:
+        """Start a run from the measured joints (3,) each (checked; the controller keeps no state
+        but its mode and events)."""
+        measured_joints(q, qd)
+        self.events.clear()
+        self._mode = Mode.TRACK
+        self._started = True
+
+    def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
+        """tau = tau_plan(t_k) - K_k e, with e the joint-state error at the knot k nearest to t
+        [s] and revolute joints' position errors wrapped to [-pi, pi) [rad]."""
+        q_floats, qd_floats = measured_joints(q, qd)
+        if not self._started:
+            raise ControllerStateError("call reset(q, qd) with the measured state before update")
+        if not math.isfinite(t):
+            raise NonFiniteInputError("the time t", t)
+        if self._mode == Mode.TRACK and t >= self.plan.duration - 1e-12:
+            self._mode = Mode.HOLD
+            self._event(t, EventKind.END_OF_PLAN, "plan finished: holding the goal (last gain)")
+        last = len(self.gains) - 1
+        k = last if self._mode == Mode.HOLD else min(max(round(t / self.period), 0), last)
+        error = (np.array(q_floats + qd_floats) - self.x_reference[k]).tolist()
+        for i in self._angles:
+            error[i] = wrap_angle(error[i])
+        return np.asarray(self.tau_reference[k] - self.gains[k] @ np.array(error))
