@@ -1,6 +1,6 @@
 """Time-varying LQR on the joint state along a plan.
 
-The joint dynamics are linearized along the planned (q, qd, tau) at every control period,
+The joint dynamics are linearized along the planned (q, qd, tau) at every control period and
 discretized for the zero-order hold of the torques (docs/derivations.md, D10), and a backward
 discrete Riccati recursion gives one gain per period: tau = tau_plan(t_k) - K_k (x - x_plan(t_k)),
 x = (q, qd). Unlike the flat controller of Section 5 it never divides by gamma, so it has no
@@ -25,6 +25,7 @@ from passive_arm.exceptions import (
     PlanTooShortError,
 )
 from passive_arm.kinematics import wrap_angle
+from passive_arm.model import Arm
 from passive_arm.trajectory import Plan
 
 Array = NDArray[np.float64]
@@ -32,6 +33,8 @@ Array = NDArray[np.float64]
 MIN_PLAN_PERIODS = 10
 """Fewest control periods a plan must last: below this its samples at the period, held by the
 zero-order hold, no longer describe its torques, and the gains hardly leave the final weight."""
+
+_NUMBER = (int, float, np.integer, np.floating)
 
 _RESYMMETRIZE = 50
 """The Riccati matrix is symmetrized every this many periods against rounding drift."""
@@ -45,7 +48,7 @@ def _weight_matrix(name: str, value: ArrayLike, size: int, definite: bool) -> Ar
     try:
         matrix = np.array(value, dtype=float)
     except (TypeError, ValueError):
-        raise InvalidWeightsError(name, value, requirement, "something else") from None
+        raise InvalidWeightsError(name, value, requirement, "no array of numbers") from None
     if matrix.shape != (size, size):
         raise InvalidWeightsError(name, value, requirement, f"shape {matrix.shape}")
     if not np.all(np.isfinite(matrix)):
@@ -64,10 +67,9 @@ def _weight_matrix(name: str, value: ArrayLike, size: int, definite: bool) -> Ar
 def _weight(name: str, value: float, positive: bool) -> float:
     """A diagonal weight as a finite float, > 0 or >= 0."""
     requirement = "a finite number " + ("> 0" if positive else ">= 0")
-    if not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise InvalidWeightsError(name, value, requirement, "not one")
-    if value < 0.0 or (positive and value == 0.0):
-        raise InvalidWeightsError(name, value, requirement, "one out of range")
+    finite = isinstance(value, _NUMBER) and math.isfinite(value)
+    if not finite or value < 0.0 or (positive and value == 0.0):
+        raise InvalidWeightsError(name, value, requirement, repr(value))
     return float(value)
 
 
@@ -107,8 +109,8 @@ class LQRWeights:
             Q = np.diag([qp] * 3 + [qv] * 3)
         if R is None:
             R = np.eye(2) * _weight("torque_weight", torque_weight, positive=True)
-        if isinstance(final_weight, (int, float)):
-            final_weight = np.eye(6) * _weight("final_weight", final_weight, positive=False)
+        if isinstance(final_weight, _NUMBER):
+            final_weight = np.eye(6) * _weight("final_weight", float(final_weight), positive=False)
         state = _weight_matrix("Q", Q, 6, definite=False)
         final = state if final_weight is None else final_weight
         return cls(
@@ -119,19 +121,28 @@ class LQRWeights:
 
 
 def discretize(model: LinearModel, h: float) -> LinearModel:
-    """Zero-order-hold model x_{k+1} = A_k x_k + B_k u_k over periods of h [s] (D10).
-
-    ``model`` holds the continuous A, B at the N knots t_k = k h; the step from knot k uses their
-    mean over knots k and k+1 in the series exp(A h) = I + A h + A^2 h^2 / 2, which matches the
-    time-varying flow to O(h^3); the last knot's step uses its own A, B (the goal, held).
-    Returns N steps.
-    """
-    A = model.A.copy()
-    B = model.B.copy()
-    A[:-1] = 0.5 * (model.A[:-1] + model.A[1:])
-    B[:-1] = 0.5 * (model.B[:-1] + model.B[1:])
+    """x_{k+1} = A_d x_k + B_d u_k for dx/dt = A x + B u with u held over h [s]: the series
+    A_d = I + A h + A^2 h^2 / 2, B_d = (I h + A h^2 / 2) B of the exact zero-order hold, to
+    second order; batched over N models (N, 6, 6) and (N, 6, 2)."""
+    A, B = model
     half = 0.5 * h * h
     return LinearModel(np.eye(6) + A * h + (A @ A) * half, B * h + (A @ B) * half)
+
+
+def zero_order_hold(arm: Arm, q: Array, qd: Array, tau: Array, h: float) -> LinearModel:
+    """Discrete model (N steps) of the plant along N knots (N, 3) of (q, qd, tau) h [s] apart,
+    under torques held from each knot to the next (docs/derivations.md, D10).
+
+    Step k uses the mean of A, B at its start (q_k, qd_k, tau_k) and at its end (q_k+1, qd_k+1,
+    tau_k: the torque is still the held one), which matches the time-varying flow to O(h^3);
+    the last knot's step, after the plan, uses its own A, B.
+    """
+    start = linearized_dynamics(arm, q, qd, tau)
+    end = linearized_dynamics(arm, q[1:], qd[1:], tau[:-1])
+    A, B = start.A.copy(), start.B.copy()
+    A[:-1] = 0.5 * (A[:-1] + end.A)
+    B[:-1] = 0.5 * (B[:-1] + end.B)
+    return discretize(LinearModel(A, B), h)
 
 
 def riccati_gains(model: LinearModel, weights: LQRWeights) -> Array:
@@ -197,8 +208,10 @@ class TVLQRController(Controller):
         """Planned joint state (N, 6) at the knots t_k = k h, the last one at T."""
         self.tau_reference = sample.tau[:, :2].copy()
         """Planned actuated torques (N, 2) at the knots [N m or N]."""
-        linear = linearized_dynamics(plan.arm, sample.joints.q, sample.joints.qd, sample.tau)
-        self.gains = riccati_gains(discretize(linear, self.period), self.weights)
+        model = zero_order_hold(
+            plan.arm, sample.joints.q, sample.joints.qd, sample.tau, self.period
+        )
+        self.gains = riccati_gains(model, self.weights)
         """Feedback gains K_k (N, 2, 6) of tau = tau_plan - K_k (x - x_plan)."""
         self._angles = [i for i, kind in enumerate(plan.arm.joint_types) if kind == "R"]
         self._started = False
