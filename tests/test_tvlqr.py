@@ -27,7 +27,7 @@ from passive_arm import (
     simulate_open_loop,
 )
 from passive_arm.controllers.tvlqr import MIN_PLAN_PERIODS, zero_order_hold
-from passive_arm.dynamics import forward_dynamics, linearized_dynamics
+from passive_arm.dynamics import forward_dynamics, inverse_dynamics, linearized_dynamics
 from passive_arm.kinematics import wrap_angle
 from passive_arm.tracking import initial_joints
 
@@ -131,18 +131,29 @@ def test_update_is_the_planned_torque_on_the_plan_and_wraps_angles(plan, control
     assert controller.events == [] and controller.mode == Mode.TRACK
 
 
-def test_after_the_plan_it_holds_the_goal_with_the_last_gain(plan, controller) -> None:  # type: ignore[no-untyped-def]
-    goal = plan.sample([plan.duration])
-    q, qd = goal.joints.q[0], goal.joints.qd[0]
-    controller.reset(q, qd)
+def test_after_the_plan_it_holds_the_goal_at_rest_with_the_last_gain(plan, controller) -> None:  # type: ignore[no-untyped-def]
+    goal = plan.sample([plan.duration]).joints
+    q, rest = goal.q[0], np.zeros(3)
+    static = inverse_dynamics(plan.arm, q, rest, rest)[0, :2]  # not the plan's torque at T
+    controller.reset(q, rest)
+    assert np.allclose(controller.update(plan.duration, q, rest), static, atol=1e-12)
     off = q + np.array([0.01, 0.0, 0.0])
-    tau = [controller.update(t, off, qd) for t in (plan.duration, plan.duration + 1.0)]
-    expected = goal.tau[0, :2] - controller.gains[-1][:, 0] * 0.01
-    assert np.allclose(tau, [expected, expected], atol=1e-12)
+    tau = controller.update(plan.duration + 1.0, off, rest)
+    assert np.allclose(tau, static - controller.gains[-1][:, 0] * 0.01, atol=1e-12)
     assert [e.kind for e in controller.events] == [EventKind.END_OF_PLAN]
     assert controller.mode == Mode.HOLD
-    controller.reset(q, qd)
+    controller.reset(q, rest)
     assert controller.events == [] and controller.mode == Mode.TRACK
+
+
+def test_the_hold_keeps_the_arm_near_the_goal(plan, controller) -> None:  # type: ignore[no-untyped-def]
+    """At rest the arm holds still: the torques after T are those of rest at the goal, which
+    the plan's torques at T (an acceleration along link 3, xi_g) are not."""
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    result = simulate(controller, q0, qd0, plan.duration + 2.0)
+    after = result.t >= plan.duration
+    drift = np.linalg.norm(result.cp[after] - result.cp[after][0], axis=1).max()
+    assert drift < 0.1 * result.error_at(0.0)
 
 
 def test_with_a_heavier_arm_it_tracks_without_stopping(rrr, plan) -> None:  # type: ignore[no-untyped-def]

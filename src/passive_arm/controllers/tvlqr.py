@@ -16,7 +16,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm.controllers.base import Controller, measured_joints
-from passive_arm.dynamics import LinearModel, linearized_dynamics
+from passive_arm.dynamics import LinearModel, inverse_dynamics, linearized_dynamics
 from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import (
     ControllerStateError,
@@ -130,19 +130,28 @@ def discretize(model: LinearModel, h: float) -> LinearModel:
 
 
 def zero_order_hold(arm: Arm, q: Array, qd: Array, tau: Array, h: float) -> LinearModel:
-    """Discrete model (N steps) of the plant along N knots (N, 3) of (q, qd, tau) h [s] apart,
-    under torques held from each knot to the next (docs/derivations.md, D10).
+    """Discrete model (N - 1 steps) of the plant along N knots (N, 3) of (q, qd, tau) h [s]
+    apart, under torques held from each knot to the next (docs/derivations.md, D10).
 
     Step k uses the mean of A, B at its start (q_k, qd_k, tau_k) and at its end (q_k+1, qd_k+1,
-    tau_k: the torque is still the held one), which matches the time-varying flow to O(h^3);
-    the last knot's step, after the plan, uses its own A, B.
+    tau_k: the torque is still the held one), which matches the time-varying flow to O(h^3).
     """
-    start = linearized_dynamics(arm, q, qd, tau)
+    start = linearized_dynamics(arm, q[:-1], qd[:-1], tau[:-1])
     end = linearized_dynamics(arm, q[1:], qd[1:], tau[:-1])
-    A, B = start.A.copy(), start.B.copy()
-    A[:-1] = 0.5 * (A[:-1] + end.A)
-    B[:-1] = 0.5 * (B[:-1] + end.B)
-    return discretize(LinearModel(A, B), h)
+    return discretize(LinearModel(0.5 * (start.A + end.A), 0.5 * (start.B + end.B)), h)
+
+
+def goal_hold(arm: Arm, q_goal: Array, h: float) -> tuple[Array, LinearModel]:
+    """The static torques (3,) that hold the arm at rest at ``q_goal`` (gravity; zero in a
+    horizontal plane) and the discrete model (1 step) of h [s] there.
+
+    The passive entry is what the passive joint would need: in a vertical plane the goal is an
+    equilibrium only where it is zero (link 3 hanging along gravity).
+    """
+    rest = np.zeros((1, 3))
+    static = inverse_dynamics(arm, q_goal[None], rest, rest)[0]
+    applied = np.array([static[0], static[1], 0.0])
+    return static, discretize(linearized_dynamics(arm, q_goal[None], rest, applied[None]), h)
 
 
 def riccati_gains(model: LinearModel, weights: LQRWeights) -> Array:
@@ -179,8 +188,9 @@ class TVLQRController(Controller):
     ``position_weight`` [1/rad^2 or 1/m^2], ``velocity_weight`` [s^2/rad^2 or s^2/m^2] and
     ``torque_weight`` [1/(N m)^2 or 1/N^2] make the diagonal weights; ``Q`` (6, 6) and ``R`` (2, 2)
     replace them; ``final_weight`` (a number times the identity, or (6, 6); default Q) weighs the
-    state error at T. The gains are computed here, one per period. After T it holds the goal with
-    the last gain (event ``end_of_plan``, mode hold).
+    state error at the end. The gains are computed here, one per period. From T on it holds the
+    goal at rest with the static torques there and the last gain (event ``end_of_plan``, mode
+    hold), the gain of one more period spent at the goal.
     """
 
     kind = "tvlqr"
@@ -204,15 +214,18 @@ class TVLQRController(Controller):
         )
         knots = math.ceil(plan.duration / self.period - 1e-9) + 1
         sample = plan.sample(np.minimum(np.arange(knots) * self.period, plan.duration))
-        self.x_reference = np.hstack((sample.joints.q, sample.joints.qd))
-        """Planned joint state (N, 6) at the knots t_k = k h, the last one at T."""
-        self.tau_reference = sample.tau[:, :2].copy()
-        """Planned actuated torques (N, 2) at the knots [N m or N]."""
-        model = zero_order_hold(
-            plan.arm, sample.joints.q, sample.joints.qd, sample.tau, self.period
-        )
+        q, qd, tau = sample.joints.q, sample.joints.qd, sample.tau
+        static, hold = goal_hold(plan.arm, q[-1], self.period)
+        self.x_reference = np.hstack((q, qd))
+        """Joint state (N, 6) at the knots t_k = k h of the plan; the last, at T, the goal at
+        rest."""
+        self.x_reference[-1, 3:] = 0.0
+        self.tau_reference = np.vstack((tau[:-1, :2], static[:2]))
+        """Actuated torques (N, 2) [N m or N] at the knots; the last holds the goal at rest."""
+        track = zero_order_hold(plan.arm, q, qd, tau, self.period)
+        model = LinearModel(np.vstack((track.A, hold.A)), np.vstack((track.B, hold.B)))
         self.gains = riccati_gains(model, self.weights)
-        """Feedback gains K_k (N, 2, 6) of tau = tau_plan - K_k (x - x_plan)."""
+        """Gains K_k (N, 2, 6) of tau = tau_k - K_k (x - x_k); the last one holds the goal."""
         self._angles = [i for i, kind in enumerate(plan.arm.joint_types) if kind == "R"]
         self._started = False
 
@@ -225,8 +238,8 @@ class TVLQRController(Controller):
         self._started = True
 
     def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
-        """tau = tau_plan(t_k) - K_k e, with e the joint-state error at the knot k nearest to t
-        [s] and revolute joints' position errors wrapped to [-pi, pi) [rad]."""
+        """tau = tau_k - K_k e, with e the joint-state error at the knot k nearest to t [s] (the
+        goal at rest from T on) and revolute joints' position errors wrapped to [-pi, pi) [rad]."""
         q_floats, qd_floats = measured_joints(q, qd)
         if not self._started:
             raise ControllerStateError("call reset(q, qd) with the measured state before update")
@@ -236,7 +249,7 @@ class TVLQRController(Controller):
             self._mode = Mode.HOLD
             self._event(t, EventKind.END_OF_PLAN, "plan finished: holding the goal (last gain)")
         last = len(self.gains) - 1
-        k = last if self._mode == Mode.HOLD else min(max(round(t / self.period), 0), last)
+        k = last if self._mode == Mode.HOLD else min(max(round(t / self.period), 0), last - 1)
         error = (np.array(q_floats + qd_floats) - self.x_reference[k]).tolist()
         for i in self._angles:
             error[i] = wrap_angle(error[i])
