@@ -152,6 +152,8 @@ def control_table(repeats: int) -> list[Row]:
     qd = plan.joints([1.0]).qd[0]
     stepped = make_controller(plan, "flat", 1e-3)
     stepped.reset(q, qd)
+    tvlqr = make_controller(plan, "tvlqr", 1e-3)
+    tvlqr.reset(q, qd)
     data = arm.model.createData()
     values = measure(arm, q, qd, data)
     x, y, theta, xd, yd, thetad = (
@@ -174,6 +176,7 @@ def control_table(repeats: int) -> list[Row]:
             "make_controller('flat').update, the real-loop interface",
             lambda: (stepped.set_compensator(-0.1, 0.0), stepped.update(1.0, q, qd)),
         ),
+        ("make_controller('tvlqr').update, for comparison", lambda: tvlqr.update(1.0, q, qd)),
         (
             "Pinocchio: computeAllTerms, frame quantities in the plane",
             lambda: measure(arm, q, qd, data),
