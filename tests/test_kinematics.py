@@ -113,3 +113,13 @@ def test_one_branch_alone_is_the_root_with_that_sign(arms, name) -> None:  # typ
         assert np.allclose(conditioning, ik.conditioning[pick, index], atol=1e-12)
         if arm.kind != "PPR":
             assert np.all(np.sign(np.linalg.det(kin.jacobian(arm, qa))) == branch)
+
+
+@settings(max_examples=200, deadline=None)
+@given(angle=st.floats(-1e3, 1e3))
+def test_wrap_angle_is_the_same_angle_in_one_turn(angle: float) -> None:
+    wrapped = kin.wrap_angle(angle)
+    assert -np.pi <= wrapped < np.pi
+    turns = (angle - wrapped) / (2.0 * np.pi)
+    assert turns == pytest.approx(round(turns), abs=1e-9)
+    assert kin.wrap_angle(np.array([angle]))[0] == pytest.approx(wrapped, abs=1e-12)

@@ -31,8 +31,9 @@ from passive_arm.trajectory import Plan
 Array = NDArray[np.float64]
 
 MIN_PLAN_PERIODS = 10
-"""Fewest control periods a plan must last: below this its samples at the period, held by the
-zero-order hold, no longer describe its torques, and the gains hardly leave the final weight."""
+"""Fewest control periods a plan must last. The controller holds the plan's torques over each
+period; with fewer periods the held torques are a coarse staircase of the plan's, and the
+Riccati recursion has too few steps to move its gains away from those of the final weight."""
 
 _NUMBER = (int, float, np.integer, np.floating)
 
@@ -182,6 +183,11 @@ def riccati_gains(model: LinearModel, weights: LQRWeights) -> Array:
     return gains
 
 
+def _read_only(array: Array) -> Array:
+    array.setflags(write=False)
+    return array
+
+
 class TVLQRController(Controller):
     """Time-varying LQR along ``plan``, stepped once per ``period`` [s].
 
@@ -216,15 +222,14 @@ class TVLQRController(Controller):
         sample = plan.sample(np.minimum(np.arange(knots) * self.period, plan.duration))
         q, qd, tau = sample.joints.q, sample.joints.qd, sample.tau
         static, hold = goal_hold(plan.arm, q[-1], self.period)
-        self.x_reference = np.hstack((q, qd))
-        """Joint state (N, 6) at the knots t_k = k h of the plan; the last, at T, the goal at
-        rest."""
-        self.x_reference[-1, 3:] = 0.0
-        self.tau_reference = np.vstack((tau[:-1, :2], static[:2]))
-        """Actuated torques (N, 2) [N m or N] at the knots; the last holds the goal at rest."""
         track = zero_order_hold(plan.arm, q, qd, tau, self.period)
         model = LinearModel(np.vstack((track.A, hold.A)), np.vstack((track.B, hold.B)))
-        self.gains = riccati_gains(model, self.weights)
+        self.x_reference = _read_only(np.hstack((q, np.vstack((qd[:-1], np.zeros(3))))))
+        """Joint state (N, 6) at the knots t_k = k h of the plan (h the period); the last, at
+        T, is the goal at rest."""
+        self.tau_reference = _read_only(np.vstack((tau[:-1, :2], static[:2])))
+        """Actuated torques (N, 2) [N m or N] at the knots; the last holds the goal at rest."""
+        self.gains = _read_only(riccati_gains(model, self.weights))
         """Gains K_k (N, 2, 6) of tau = tau_k - K_k (x - x_k); the last one holds the goal."""
         self._angles = [i for i, kind in enumerate(plan.arm.joint_types) if kind == "R"]
         self._started = False
