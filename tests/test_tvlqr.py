@@ -26,7 +26,7 @@ from passive_arm import (
     simulate,
     simulate_open_loop,
 )
-from passive_arm.controllers.tvlqr import MIN_PLAN_PERIODS, zero_order_hold
+from passive_arm.controllers.tvlqr import MIN_PLAN_PERIODS, discretize
 from passive_arm.dynamics import forward_dynamics, inverse_dynamics, linearized_dynamics
 from passive_arm.kinematics import wrap_angle
 from passive_arm.tracking import initial_joints
@@ -102,29 +102,30 @@ def _flow_jacobian(arm, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:  
 
 
 def test_discrete_model_is_one_period_of_the_plant_to_second_order(plan) -> None:  # type: ignore[no-untyped-def]
-    """The local error of [A_d B_d] shrinks like h^3 (8 times per halving); Euler's only like
-    h^2."""
+    """Linearized mid-period under the plan's torque there, held: the local error of [A_d B_d]
+    shrinks like h^3 (8 times per halving); Euler's at the knot only like h^2."""
     ours, euler = [], []
     for h in (0.02, 0.01, 0.005):
-        sample = plan.sample([3.0, 3.0 + h])
-        x = np.concatenate((sample.joints.q[0], sample.joints.qd[0]))
-        exact = _flow_jacobian(plan.arm, x, sample.tau[0, :2], h)
-        q, qd, tau = sample.joints.q, sample.joints.qd, sample.tau
-        step = zero_order_hold(plan.arm, q, qd, tau, h)
+        knot, middle = plan.sample([3.0]), plan.sample([3.0 + 0.5 * h])
+        x = np.concatenate((knot.joints.q[0], knot.joints.qd[0]))
+        exact = _flow_jacobian(plan.arm, x, middle.tau[0, :2], h)
+        model = linearized_dynamics(plan.arm, middle.joints.q, middle.joints.qd, middle.tau)
+        step = discretize(model, h)
         ours.append(np.abs(np.hstack((step.A[0], step.B[0])) - exact).max())
-        model = linearized_dynamics(plan.arm, q, qd, tau)
-        forward = np.hstack((np.eye(6) + model.A[0] * h, model.B[0] * h))
+        start = linearized_dynamics(plan.arm, knot.joints.q, knot.joints.qd, middle.tau)
+        forward = np.hstack((np.eye(6) + start.A[0] * h, start.B[0] * h))
         euler.append(np.abs(forward - exact).max())
     ratios = np.array(ours[:-1]) / np.array(ours[1:])
-    assert np.all((ratios > 6.0) & (ratios < 10.0)), ratios
+    assert np.all((ratios > 7.0) & (ratios < 9.0)), ratios
     assert ours[-1] < 0.01 * euler[-1]
 
 
-def test_update_is_the_planned_torque_on_the_plan_and_wraps_angles(plan, controller) -> None:  # type: ignore[no-untyped-def]
+def test_on_the_plan_update_is_the_torque_mid_period_and_wraps_angles(plan, controller) -> None:  # type: ignore[no-untyped-def]
     sample = plan.sample([2.0])
     q, qd = sample.joints.q[0], sample.joints.qd[0]
     controller.reset(q, qd)
-    assert np.allclose(controller.update(2.0, q, qd), sample.tau[0, :2], atol=1e-12)
+    middle = plan.torques([2.0 + 0.5 * controller.period])[0, :2]
+    assert np.allclose(controller.update(2.0, q, qd), middle, atol=1e-12)
     off = q + np.array([0.01, -0.02, 0.03])
     turned = off + 2.0 * math.pi * np.array([1.0, -1.0, 3.0])
     assert np.allclose(controller.update(2.0, turned, qd), controller.update(2.0, off, qd))
@@ -154,6 +155,19 @@ def test_the_hold_keeps_the_arm_near_the_goal(plan, controller) -> None:  # type
     after = result.t >= plan.duration
     drift = np.linalg.norm(result.cp[after] - result.cp[after][0], axis=1).max()
     assert drift < 0.1 * result.error_at(0.0)
+
+
+@pytest.mark.parametrize("name", ["rrr", "rpr", "prr", "ppr"])
+def test_from_the_plans_start_the_loop_stays_on_the_plan_to_second_order(arms, name) -> None:  # type: ignore[no-untyped-def]
+    """Held over a period, the plan's torques at mid-period leave the plan by O(h^3) a period:
+    the CP error of the whole run is O(h^2), 4 times smaller per halving of the period."""
+    plan = REST_TO_REST.plan(arms[name])
+    q0, qd0 = initial_joints(plan, plan.start)
+    errors = []
+    for period in (0.02, 0.01):
+        result = simulate(make_controller(plan, "tvlqr", period), q0, qd0, 5.0, dt=period / 10)
+        errors.append(np.linalg.norm(result.cp_error, axis=1).max())
+    assert 3.5 < errors[0] / errors[1] < 4.6, errors
 
 
 def test_with_a_heavier_arm_it_tracks_without_stopping(rrr, plan) -> None:  # type: ignore[no-untyped-def]

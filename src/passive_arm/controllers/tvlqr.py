@@ -1,10 +1,11 @@
 """Time-varying LQR on the joint state along a plan.
 
-The joint dynamics are linearized along the planned (q, qd, tau) at every control period and
+The joint dynamics are linearized along the plan in the middle of every control period and
 discretized for the zero-order hold of the torques (docs/derivations.md, D10), and a backward
-discrete Riccati recursion gives one gain per period: tau = tau_plan(t_k) - K_k (x - x_plan(t_k)),
-x = (q, qd). Unlike the flat controller of Section 5 it never divides by gamma, so it has no
-singularity to stop at; but it stabilizes the plan only where the linearization holds.
+discrete Riccati recursion gives one gain per period: tau = tau_k - K_k (x - x_plan(t_k)),
+x = (q, qd), with tau_k the plan's torques at the middle of the period. Unlike the flat
+controller of Section 5 it never divides by gamma, so it has no singularity to stop at; but it
+stabilizes the plan only where the linearization holds.
 """
 
 from __future__ import annotations
@@ -130,18 +131,6 @@ def discretize(model: LinearModel, h: float) -> LinearModel:
     return LinearModel(np.eye(6) + A * h + (A @ A) * half, B * h + (A @ B) * half)
 
 
-def zero_order_hold(arm: Arm, q: Array, qd: Array, tau: Array, h: float) -> LinearModel:
-    """Discrete model (N - 1 steps) of the plant along N knots (N, 3) of (q, qd, tau) h [s]
-    apart, under torques held from each knot to the next (docs/derivations.md, D10).
-
-    Step k uses the mean of A, B at its start (q_k, qd_k, tau_k) and at its end (q_k+1, qd_k+1,
-    tau_k: the torque is still the held one), which matches the time-varying flow to O(h^3).
-    """
-    start = linearized_dynamics(arm, q[:-1], qd[:-1], tau[:-1])
-    end = linearized_dynamics(arm, q[1:], qd[1:], tau[:-1])
-    return discretize(LinearModel(0.5 * (start.A + end.A), 0.5 * (start.B + end.B)), h)
-
-
 def goal_hold(arm: Arm, q_goal: Array, h: float) -> tuple[Array, LinearModel]:
     """The static torques (3,) that hold the arm at rest at ``q_goal`` (gravity; zero in a
     horizontal plane) and the discrete model (1 step) of h [s] there.
@@ -219,16 +208,19 @@ class TVLQRController(Controller):
             position_weight, velocity_weight, torque_weight, final_weight, Q, R
         )
         knots = math.ceil(plan.duration / self.period - 1e-9) + 1
-        sample = plan.sample(np.minimum(np.arange(knots) * self.period, plan.duration))
-        q, qd, tau = sample.joints.q, sample.joints.qd, sample.tau
-        static, hold = goal_hold(plan.arm, q[-1], self.period)
-        track = zero_order_hold(plan.arm, q, qd, tau, self.period)
+        times = np.arange(knots) * self.period
+        knot = plan.joints(np.minimum(times, plan.duration))
+        middle = plan.sample(np.minimum(times[:-1] + 0.5 * self.period, plan.duration))
+        static, hold = goal_hold(plan.arm, knot.q[-1], self.period)
+        mid = middle.joints
+        track = discretize(linearized_dynamics(plan.arm, mid.q, mid.qd, middle.tau), self.period)
         model = LinearModel(np.vstack((track.A, hold.A)), np.vstack((track.B, hold.B)))
-        self.x_reference = _read_only(np.hstack((q, np.vstack((qd[:-1], np.zeros(3))))))
+        self.x_reference = _read_only(np.hstack((knot.q, np.vstack((knot.qd[:-1], np.zeros(3))))))
         """Joint state (N, 6) at the knots t_k = k h of the plan (h the period); the last, at
         T, is the goal at rest."""
-        self.tau_reference = _read_only(np.vstack((tau[:-1, :2], static[:2])))
-        """Actuated torques (N, 2) [N m or N] at the knots; the last holds the goal at rest."""
+        self.tau_reference = _read_only(np.vstack((middle.tau[:, :2], static[:2])))
+        """Actuated torques (N, 2) [N m or N] held from each knot: the plan's in the middle of
+        the period, where the model is linearized too (D10); the last holds the goal at rest."""
         self.gains = _read_only(riccati_gains(model, self.weights))
         """Gains K_k (N, 2, 6) of tau = tau_k - K_k (x - x_k); the last one holds the goal."""
         self._angles = [i for i, kind in enumerate(plan.arm.joint_types) if kind == "R"]
