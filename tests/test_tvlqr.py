@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from passive_arm import (
+    BUNDLED_ROBOTS,
     REST_TO_REST,
     TRACKING_START,
     ControllerStateError,
@@ -66,7 +67,7 @@ def test_error_from_the_papers_off_path_start_decays(plan, controller) -> None: 
     assert controller.mode == Mode.HOLD and controller.compensator is None
 
 
-@pytest.mark.parametrize("name", ["rrr", "rpr", "prr", "ppr"])
+@pytest.mark.parametrize("name", BUNDLED_ROBOTS)
 def test_linearization_is_the_derivative_of_aba(arms, name) -> None:  # type: ignore[no-untyped-def]
     arm = arms[name]
     rng = np.random.default_rng(3)
@@ -157,7 +158,7 @@ def test_the_hold_keeps_the_arm_near_the_goal(plan, controller) -> None:  # type
     assert drift < 0.1 * result.error_at(0.0)
 
 
-@pytest.mark.parametrize("name", ["rrr", "rpr", "prr", "ppr"])
+@pytest.mark.parametrize("name", BUNDLED_ROBOTS)
 def test_from_the_plans_start_the_loop_stays_on_the_plan_to_second_order(arms, name) -> None:  # type: ignore[no-untyped-def]
     """Held over a period, the plan's torques at mid-period leave the plan by O(h^3) a period:
     the CP error of the whole run is O(h^2), 4 times smaller per halving of the period."""
