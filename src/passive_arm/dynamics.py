@@ -64,8 +64,9 @@ def forward_dynamics(arm: Arm, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> A
 
 
 class LinearModel(NamedTuple):
-    """The joint dynamics linearized in the state x = (q, qd) and the actuated torques (tau1,
-    tau2): dx/dt = A dx + B dtau at each of N samples; ``A`` (N, 6, 6), ``B`` (N, 6, 2)."""
+    """The joint dynamics linearized in the state x = (q, qd) and the actuated torques
+    u = (tau1, tau2) at each of N samples, ``A`` (N, 6, 6) and ``B`` (N, 6, 2): in continuous time
+    d(dx)/dt = A dx + B du, or over one sampling period dx_k+1 = A dx_k + B du_k."""
 
     A: Array
     B: Array

@@ -183,9 +183,10 @@ class TVLQRController(Controller):
     ``position_weight`` [1/rad^2 or 1/m^2], ``velocity_weight`` [s^2/rad^2 or s^2/m^2] and
     ``torque_weight`` [1/(N m)^2 or 1/N^2] make the diagonal weights; ``Q`` (6, 6) and ``R`` (2, 2)
     replace them; ``final_weight`` (a number times the identity, or (6, 6); default Q) weighs the
-    state error at the end. The gains are computed here, one per period. From T on it holds the
-    goal at rest with the static torques there and the last gain (event ``end_of_plan``, mode
-    hold), the gain of one more period spent at the goal.
+    state error at the end. The gains are computed here, one per period, for plans of at least
+    :data:`MIN_PLAN_PERIODS` periods. From T on it holds the goal at rest with the static torques
+    there and the last gain (event ``end_of_plan``, mode hold), the gain of one more period spent
+    at the goal.
     """
 
     kind = "tvlqr"
