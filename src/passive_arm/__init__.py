@@ -13,6 +13,7 @@ from passive_arm.controllers import (
     FlatTrackingController,
     Gains,
     Guard,
+    RobustController,
     make_controller,
 )
 from passive_arm.dynamics import forward_dynamics, inverse_dynamics
@@ -26,6 +27,7 @@ from passive_arm.exceptions import (
     InfeasibleTimingError,
     InitialStateError,
     InvalidControllerOptionError,
+    InvalidControllerSettingError,
     InvalidDurationError,
     InvalidGainsError,
     InvalidGuardError,
@@ -106,6 +108,7 @@ __all__ = [
     "InfeasibleTimingError",
     "InitialStateError",
     "InvalidControllerOptionError",
+    "InvalidControllerSettingError",
     "InvalidDurationError",
     "InvalidGainsError",
     "InvalidGuardError",
@@ -132,6 +135,7 @@ __all__ = [
     "PlanSample",
     "PlanSummary",
     "Plant",
+    "RobustController",
     "Segment",
     "SingularityError",
     "TimedPlan",

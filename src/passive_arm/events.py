@@ -29,6 +29,7 @@ class EventKind(str, Enum):
 
     END_OF_PLAN = "end_of_plan"
     SINGULARITY = "singularity"
+    REPLAN = "replan"
     TORQUE_SATURATION = "torque_saturation"
     DIVERGED = "diverged"
 

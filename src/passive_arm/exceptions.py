@@ -273,6 +273,19 @@ class InvalidControllerOptionError(PassiveArmError, TypeError):
         )
 
 
+class InvalidControllerSettingError(PassiveArmError, ValueError):
+    """A controller option of the right name whose value the controller cannot use."""
+
+    def __init__(self, kind: str, name: str, value: object, requirement: str) -> None:
+        self.kind = kind
+        self.name = name
+        self.value = value
+        self.requirement = requirement
+        super().__init__(
+            f"the '{kind}' controller's option {name} must be {requirement}, got {value!r}"
+        )
+
+
 class UnknownChoiceError(PassiveArmError, ValueError):
     """An option given by name (an integrator, an objective, ...) that does not exist."""
 

@@ -24,10 +24,14 @@ from passive_arm.controllers.flat import (
     FlatTrackingController,
     Gains,
 )
+from passive_arm.controllers.robust import RobustController
 from passive_arm.exceptions import InvalidControllerOptionError, UnknownControllerError
 from passive_arm.trajectory import Plan
 
-CONTROLLERS: dict[str, type[Controller]] = {FlatController.kind: FlatController}
+CONTROLLERS: dict[str, type[Controller]] = {
+    FlatController.kind: FlatController,
+    RobustController.kind: RobustController,
+}
 """The controller classes by kind."""
 
 
@@ -37,7 +41,8 @@ def make_controller(
     """A controller of ``kind`` tracking ``plan``, stepped every ``period`` [s].
 
     ``options`` go to the controller's class (for ``"flat"``: poles or gains, xi0, eta0, guard,
-    compensator_integrator; see :class:`~passive_arm.controllers.flat.FlatController`).
+    compensator_integrator; see :class:`~passive_arm.controllers.flat.FlatController`; for
+    ``"robust"`` see :class:`~passive_arm.controllers.robust.RobustController`).
     """
     if kind not in CONTROLLERS:
         raise UnknownControllerError(kind, tuple(CONTROLLERS))
@@ -61,6 +66,7 @@ __all__ = [
     "FlatTrackingController",
     "Gains",
     "Guard",
+    "RobustController",
     "compensator_step",
     "make_controller",
     "measured_joints",

@@ -18,8 +18,8 @@ import numpy as np
 
 from passive_arm.exceptions import InvalidPlantError
 from passive_arm.model import Arm
-from passive_arm.plants.mjcf import mjcf
 from passive_arm.plants.base import Array, Plant
+from passive_arm.plants.mjcf import mjcf
 
 try:
     import mujoco

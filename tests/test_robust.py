@@ -1,0 +1,104 @@
+"""The robust controller: it reaches the goal where the flat controller stops, its estimators find
+the plant's K, friction and mass scale, and it refuses options it cannot use."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from passive_arm import (
+    REST_TO_REST,
+    TRACKING_START,
+    InvalidControllerOptionError,
+    InvalidControllerSettingError,
+    RobustController,
+    kinematics,
+    make_controller,
+    make_plant,
+    simulate,
+)
+from passive_arm.tracking import initial_joints
+
+
+@pytest.fixture(scope="module")
+def plan(rrr):  # type: ignore[no-untyped-def]
+    return REST_TO_REST.plan(rrr)
+
+
+@pytest.fixture(scope="module")
+def robust(plan) -> RobustController:  # type: ignore[no-untyped-def]
+    controller = make_controller(plan, "robust", period=1e-3)
+    assert isinstance(controller, RobustController)
+    return controller
+
+
+def _run(controller, plan, t_end, **plant_options):  # type: ignore[no-untyped-def]
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    plant = make_plant(plan.arm, **plant_options)
+    return simulate(controller, q0, qd0, t_end, plant=plant, dt=1e-3)
+
+
+def _model_cp_error(result, plan) -> float:  # type: ignore[no-untyped-def]
+    """|goal CP - CP| at the end of the run, the CP of the controller's (nominal) model."""
+    cp = kinematics.cp_position(plan.arm, result.q[-1:])[0]
+    return float(np.linalg.norm(plan.flat([plan.duration])[0, 0] - cp))
+
+
+@pytest.mark.parametrize("error", [{"mass_scale": 1.1}, {"K_scale": 1.05}])
+def test_reaches_the_goal_where_the_flat_controller_stops(plan, robust, error) -> None:  # type: ignore[no-untyped-def]
+    flat = _run(make_controller(plan, "flat"), plan, 2.0, **error)
+    assert "singularity" in [e.kind for e in flat.events]
+    result = _run(robust, plan, plan.duration, **error)
+    kinds = [e.kind for e in result.events]
+    assert "singularity" not in kinds and "diverged" not in kinds
+    assert result.t[-1] == pytest.approx(plan.duration)
+    assert _model_cp_error(result, plan) < 0.01
+
+
+def test_estimators_find_the_plant(plan, robust) -> None:  # type: ignore[no-untyped-def]
+    """K from the passive-link equation (D1), friction with D9's sign, mass scale from the
+    energy balance (D8), within 3 % on a plant with all three errors."""
+    result = _run(robust, plan, 6.0, mass_scale=1.1, K_scale=1.05, passive_friction=0.01)
+    assert "singularity" not in [e.kind for e in result.events]
+    found = robust.estimates
+    true = (1.05 * plan.arm.K, 0.01, 1.1)
+    for estimate, value in zip((found.K, found.friction, found.mass_scale), true, strict=True):
+        assert abs(estimate / value - 1.0) < 0.03
+
+
+def test_chosen_compensator_values_widen_the_margin(plan, robust) -> None:  # type: ignore[no-untyped-def]
+    """The boundary values (xi_s, eta_s, xi_g, eta_g) keep |gamma| at least twice as far from
+    the singularity as the plan's own, with lower torques."""
+    from passive_arm import plan_motion
+
+    xi_s, eta_s, xi_g, eta_g = robust.boundary
+    chosen = plan_motion(
+        plan.arm, plan.start, plan.goal, plan.duration, (xi_s, xi_g), (eta_s, eta_g)
+    )
+    assert abs(chosen.min_gamma[1]) >= 1.9 * abs(plan.min_gamma[1])
+    times = plan.times(2001)
+    peak = np.abs(chosen.torques(times)[:, :2]).max(axis=0)
+    assert np.all(peak < 0.8 * np.abs(plan.torques(times)[:, :2]).max(axis=0))
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"compensator": "best"}, "option compensator must be one of 'torque', 'margin', 'plan'"),
+        ({"margin": -1.0}, "option margin must be a positive number, got -1.0"),
+        ({"replan_period": 0.0}, "option replan_period must be a positive number or None"),
+        ({"observer_bandwidth": float("nan")}, "option observer_bandwidth must be a positive"),
+        ({"forgetting": 1.5}, r"option forgetting must be a number in \(0, 1\], got 1.5"),
+        ({"rescue_margin": 0.1}, "option rescue_margin must be smaller than margin = 0.05"),
+    ],
+)
+def test_bad_options(plan, options, message) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(InvalidControllerSettingError, match=message):
+        make_controller(plan, "robust", **options)
+
+
+def test_unknown_option_lists_the_robust_options(plan) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(
+        InvalidControllerOptionError, match=r"takes no option gain; .*replan_period"
+    ):
+        make_controller(plan, "robust", gain=2.0)
