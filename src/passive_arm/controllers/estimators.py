@@ -14,7 +14,11 @@ None of them differentiates a measurement: each regresses integrals over windows
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+
+MIN_ROWS = 10.0
+"""Rows (forgotten) before the passive-link estimator reports anything but its prior."""
 
 
 @dataclass(frozen=True)
@@ -81,6 +85,7 @@ class PassiveLinkEstimator:
         self.h, self.window, self.lam = h, window, forgetting
         self.n11, self.n12, self.n22 = prior, 0.0, prior
         self.z1, self.z2 = prior * K, 0.0
+        self.yy, self.rows = prior * K * K, 0.0
         self.integral, self.k = 0.0, 0
         self.snapshot: tuple[float, float, float, float] | None = None
 
@@ -102,18 +107,22 @@ class PassiveLinkEstimator:
                 self.n22 = lam * self.n22 + p2 * p2
                 self.z1 = lam * self.z1 + p1 * y
                 self.z2 = lam * self.z2 + p2 * y
+                self.yy = lam * self.yy + y * y
+                self.rows = lam * self.rows + 1.0
             self.snapshot = (thetad, q3, vn, self.integral)
         self.k += 1
 
-    def solve(self) -> tuple[float, float]:
-        """The current (K [m], b [N m s/rad] in the model's units: the plant's b over its mass
-        scale), or the prior while the rows do not determine them."""
+    def solve(self) -> tuple[float, float, float, float]:
+        """(K [m], b [N m s/rad] in the model's units: the plant's b over its mass scale) and
+        their standard errors from the rows' residuals; the prior with infinite errors while
+        the rows do not determine them."""
         det = self.n11 * self.n22 - self.n12 * self.n12
-        if det <= 0.0:
-            return self.K0, 0.0
+        if det <= 0.0 or self.rows < MIN_ROWS:
+            return self.K0, 0.0, math.inf, math.inf
         K = (self.n22 * self.z1 - self.n12 * self.z2) / det
         b = (self.n11 * self.z2 - self.n12 * self.z1) / det
-        return K, b
+        residual = max(self.yy - K * self.z1 - b * self.z2, 0.0) / (self.rows - 2.0)
+        return K, b, math.sqrt(residual * self.n22 / det), math.sqrt(residual * self.n11 / det)
 
 
 class MassScaleEstimator:

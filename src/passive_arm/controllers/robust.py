@@ -28,7 +28,7 @@ After T the arm is held as by the flat controller (event ``end_of_plan``).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from typing import Literal
 
 import numpy as np
@@ -48,14 +48,15 @@ from passive_arm.controllers.estimators import (
     MassScaleEstimator,
     PassiveLinkEstimator,
 )
-from passive_arm.controllers.flat import DEFAULT_POLES, Gains, feedback
+from passive_arm.controllers.flat import DEFAULT_POLES, Gains
+from passive_arm.controllers.frictional import frictional_feedback
 from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import (
     ControllerStateError,
     InvalidControllerSettingError,
     PassiveArmError,
 )
-from passive_arm.flat import MATH_TRIG, LinkState, cp_derivatives
+from passive_arm.flat import LinkState
 from passive_arm.linearization import Measurement, measure, partial_linearization
 from passive_arm.model import Arm
 from passive_arm.optimize import optimize_compensator
@@ -63,6 +64,17 @@ from passive_arm.planner import plan_motion
 from passive_arm.trajectory import Plan
 
 CompensatorChoice = Literal["torque", "margin", "plan"]
+GOAL_STEPS: tuple[tuple[float, float], ...] = (
+    (2.0, 0.0), (1.0, -0.5), (1.0, 0.5), (4.0, 0.0), (0.5, 0.0), (2.0, -0.5), (2.0, 0.5),
+)  # fmt: skip
+"""Goal-value steps (factor on gamma_g, offset on eta_g [m/s^3]) a thin re-plan tries."""
+CONFIDENCE = 3.0
+"""An estimate is used once it lies this many standard errors away from its prior."""
+THIN = 0.8
+"""A re-plan whose min |gamma| is below THIN times the margin tries other goal values."""
+QDD3_TIME_CONSTANT = 0.02
+"""Low-pass time constant [s] of the predicted passive acceleration in D9's delta': unfiltered,
+the one-sample loop through delta' grew a two-sample oscillation (measured at gamma ~ 0.15)."""
 COMPENSATOR_CHOICES: tuple[str, ...] = ("torque", "margin", "plan")
 
 
@@ -111,6 +123,7 @@ class RobustController(Controller):
         self.forgetting, self.mass_forgetting = float(forgetting), float(mass_forgetting)
         self.boundary = boundary_values(plan, compensator, margin)
         self._state: tuple[float, float] | None = None
+        self._qdd3_gain = min(1.0, period / QDD3_TIME_CONSTANT)
 
     def _check(self, options: dict[str, object]) -> None:
         """Refuse option values the controller cannot use, naming the option."""
@@ -157,11 +170,12 @@ class RobustController(Controller):
         self._use(arm)
         self._reference, self._t_ref = self.plan, 0.0
         self._state = self.boundary[0], self.boundary[1]
-        self._K_hat, self._friction, self._k = arm.K, 0.0, 0
-        gravity = (float(arm.gravity[0]), float(arm.gravity[1]))
+        self._goal = self.boundary[2], self.boundary[3]
+        self._K_hat, self._friction, self._k, self._qdd3 = arm.K, 0.0, 0, 0.0
+        self._gravity = (float(arm.gravity[0]), float(arm.gravity[1]))
         omega3 = float(arm.twists[2].omega)
         self._link = PassiveLinkEstimator(
-            arm.K, arm.m3 * arm.d3, omega3, gravity, h, self.window, self.forgetting
+            arm.K, arm.m3 * arm.d3, omega3, self._gravity, h, self.window, self.forgetting
         )
         self._mass = MassScaleEstimator(h, self.window, self.mass_forgetting)
         self._observer = None if self.bandwidth is None else BaseObserver(self.bandwidth, h)
@@ -194,11 +208,11 @@ class RobustController(Controller):
             ax, ay = self.guard.hold_acceleration(m.xd, m.yd)
             alpha1 = alpha2 = 0.0
         else:
-            flags = cp_derivatives(m.x, m.y, c, s, m.xd, m.yd, m.thetad, xi, eta, self._arm.K)
-            desired = self._reference.flat_at(t - self._t_ref)
-            sign = self._reference.sign
-            _, link = feedback(self.gains, desired, flags, self._arm.K, sign, 0.0, 0.0, MATH_TRIG)
-            ax, ay, alpha1, alpha2 = link.ax, link.ay, link.alpha1, link.alpha2
+            desired = self._reference.flat_at(t - self._t_ref).T.tolist()
+            ax, ay, alpha1, alpha2, _ = frictional_feedback(
+                self.gains, desired, (m.x, m.y, m.theta, m.xd, m.yd, m.thetad), c, s, (xi, eta),
+                self._arm.K, self._friction_term(qd_f[2]), self._gravity,
+            )  # fmt: skip
             self._state = compensator_step(xi, eta, m.thetad, alpha1, alpha2, self.period)
         ax, ay = ax - dx, ay - dy
         if self._observer is not None:
@@ -224,12 +238,22 @@ class RobustController(Controller):
         in the passive row, h3 + b qd3 (D9), times the estimated mass scale (D8)."""
         if self._friction:
             m = m._replace(h3=m.h3 + self._friction * qd[2])
-        tau1, tau2, *_ = partial_linearization(m, ax, ay)
+        tau1, tau2, _, _, qdd3 = partial_linearization(m, ax, ay)
+        self._qdd3 += self._qdd3_gain * (qdd3 - self._qdd3)
         if self.estimate_mass:
             scale = self._mass.scale
             tau1, tau2 = scale * tau1, scale * tau2
             self._mass.applied(qd, tau1, tau2)
         return np.array((tau1, tau2))
+
+    def _friction_term(self, qd3: float) -> tuple[float, float]:
+        """D9's delta = -omega3 b qd3 / (m3 d3) [m/s^2] and its rate from the last predicted
+        passive acceleration (zero without a friction estimate)."""
+        if not self._friction:
+            return 0.0, 0.0
+        arm = self.plan.arm
+        k = -float(arm.twists[2].omega) * self._friction / (arm.m3 * arm.d3)
+        return k * qd3, k * self._qdd3
 
     def _replan_due(self, t: float) -> bool:
         if self._k == 1:
@@ -242,36 +266,69 @@ class RobustController(Controller):
         """A new reference from the measured link state and ``compensator`` (xi, eta) to the
         plan's goal at the plan's end time, on the model with the estimated K; True if made.
 
-        A plan that cannot be made (singular, out of reach) keeps the current reference.
+        The goal values (xi_g, eta_g) are the last ones used; if the plan from them keeps
+        |gamma| below :data:`THIN` times ``margin``, the goal values :data:`GOAL_STEPS` away are
+        tried and the first that restores the margin (else the widest) is kept for the later
+        re-plans. A plan that cannot be made (singular, out of reach) keeps the reference.
         """
         arm = self._estimated_arm()
-        _, _, xi_g, eta_g = self.boundary
         start = LinkState(m.x, m.y, m.theta, m.xd, m.yd, m.thetad)
-        try:
-            plan = plan_motion(
-                arm, start, self.plan.goal, self.plan.duration - t, (compensator[0], xi_g),
-                (compensator[1], eta_g), self.plan.branch, self.guard.gamma_threshold,
-            )  # fmt: skip
-        except PassiveArmError:
-            return False
-        if plan.sign != self.plan.sign:
+        best: Plan | None = None
+        for goal in self._goal_candidates():
+            plan = self._plan_from(arm, start, t, compensator, goal)
+            if plan is not None and (best is None or _margin(plan) > _margin(best)):
+                best, self._goal = plan, goal
+            if best is not None and _margin(best) >= THIN * self.margin:
+                break
+        if best is None:
             return False
         if arm is not self._arm:
             self._use(arm)
-        self._reference, self._t_ref, self._state = plan, t, compensator
+        self._reference, self._t_ref, self._state = best, t, compensator
         return True
 
+    def _goal_candidates(self) -> Iterator[tuple[float, float]]:
+        """The current goal values, then those steps of :data:`GOAL_STEPS` away: gamma_g times
+        a factor, eta_g plus an offset [m/s^3] (xi_g - gamma_g = K thetad_g^2 is kept)."""
+        xi_g, eta_g = self._goal
+        yield xi_g, eta_g
+        offset = xi_g - self._arm.K * self.plan.goal.thetad**2
+        gamma_g = xi_g - offset
+        for factor, shift in GOAL_STEPS:
+            yield offset + factor * gamma_g, eta_g + shift
+
+    def _plan_from(
+        self,
+        arm: Arm,
+        start: LinkState,
+        t: float,
+        compensator: tuple[float, float],
+        goal: tuple[float, float],
+    ) -> Plan | None:
+        """The plan from ``start`` at time t [s] to the goal, or None if there is none."""
+        try:
+            plan = plan_motion(
+                arm, start, self.plan.goal, self.plan.duration - t, (compensator[0], goal[0]),
+                (compensator[1], goal[1]), self.plan.branch, self.guard.gamma_threshold,
+            )  # fmt: skip
+        except PassiveArmError:
+            return None
+        return plan if plan.sign == self.plan.sign else None
+
     def _estimated_arm(self) -> Arm:
-        """The model with the current K estimate (the current model if K has not moved by more
-        than 1e-4 of itself), and the friction estimate adopted; estimates outside 0.5..1.5 of
-        the nominal K are not trusted."""
+        """The model with the K estimate, and the friction estimate, each adopted while it lies
+        :data:`CONFIDENCE` standard errors away from its prior (the nominal K, no friction) and
+        the prior used otherwise. Measured: with a looser test (half the estimate) a b ten times
+        too large, from the first five rows under noise, was adopted and the run fell into
+        gamma ~ 0. The current model is kept while K has not moved by 1e-4 of itself."""
         if not self.estimate_link:
             return self._arm
         nominal = self.plan.arm
-        K, friction = self._link.solve()
-        if not 0.5 * nominal.K < K < 1.5 * nominal.K:
-            return self._arm
-        self._K_hat, self._friction = K, max(friction, 0.0)
+        K, friction, K_error, friction_error = self._link.solve()
+        self._friction = friction if friction > CONFIDENCE * friction_error else 0.0
+        if not (abs(K - nominal.K) > CONFIDENCE * K_error and 0.5 < K / nominal.K < 1.5):
+            K = nominal.K
+        self._K_hat = K
         if abs(K - self._arm.K) <= 1e-4 * nominal.K:
             return self._arm
         return nominal.perturbed(1.0, K / nominal.K)
@@ -300,6 +357,10 @@ class RobustController(Controller):
                 f"gamma = {gamma:.3g} m/s^2 reached the singularity and no plan from here "
                 "exists: switched to hold",
             )  # fmt: skip
+
+
+def _margin(plan: Plan) -> float:
+    return abs(plan.min_gamma[1])
 
 
 def boundary_values(
