@@ -1,0 +1,114 @@
+"""Re-planning for the robust controller: compensator values with margin, and plans from the
+measured state to the plan's goal.
+
+The paper's rest-to-rest plan keeps |gamma| >= 0.025 m/s^2 only (at t = 5.96 s,
+docs/derivations.md D6) while xi reaches about 10 m/s^2 there, so a 1 % error of the base
+acceleration crosses the singularity. Measured on the first robust prototype: all its failures
+(friction, torque limits, 14 of 50 random plants) stopped at 5.96-6.82 s, in that spin.
+:func:`boundary_values` therefore picks the compensator's boundary values with
+:func:`~passive_arm.optimize.optimize_compensator`; with the default objective (least peak torque
+at min |gamma| >= 0.05 m/s^2) the paper's case gets twice the margin and a third of the peak
+torques (32 and 7.4 N m instead of 107 and 23).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Literal
+
+from passive_arm.exceptions import PassiveArmError
+from passive_arm.flat import LinkState
+from passive_arm.model import Arm
+from passive_arm.optimize import optimize_compensator
+from passive_arm.planner import plan_motion
+from passive_arm.trajectory import Plan
+
+CompensatorChoice = Literal["torque", "margin", "plan"]
+COMPENSATOR_CHOICES: tuple[str, ...] = ("torque", "margin", "plan")
+
+ETA_STEPS: tuple[float, ...] = (-0.5, 0.5, -1.0, 1.0)
+"""Offsets [m/s^3] on eta_g that a thin re-plan tries. Measured: also scaling gamma_g (x0.5 to
+x4) made the friction 0.01 case diverge after its rescue (wider but more violent plans), and
+with no search at all the combination case diverged at 8.4 s."""
+THIN = 0.8
+"""A re-plan whose min |gamma| is below THIN times the wanted margin tries other goal values."""
+
+
+def margin(plan: Plan) -> float:
+    """The plan's min |gamma| [m/s^2]."""
+    return abs(plan.min_gamma[1])
+
+
+def boundary_values(
+    plan: Plan, choice: CompensatorChoice, wanted: float
+) -> tuple[float, float, float, float]:
+    """(xi_s, eta_s, xi_g, eta_g) for the plan's start, goal and duration: the plan's own
+    (``choice="plan"``), or those of :func:`~passive_arm.optimize.optimize_compensator` with
+    objective ``choice`` and margin ``wanted`` [m/s^2], unless they keep less margin."""
+    own = (plan.xi[0], plan.eta[0], plan.xi[1], plan.eta[1])
+    if choice == "plan":
+        return own
+    try:
+        best = optimize_compensator(
+            plan.arm, plan.start, plan.goal, plan.duration, plan.xi, plan.eta, choice, wanted,
+            plan.branch,
+        ).plan  # fmt: skip
+    except PassiveArmError:
+        return own
+    if margin(best) <= margin(plan):
+        return own
+    return best.xi[0], best.eta[0], best.xi[1], best.eta[1]
+
+
+class Replanner:
+    """Plans from a measured link state and compensator to ``plan``'s goal at its end time.
+
+    The goal values (xi_g, eta_g) are remembered: if the plan from them keeps min |gamma|
+    below :data:`THIN` times ``wanted`` [m/s^2], the values :data:`ETA_STEPS` away are tried
+    and the first that restores it (else the widest) is kept for the next re-plans. On the plan
+    itself the re-plan is the remaining plan (a degree-7 polynomial restricted to [t, T] meets
+    the same eight boundary conditions), so re-planning costs nothing in accuracy.
+    """
+
+    def __init__(self, plan: Plan, goal: tuple[float, float], wanted: float, floor: float):
+        self.plan, self.goal, self.wanted, self.floor = plan, goal, wanted, floor
+
+    def best(
+        self, arm: Arm, start: LinkState, t: float, compensator: tuple[float, float]
+    ) -> Plan | None:
+        """The plan with the widest margin among the candidates tried, None if none exists."""
+        found: Plan | None = None
+        for goal in self.candidates():
+            plan = self.plan_from(arm, start, t, compensator, goal)
+            if plan is not None and (found is None or margin(plan) > margin(found)):
+                found, self.goal = plan, goal
+            if found is not None and margin(found) >= THIN * self.wanted:
+                break
+        return found
+
+    def candidates(self) -> Iterator[tuple[float, float]]:
+        """The current goal values (xi_g, eta_g), then eta_g moved by :data:`ETA_STEPS`."""
+        xi_g, eta_g = self.goal
+        yield xi_g, eta_g
+        for shift in ETA_STEPS:
+            yield xi_g, eta_g + shift
+
+    def plan_from(
+        self,
+        arm: Arm,
+        start: LinkState,
+        t: float,
+        compensator: tuple[float, float],
+        goal: tuple[float, float],
+    ) -> Plan | None:
+        """The plan from ``start`` at time t [s] with ``compensator`` (xi, eta) to the goal
+        with ``goal`` (xi_g, eta_g), or None where none exists (singular, out of reach)."""
+        plan = self.plan
+        try:
+            found = plan_motion(
+                arm, start, plan.goal, plan.duration - t, (compensator[0], goal[0]),
+                (compensator[1], goal[1]), plan.branch, self.floor,
+            )  # fmt: skip
+        except PassiveArmError:
+            return None
+        return found if found.sign == plan.sign else None
