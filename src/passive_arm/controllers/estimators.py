@@ -4,12 +4,17 @@ Three small recursive estimators, each fed once per control period of ``h`` [s] 
 
 * :class:`BaseObserver`, a disturbance observer on the acceleration of the link-3 base;
 * :class:`PassiveLinkEstimator`, K and the passive joint's viscous friction from the integral
-  form of the passive-link equation (docs/derivations.md, D1 with the friction term of D9);
+  form of the passive-link equation (docs/derivations.md, D1 with the friction term of D9,
+  integrated in D10);
 * :class:`MassScaleEstimator`, a uniform mass scale from the energy balance of the whole arm
   (docs/derivations.md, D8: scaling every inertia by s scales the energy by s).
 
 None of them differentiates a measurement: each regresses integrals over windows of
-``window`` samples, so velocity noise enters only through differences of measured values.
+``window`` samples, so velocity noise enters only through differences of measured values. The
+robust controller's default window is 0.1 s. Measured on 10 random plants with sensor noise
+(1e-5 rad, 1e-4 rad/s): with 20 ms windows the friction estimate stayed unusable for about 2 s
+and the peak torques reached 140-470 N m in the link's first spin; with 0.1 s they stay below
+86 N m; with 0.2 s the estimates came after that spin (rescues, 90-230 N m).
 """
 
 from __future__ import annotations
@@ -73,8 +78,10 @@ class PassiveLinkEstimator:
         K (thetad1 - thetad0) + omega3 beta (q3_1 - q3_0) = -(v_n1 - v_n0) - int thetad v_e dt,
 
     all terms measured joint kinematics, nothing differentiated. One row per window, normal
-    equations forgotten by ``forgetting`` per row, a weak prior on the nominal K and no friction.
-    Measured: on the paper's plan it converges within 1 % to K x1.05, x0.95 and to b = 0.01.
+    equations forgotten by ``forgetting`` per row, a weak prior on the nominal K and no friction;
+    standard errors from the residuals, so that the controller uses an estimate only once it is
+    significant. Measured on the paper's plan: K of the K x1.05 and x0.95 plants to 1e-4
+    relative, b = 0.01 to 1 %.
     """
 
     def __init__(

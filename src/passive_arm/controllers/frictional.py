@@ -1,4 +1,5 @@
-"""The flat tracking law with a known viscous friction on the passive joint.
+"""The flat tracking law with a known viscous friction on the passive joint (docs/derivations.md,
+D10).
 
 With the friction torque -b qd3 at the joint, docs/derivations.md D9 gives
 K thetadd = -n.(a - g) + delta and the CP acceleration y'' - g = gamma e + delta n, where

@@ -16,6 +16,7 @@ from __future__ import annotations
 from collections.abc import Iterator
 from typing import Literal
 
+from passive_arm import kinematics
 from passive_arm.exceptions import PassiveArmError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
@@ -30,6 +31,11 @@ ETA_STEPS: tuple[float, ...] = (-0.5, 0.5, -1.0, 1.0)
 """Offsets [m/s^3] on eta_g that a thin re-plan tries. Measured: also scaling gamma_g (x0.5 to
 x4) made the friction 0.01 case diverge after its rescue (wider but more violent plans), and
 with no search at all the combination case diverged at 8.4 s."""
+CONDITIONING_MARGIN = 0.2
+"""Smallest conditioning of the actuated Jacobian a re-plan may reach (the planner refuses only
+1e-3). Measured: on one random plant the re-planned arm stretched to q2 = 0.14 rad near the goal
+and the torques grew from 27 to 15 700 N m in 0.1 s; with this margin that run reaches the goal
+with 46 N m. The paper's and the optimized plans keep it above 0.48."""
 THIN = 0.8
 """A re-plan whose min |gamma| is below THIN times the wanted margin tries other goal values."""
 
@@ -111,4 +117,16 @@ class Replanner:
             )  # fmt: skip
         except PassiveArmError:
             return None
-        return found if found.sign == plan.sign else None
+        if found.sign != plan.sign or conditioning(found) < CONDITIONING_MARGIN:
+            return None
+        return found
+
+
+def conditioning(plan: Plan) -> float:
+    """The smallest conditioning of the actuated Jacobian (|det J| over the product of its
+    columns' norms) on the plan's reference grid."""
+    reference = plan.reference
+    if reference is None:
+        return 0.0
+    points = kinematics.base_position(plan.arm, reference.qa)
+    return float(kinematics.branch_positions(plan.arm, points, plan.branch)[1].min())

@@ -97,7 +97,7 @@ class RobustController(Controller):
         estimate_mass: bool = True,
         replan_period: float | None = 0.1,
         replan_stop: float = 1.0,
-        estimation_window: float = 0.02,
+        estimation_window: float = 0.1,
         forgetting: float = 0.995,
         mass_forgetting: float = 0.98,
         rescue_margin: float = 0.01,
