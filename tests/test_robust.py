@@ -92,6 +92,7 @@ def test_chosen_compensator_values_widen_the_margin(plan, robust) -> None:  # ty
         ({"observer_bandwidth": float("nan")}, "option observer_bandwidth must be a positive"),
         ({"forgetting": 1.5}, r"option forgetting must be a number in \(0, 1\], got 1.5"),
         ({"rescue_margin": 0.1}, "option rescue_margin must be smaller than margin = 0.05"),
+        ({"torque_limits": (80.0, -1.0)}, r"torque_limits must be two positive numbers \(\|tau1"),
     ],
 )
 def test_bad_options(plan, options, message) -> None:  # type: ignore[no-untyped-def]

@@ -16,10 +16,13 @@ model errors never accumulate into the singularity gamma = 0:
    measured state and the current compensator;
 5. a rescue instead of a stop when gamma still comes near zero (:meth:`RobustController._guard`).
 
-Measured on the paper's case (1 kHz, RK4 1 ms): the prototype with 1-4 only reached the goal on
-36 of 50 random plants, with peak torques up to 1080 N m under friction; the scenario table
-and the Monte Carlo of this controller are in the commit that introduced it. After T the arm
-is held as by the flat controller (event ``end_of_plan``).
+Measured on the paper's case (1 kHz, RK4 1 ms, T = 10 s; plants with mass x U[0.9, 1.1], K x
+U[0.95, 1.05], friction U[0, 0.01] N m s/rad and sensor noise): the prototype (2-4 with the
+plan's own compensator values and no friction in the law) reached the goal within 1 cm on 36
+of 50 plants, with peak torques up to 1080 N m; this controller on 200 of 200 (Wilson 95 %
+interval 0.981-1), CP error at T at most 3.3 mm, peak |tau1| median 58 N m and at most 154 N m
+(the paper's plan needs 107 N m on the exact arm). The README has the scenario table. After
+T the arm is held as by the flat controller (event ``end_of_plan``).
 """
 
 from __future__ import annotations
