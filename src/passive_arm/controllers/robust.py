@@ -75,14 +75,26 @@ _OPTIONAL = ("observer_bandwidth", "replan_period", "torque_limits")
 class RobustController(Controller):
     """The flat law with estimation, disturbance observer and re-planning (module docstring).
 
-    Options: ``poles`` [1/s] of the CP error dynamics; ``guard`` its gamma threshold and hold
-    law; ``compensator``: boundary values (xi, eta) with least peak torque at min |gamma| >=
-    ``margin`` [m/s^2] (``"torque"``), with the largest min |gamma| (``"margin"``), or the
-    plan's (``"plan"``); ``observer_bandwidth`` [rad/s] (None: no observer); ``estimate_link``
-    (K, friction) and ``estimate_mass``; ``replan_period`` [s] (None: at t = 0 only), none in
-    the last ``replan_stop`` [s]; ``estimation_window`` [s] per regression row and the
-    ``forgetting`` factors per row; ``rescue_margin`` [m/s^2]; ``torque_limits`` (|tau1|,
-    |tau2|) of the actuators, which the controller then respects and its energy balance uses.
+    Options, with what decided the defaults (paper's case, 1 kHz):
+
+    * ``poles`` [1/s], ``guard``: the CP error dynamics and the gamma threshold / hold law, as for
+      the flat controller;
+    * ``compensator``, ``margin`` [m/s^2]: boundary values (xi, eta) with the least peak torque
+      at min |gamma| >= margin (``"torque"``), the largest min |gamma| (``"margin"``), or the
+      plan's (``"plan"``). At 0.05 the peaks are 55 and 14 N m, within 80 % of the paper's
+      plan's; at 0.07 joint 2 needs more than that and the torque-limited run failed;
+    * ``observer_bandwidth`` [rad/s] (None: no observer), ``replan_period`` [s] (None: at t = 0
+      only), ``replan_stop`` [s] (no re-plan that close to T), ``forgetting``,
+      ``mass_forgetting`` (per regression row): the prototype's values, where re-planning every
+      0.05 s or 0.2 s made the friction case diverge;
+    * ``estimate_link`` (K, friction), ``estimate_mass``; ``estimation_window`` [s] per
+      regression row (0.1 s: see :mod:`~.estimators`);
+    * ``rescue_margin`` [m/s^2]: sign gamma below it restarts the compensator (between the
+      guard's 1e-3 and ``margin``; not reached on 200 random plants);
+    * ``torque_limits`` (|tau1|, |tau2|) [N m or N]: the actuators' limits, which the controller
+      then respects and its energy balance uses (clipped torques would bias the mass estimate).
+
+    Building the controller runs the compensator optimization once (about 1 s).
     """
 
     kind = "robust"
