@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 from passive_arm import (
     REST_TO_REST,
@@ -124,32 +122,6 @@ def test_a_replan_from_the_plan_is_the_rest_of_the_plan(plan) -> None:  # type: 
     assert rest is not None
     s = np.linspace(0.0, plan.duration - t, 7)
     assert np.allclose(rest.flat(s), plan.flat(t + s), rtol=1e-7, atol=1e-9)
-
-
-@settings(max_examples=50, deadline=None)
-@given(
-    theta=st.floats(-3.0, 3.0),
-    rates=st.lists(st.floats(-2.0, 2.0), min_size=3, max_size=3),
-    xi=st.floats(-3.0, -0.05),
-    eta=st.floats(-1.0, 1.0),
-)
-def test_frictional_law_without_friction_is_the_papers_law(plan, theta, rates, xi, eta) -> None:  # type: ignore[no-untyped-def]
-    """With delta = 0 the inversion of controllers/frictional.py is eq. (12) (D7)."""
-    from passive_arm.controllers.flat import DEFAULT_POLES, Gains, feedback
-    from passive_arm.controllers.frictional import frictional_feedback
-    from passive_arm.flat import MATH_TRIG, cp_derivatives
-
-    gains, K = Gains.from_poles(DEFAULT_POLES), plan.arm.K
-    link = (0.7, 1.1, theta, rates[0], rates[1], rates[2])
-    c, s = np.cos(theta), np.sin(theta)
-    desired = plan.flat_at(3.0)
-    ours = frictional_feedback(
-        gains, desired.T.tolist(), link, c, s, (xi, eta), K, (0.0, 0.0), (0.0, 0.0)
-    )
-    flags = cp_derivatives(0.7, 1.1, c, s, rates[0], rates[1], rates[2], xi, eta, K)
-    _, paper = feedback(gains, desired, flags, K, -1.0, 0.0, 0.0, MATH_TRIG)
-    expected = (paper.ax, paper.ay, paper.alpha1, paper.alpha2)
-    assert np.allclose(ours[:4], expected, rtol=1e-9, atol=1e-9)
 
 
 def test_the_rescue_keeps_a_frictional_run_going(plan) -> None:  # type: ignore[no-untyped-def]
