@@ -24,6 +24,7 @@ from passive_arm.controllers.flat import (
     FlatTrackingController,
     Gains,
 )
+from passive_arm.controllers.robust import RobustController
 from passive_arm.controllers.tvlqr import LQRWeights, TVLQRController
 from passive_arm.exceptions import InvalidControllerOptionError, UnknownControllerError
 from passive_arm.trajectory import Plan
@@ -31,6 +32,7 @@ from passive_arm.trajectory import Plan
 CONTROLLERS: dict[str, type[Controller]] = {
     FlatController.kind: FlatController,
     TVLQRController.kind: TVLQRController,
+    RobustController.kind: RobustController,
 }
 """The controller classes by kind."""
 
@@ -43,7 +45,8 @@ def make_controller(
     ``options`` go to the controller's class (for ``"flat"``: poles or gains, xi0, eta0, guard,
     compensator_integrator, see :class:`~passive_arm.controllers.flat.FlatController`; for
     ``"tvlqr"``: position_weight, velocity_weight, torque_weight, final_weight, Q, R, see
-    :class:`~passive_arm.controllers.tvlqr.TVLQRController`).
+    :class:`~passive_arm.controllers.tvlqr.TVLQRController`; for ``"robust"`` see
+    :class:`~passive_arm.controllers.robust.RobustController`).
     """
     if kind not in CONTROLLERS:
         raise UnknownControllerError(kind, tuple(CONTROLLERS))
@@ -68,6 +71,7 @@ __all__ = [
     "Gains",
     "Guard",
     "LQRWeights",
+    "RobustController",
     "TVLQRController",
     "compensator_step",
     "make_controller",

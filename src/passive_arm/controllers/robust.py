@@ -1,0 +1,348 @@
+"""Flat tracking made consistent with a plant that differs from its model.
+
+:class:`RobustController` runs the flat law of Section 5 (eqs. (12), (14), docs/derivations.md
+D7) on a model it keeps up to date, and re-plans its reference from the measured state so that
+model errors never accumulate into the singularity gamma = 0:
+
+1. compensator boundary values with margin (:mod:`~.replanning`): the paper's plan keeps
+   |gamma| >= 0.025 m/s^2 only, and every failure of the first prototype stopped in that spin;
+2. a disturbance observer on the base acceleration (:class:`~.estimators.BaseObserver`);
+3. K and the passive friction b from the integral passive-link equation (D1 with D9's
+   omega3 sign), the mass scale from the energy balance (D8). The friction enters the passive
+   row of the partial linearization (D2) and the law itself (:mod:`~.frictional`: with friction
+   the CP also accelerates across the link), the mass scale multiplies the torques, K rebuilds
+   the model at the next re-plan;
+4. re-planning every ``replan_period`` to the plan's goal at the plan's end time, from the
+   measured state and the current compensator;
+5. a rescue instead of a stop when gamma still comes near zero (:meth:`RobustController._guard`).
+
+Measured on the paper's case (1 kHz, RK4 1 ms, T = 10 s; plants with mass x U[0.9, 1.1], K x
+U[0.95, 1.05], friction U[0, 0.01] N m s/rad and sensor noise): the prototype (2-4 with the
+plan's own compensator values and no friction in the law) reached the goal within 1 cm on 36
+of 50 plants, with peak torques up to 1080 N m; this controller on 200 of 200 (Wilson 95 %
+interval 0.981-1), CP error at T at most 3.3 mm, peak |tau1| median 58 N m and at most 154 N m
+(the paper's plan needs 107 N m on the exact arm). The README has the scenario table. After
+T the arm is held as by the flat controller (event ``end_of_plan``).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from passive_arm.controllers.base import (
+    DEFAULT_GUARD,
+    Array,
+    Controller,
+    Guard,
+    compensator_step,
+    measured_joints,
+)
+from passive_arm.controllers.estimators import (
+    BaseObserver,
+    Estimates,
+    MassScaleEstimator,
+    PassiveLinkEstimator,
+)
+from passive_arm.controllers.flat import DEFAULT_POLES, Gains
+from passive_arm.controllers.frictional import frictional_feedback
+from passive_arm.controllers.replanning import (
+    COMPENSATOR_CHOICES,
+    CompensatorChoice,
+    Replanner,
+    boundary_values,
+)
+from passive_arm.events import EventKind, Mode
+from passive_arm.exceptions import ControllerStateError, InvalidControllerSettingError
+from passive_arm.flat import LinkState
+from passive_arm.linearization import Measurement, measure, partial_linearization
+from passive_arm.model import Arm
+from passive_arm.trajectory import Plan
+
+CONFIDENCE = 3.0
+"""An estimate is used once it lies this many standard errors away from its prior."""
+QDD3_TIME_CONSTANT = 0.02
+"""Low-pass time constant [s] of the predicted passive acceleration in D9's delta': unfiltered,
+the one-sample loop through delta' grew a two-sample oscillation (measured at gamma ~ 0.15)."""
+RETRY_PERIODS = 10
+"""Periods between two rescue attempts while no plan from the measured state exists."""
+_OPTIONAL = ("observer_bandwidth", "replan_period", "torque_limits")
+
+
+class RobustController(Controller):
+    """The flat law with estimation, disturbance observer and re-planning (module docstring).
+
+    Options, with what decided the defaults (paper's case, 1 kHz):
+
+    * ``poles`` [1/s], ``guard``: the CP error dynamics and the gamma threshold / hold law, as for
+      the flat controller;
+    * ``compensator``, ``margin`` [m/s^2]: boundary values (xi, eta) with the least peak torque
+      at min |gamma| >= margin (``"torque"``), the largest min |gamma| (``"margin"``), or the
+      plan's (``"plan"``). At 0.05 the peaks are 55 and 14 N m, within 80 % of the paper's
+      plan's; at 0.07 joint 2 needs more than that and the torque-limited run failed;
+    * ``observer_bandwidth`` [rad/s] (None: no observer), ``replan_period`` [s] (None: at t = 0
+      only), ``replan_stop`` [s] (no re-plan that close to T), ``forgetting``,
+      ``mass_forgetting`` (per regression row): the prototype's values, where re-planning every
+      0.05 s or 0.2 s made the friction case diverge;
+    * ``estimate_link`` (K, friction), ``estimate_mass``; ``estimation_window`` [s] per
+      regression row (0.1 s: see :mod:`~.estimators`);
+    * ``rescue_margin`` [m/s^2]: sign gamma below it restarts the compensator (between the
+      guard's 1e-3 and ``margin``; not reached on 200 random plants);
+    * ``torque_limits`` (|tau1|, |tau2|) [N m or N]: the actuators' limits, which the controller
+      then respects and its energy balance uses (clipped torques would bias the mass estimate).
+
+    Building the controller runs the compensator optimization once (about 1 s).
+    """
+
+    kind = "robust"
+
+    def __init__(
+        self,
+        plan: Plan,
+        period: float = 1e-3,
+        poles: Sequence[float] = DEFAULT_POLES,
+        guard: Guard = DEFAULT_GUARD,
+        compensator: CompensatorChoice = "torque",
+        margin: float = 0.05,
+        observer_bandwidth: float | None = 30.0,
+        estimate_link: bool = True,
+        estimate_mass: bool = True,
+        replan_period: float | None = 0.1,
+        replan_stop: float = 1.0,
+        estimation_window: float = 0.1,
+        forgetting: float = 0.995,
+        mass_forgetting: float = 0.98,
+        rescue_margin: float = 0.01,
+        torque_limits: tuple[float, float] | None = None,
+    ) -> None:
+        super().__init__(plan, period)
+        self._check(locals())
+        self.gains = Gains.from_poles(poles)
+        self.guard, self.margin, self.rescue_margin = guard, float(margin), float(rescue_margin)
+        self.bandwidth = observer_bandwidth
+        self.estimate_link, self.estimate_mass = estimate_link, estimate_mass
+        self.replan_every = None if replan_period is None else max(1, round(replan_period / period))
+        self.replan_stop = float(replan_stop)
+        self.window = max(1, round(estimation_window / period))
+        self.forgetting, self.mass_forgetting = float(forgetting), float(mass_forgetting)
+        self.torque_limits = None if torque_limits is None else tuple(map(float, torque_limits))
+        self.boundary = boundary_values(plan, compensator, margin)
+        self._state: tuple[float, float] | None = None
+        self._qdd3_gain = min(1.0, period / QDD3_TIME_CONSTANT)
+
+    def _check(self, options: dict[str, object]) -> None:
+        """Refuse option values the controller cannot use, naming the option."""
+
+        def bad(name: str, requirement: str) -> InvalidControllerSettingError:
+            suffix = " or None" if name in _OPTIONAL else ""
+            return InvalidControllerSettingError(
+                self.kind, name, options[name], requirement + suffix
+            )
+
+        def positive(value: object) -> bool:
+            return isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0
+
+        if options["compensator"] not in COMPENSATOR_CHOICES:
+            raise bad("compensator", "one of " + ", ".join(map(repr, COMPENSATOR_CHOICES)))
+        for name in ("margin", "replan_stop", "estimation_window", "rescue_margin", *_OPTIONAL):
+            value = options[name]
+            if name == "torque_limits" and value is not None:
+                if not (isinstance(value, (tuple, list)) and len(value) == 2):
+                    raise bad(name, "two positive numbers (|tau1|, |tau2|)")
+                if not all(positive(v) for v in value):
+                    raise bad(name, "two positive numbers (|tau1|, |tau2|)")
+            elif not (positive(value) or (name in _OPTIONAL and value is None)):
+                raise bad(name, "a positive number")
+        for name in ("forgetting", "mass_forgetting"):
+            value = options[name]
+            if not (isinstance(value, (int, float)) and 0.0 < value <= 1.0):
+                raise bad(name, "a number in (0, 1]")
+        if not options["rescue_margin"] < options["margin"]:  # type: ignore[operator]
+            raise bad("rescue_margin", f"smaller than margin = {options['margin']}")
+
+    @property
+    def compensator(self) -> tuple[float, float] | None:
+        return self._state
+
+    @property
+    def estimates(self) -> Estimates:
+        """The plant as currently estimated (the nominal values before any data)."""
+        scale = self._mass.scale if self.estimate_mass else 1.0
+        return Estimates(self._K_hat, scale * self._friction, scale)
+
+    @property
+    def reference(self) -> tuple[float, Plan]:
+        """The time [s] the reference being tracked started at, and the reference."""
+        return self._t_ref, self._reference
+
+    def reset(self, q: ArrayLike, qd: ArrayLike) -> None:
+        """Start from the measured state: nominal model, fresh estimators, compensator at the
+        chosen start values; the first update re-plans from the measured state."""
+        measured_joints(q, qd)
+        arm, h = self.plan.arm, self.period
+        self._use(arm)
+        self._reference, self._t_ref = self.plan, 0.0
+        self._state = self.boundary[0], self.boundary[1]
+        goal = self.boundary[2], self.boundary[3]
+        self._replanner = Replanner(self.plan, goal, self.margin, self.guard.gamma_threshold)
+        self._K_hat, self._friction, self._k, self._qdd3 = arm.K, 0.0, 0, 0.0
+        self._ended, self._next_rescue = False, 0
+        self._gravity = (float(arm.gravity[0]), float(arm.gravity[1]))
+        self._link = PassiveLinkEstimator(
+            arm.K, arm.m3 * arm.d3, float(arm.twists[2].omega), self._gravity, h, self.window,
+            self.forgetting,
+        )  # fmt: skip
+        self._mass = MassScaleEstimator(h, self.window, self.mass_forgetting)
+        self._observer = None if self.bandwidth is None else BaseObserver(self.bandwidth, h)
+        self.events.clear()
+        self._mode = Mode.TRACK
+
+    def _use(self, arm: Arm) -> None:
+        """Make ``arm`` the controller's model (kinematics, CP, linearization)."""
+        self._arm, self._data = arm, arm.model.createData()
+
+    def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
+        q_f, qd_f = measured_joints(q, qd)
+        if self._state is None:
+            raise ControllerStateError("call reset(q, qd) with the measured state before update")
+        if not self._ended and t >= self.plan.duration - 1e-12:
+            self._mode, self._ended = Mode.HOLD, True
+            self._event(t, EventKind.END_OF_PLAN, "plan finished: holding the arm at rest")
+        m = measure(self._arm, q_f, qd_f, self._data)
+        c, s = math.cos(m.theta), math.sin(m.theta)
+        dx, dy = self._observe(m, q_f, qd_f, c, s)
+        model = self._arm
+        if self._mode == Mode.TRACK and self._replan_due(t):
+            self._replan(t, m, self._state)
+        if not self._ended:
+            self._guard(t, m)
+        if self._arm is not model:  # a re-plan adopted the estimated K
+            m = measure(self._arm, q_f, qd_f, self._data)
+        xi, eta = self._state
+        if self._mode == Mode.HOLD:
+            ax, ay = self.guard.hold_acceleration(m.xd, m.yd)
+        else:
+            desired = self._reference.flat_at(t - self._t_ref).T.tolist()
+            ax, ay, alpha1, alpha2, _ = frictional_feedback(
+                self.gains, desired, (m.x, m.y, m.theta, m.xd, m.yd, m.thetad), c, s, (xi, eta),
+                self._arm.K, self._friction_term(qd_f[2]), self._gravity,
+            )  # fmt: skip
+            self._state = compensator_step(xi, eta, m.thetad, alpha1, alpha2, self.period)
+        ax, ay = ax - dx, ay - dy
+        if self._observer is not None:
+            self._observer.predict(ax, ay)
+        return self._torques(m, qd_f, ax, ay)
+
+    def _observe(
+        self, m: Measurement, q: list[float], qd: list[float], c: float, s: float
+    ) -> tuple[float, float]:
+        """Feed the estimators one sample; the base observer's disturbance estimate [m/s^2]."""
+        self._k += 1
+        if self.estimate_link:
+            self._link.add(m.thetad, q[2], m.xd, m.yd, c, s)
+        if self.estimate_mass:
+            energy = float(self._data.kinetic_energy + self._data.potential_energy)
+            self._mass.add(energy, qd, self._friction)
+        if self._observer is None:
+            return 0.0, 0.0
+        return self._observer.correct(m.xd, m.yd)
+
+    def _torques(self, m: Measurement, qd: list[float], ax: float, ay: float) -> Array:
+        """Partial linearization (D2) for base acceleration (ax, ay) with the estimated friction
+        in the passive row, h3 + b qd3 (D9), times the estimated mass scale (D8), within the
+        torque limits if given."""
+        if self._friction:
+            m = m._replace(h3=m.h3 + self._friction * qd[2])
+        tau1, tau2, _, _, qdd3 = partial_linearization(m, ax, ay)
+        self._qdd3 += self._qdd3_gain * (qdd3 - self._qdd3)
+        if self.estimate_mass:
+            tau1, tau2 = self._mass.scale * tau1, self._mass.scale * tau2
+        if self.torque_limits is not None:
+            limit1, limit2 = self.torque_limits
+            tau1, tau2 = min(max(tau1, -limit1), limit1), min(max(tau2, -limit2), limit2)
+        if self.estimate_mass:
+            self._mass.applied(qd, tau1, tau2)
+        return np.array((tau1, tau2))
+
+    def _friction_term(self, qd3: float) -> tuple[float, float]:
+        """D9's delta = -omega3 b qd3 / (m3 d3) [m/s^2] and its rate from the low-passed
+        predicted passive acceleration (zero without a friction estimate)."""
+        if not self._friction:
+            return 0.0, 0.0
+        arm = self.plan.arm
+        k = -float(arm.twists[2].omega) * self._friction / (arm.m3 * arm.d3)
+        return k * qd3, k * self._qdd3
+
+    def _replan_due(self, t: float) -> bool:
+        """At the first sample, then every ``replan_period`` until ``replan_stop`` before T."""
+        if self._k == 1:
+            return True
+        every = self.replan_every
+        late = t >= self.plan.duration - self.replan_stop - 1e-9
+        return every is not None and (self._k - 1) % every == 0 and not late
+
+    def _replan(self, t: float, m: Measurement, compensator: tuple[float, float]) -> bool:
+        """A new reference from the measured link state and ``compensator`` (xi, eta), on the
+        model with the estimated K (:class:`~.replanning.Replanner`); True if one was made, the
+        current reference kept otherwise."""
+        arm = self._estimated_arm()
+        start = LinkState(m.x, m.y, m.theta, m.xd, m.yd, m.thetad)
+        plan = self._replanner.best(arm, start, t, compensator)
+        if plan is None:
+            return False
+        if arm is not self._arm:
+            self._use(arm)
+        self._reference, self._t_ref, self._state = plan, t, compensator
+        return True
+
+    def _estimated_arm(self) -> Arm:
+        """The model with the K estimate, and the friction estimate, each adopted while it lies
+        :data:`CONFIDENCE` standard errors away from its prior (the nominal K, no friction) and
+        the prior used otherwise. Measured: with a looser test (half the estimate) a b ten times
+        too large, from the first five rows under noise, was adopted and the run fell into
+        gamma ~ 0. The current model is kept while K has not moved by 1e-4 of itself."""
+        if not self.estimate_link:
+            return self._arm
+        nominal = self.plan.arm
+        K, friction, K_error, friction_error = self._link.solve()
+        self._friction = friction if friction > CONFIDENCE * friction_error else 0.0
+        if not (abs(K - nominal.K) > CONFIDENCE * K_error and 0.5 < K / nominal.K < 1.5):
+            K = nominal.K
+        self._K_hat = K
+        if abs(K - self._arm.K) <= 1e-4 * nominal.K:
+            return self._arm
+        return nominal.perturbed(1.0, K / nominal.K)
+
+    def _guard(self, t: float, m: Measurement) -> None:
+        """Rescue instead of a stop: once sign gamma falls below ``rescue_margin``, restart the
+        compensator at gamma = sign ``margin`` (then 2 and 4 times it) and re-plan at once
+        (event ``replan``). Where no plan exists, track on while the guard allows it, else brake
+        the base (mode hold, compensator frozen), retrying every :data:`RETRY_PERIODS` periods:
+        the controller never gives up before T."""
+        xi = self._state[0] if self._state is not None else 0.0
+        sign, K = self.plan.sign, self._arm.K
+        gamma = xi - K * m.thetad * m.thetad
+        tracking = self._mode == Mode.TRACK
+        if tracking and gamma * sign >= self.rescue_margin:
+            return
+        if self._k >= self._next_rescue:
+            for restart in (self.margin, 2.0 * self.margin, 4.0 * self.margin):
+                if self._replan(t, m, (K * m.thetad * m.thetad + sign * restart, 0.0)):
+                    self._mode = Mode.TRACK
+                    self._event(
+                        t, EventKind.REPLAN,
+                        f"gamma = {gamma:.3g} m/s^2 came within {self.rescue_margin:g} of the "
+                        f"singularity: compensator restarted at gamma = {sign * restart:.3g}",
+                    )  # fmt: skip
+                    return
+            self._next_rescue = self._k + RETRY_PERIODS
+        if tracking and not self.guard.gamma_ok(gamma, sign):
+            self._mode = Mode.HOLD
+            self._event(
+                t, EventKind.REPLAN,
+                f"gamma = {gamma:.3g} m/s^2 reached the singularity and no plan from here "
+                f"exists: braking the base, re-planning every {RETRY_PERIODS} periods",
+            )  # fmt: skip
