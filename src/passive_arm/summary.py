@@ -9,10 +9,14 @@ from numpy.typing import NDArray
 
 from passive_arm.trajectory import Plan, PlanSample
 
+_REFINE = 64
+"""Points in the two check-grid intervals around a peak where it is looked for again."""
+
 
 @dataclass(frozen=True)
 class PlanSummary:
-    """Where a plan is hardest: min |gamma| (exact, over all of [0, T]) and the sampled torques."""
+    """Where a plan is hardest: min |gamma| (exact, over all of [0, T]) and the torque peaks (on
+    the plan's check grid, refined around each peak, and at any given samples)."""
 
     min_abs_gamma: float
     time_min_gamma: float
@@ -37,15 +41,32 @@ class PlanSummary:
         return out
 
 
-def summarize(plan: Plan, sample: PlanSample) -> PlanSummary:
-    """Summary of ``plan`` with the torques of ``sample``."""
-    peak_index = np.argmax(np.abs(sample.tau[:, :2]), axis=0)
+def summarize(plan: Plan, sample: PlanSample | None = None) -> PlanSummary:
+    """Summary of ``plan``: its peaks on the check grid (refined), and at ``sample``'s times."""
+    t, tau = peak_grid(plan)
+    if sample is not None:
+        t, tau = np.concatenate([t, sample.t]), np.vstack([tau, sample.tau])
+    peak_index = np.argmax(np.abs(tau[:, :2]), axis=0)
     return PlanSummary(
         min_abs_gamma=abs(plan.min_gamma[1]),
         time_min_gamma=plan.min_gamma[0],
-        peak_torques=np.abs(sample.tau[peak_index, [0, 1]]),
-        time_peak_torques=sample.t[peak_index],
-        max_passive_torque=float(np.max(np.abs(sample.tau[:, 2]))),
+        peak_torques=np.abs(tau[peak_index, [0, 1]]),
+        time_peak_torques=t[peak_index],
+        max_passive_torque=float(np.max(np.abs(tau[:, 2]))),
         joint_names=plan.arm.joint_names,
         joint_types=plan.arm.joint_types,
     )
+
+
+def peak_grid(plan: Plan) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Times and torques (N, 3) of the plan's check grid, refined in the intervals next to the
+    largest |tau| of each joint: where the peaks of the whole plan are found."""
+    grid = plan.reference.times
+    tau = plan.torques(grid)
+    extra = []
+    for k in range(3):
+        i = int(np.argmax(np.abs(tau[:, k])))
+        low, high = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+        extra.append(np.linspace(low, high, _REFINE))
+    fine = np.concatenate(extra)
+    return np.concatenate([grid, fine]), np.vstack([tau, plan.torques(fine)])
