@@ -9,8 +9,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from passive_arm._cli_parser import EXIT_USAGE, PLAN_OPTIONS, build_parser
-from passive_arm.exceptions import PassiveArmError, TimingOptionsError
-from passive_arm.export import write_plan_csv
+from passive_arm.exceptions import OutputPathError, PassiveArmError, TimingOptionsError
+from passive_arm.export import CSV_BLOCK, STDOUT, stream_plan_csv
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
 from passive_arm.optimize import optimize_compensator
@@ -20,7 +20,7 @@ from passive_arm.summary import summarize
 from passive_arm.tasks import REST_TO_REST, TRACKING_START
 from passive_arm.timing import scale_to_limits, shortest_duration
 from passive_arm.tracking import track, tracking_summary
-from passive_arm.trajectory import Plan
+from passive_arm.trajectory import Plan, check_samples
 from passive_arm.viewer import ArmViewer, Motion, plan_motion_of, tracking_motion_of
 
 
@@ -70,20 +70,43 @@ def _plan(args: argparse.Namespace) -> Plan:
 
 
 def _run_plan(args: argparse.Namespace) -> None:
+    check_samples(args.samples)
+    _check_outputs(args)
     plan = _plan(args)
     arm = plan.arm
-    sample = plan.sample(plan.times(args.samples))
+    say = _say(args)
     if args.out is not None:
-        write_plan_csv(sample, args.out)
-        print(f"wrote {sample.t.size} samples to {args.out}")
+        progress = _progress_bar("writing") if args.samples > CSV_BLOCK else None
+        stream_plan_csv(plan, args.samples, args.out, progress)
+        say(f"wrote {args.samples} samples to {_shown(args.out)}")
     if args.html is not None:
-        _write_html(arm, plan_motion_of(sample), args.html)
-    print(f"{arm.name} ({arm.kind}), T = {plan.duration:g} s")
-    for line in summarize(plan, sample).lines():
-        print(f"  {line}")
+        _write_html(arm, plan_motion_of(plan.sample(plan.times(args.samples))), args.html, say)
+    say(f"{arm.name} ({arm.kind}), T = {plan.duration:g} s")
+    for line in summarize(plan).lines():
+        say(f"  {line}")
+
+
+def _check_outputs(args: argparse.Namespace) -> None:
+    """``--out`` and ``--html`` are different files; only the CSV may go to standard output."""
+    out, html = args.out, args.html
+    if html is not None and str(html) == STDOUT:
+        raise OutputPathError(html, "the scene cannot go to standard output; give a file name")
+    if out is not None and html is not None and Path(out).resolve() == Path(html).resolve():
+        raise OutputPathError(out, "--out and --html name the same file; give two names")
+
+
+def _say(args: argparse.Namespace) -> Callable[[str], None]:
+    """print, on stderr when the CSV goes to standard output."""
+    stream = sys.stderr if args.out is not None and str(args.out) == STDOUT else sys.stdout
+    return lambda line: print(line, file=stream)
+
+
+def _shown(path: Path) -> str:
+    return "standard output" if str(path) == STDOUT else str(path)
 
 
 def _run_track(args: argparse.Namespace, argv: Sequence[str]) -> None:
+    _check_outputs(args)
     plan = _plan(args)
     if args.initial is not None:
         initial = _state(args.initial, [0.0, 0.0, 0.0])
@@ -114,18 +137,19 @@ def _run_track(args: argparse.Namespace, argv: Sequence[str]) -> None:
         progress=_progress_bar("simulating"),
         **(options if flat else {}),
     )
+    say = _say(args)
     if args.out is not None:
         result.write_csv(args.out)
-        print(f"wrote {result.t.size} samples to {args.out}")
+        say(f"wrote {result.t.size} samples to {_shown(args.out)}")
     if args.html is not None:
-        _write_html(plan.arm, tracking_motion_of(result), args.html)
+        _write_html(plan.arm, tracking_motion_of(result), args.html, say)
     setting = "continuous" if period is None else f"period {period:g} s"
-    print(
+    say(
         f"{plan.arm.name} ({plan.arm.kind}), T = {plan.duration:g} s, controller {setting} "
         f"({args.controller}), plant: {plant.describe()}"
     )
     for line in tracking_summary(result, plan):
-        print(f"  {line}")
+        say(f"  {line}")
 
 
 def _run_robustness(args: argparse.Namespace) -> None:
@@ -146,14 +170,14 @@ def _run_robustness(args: argparse.Namespace) -> None:
         print(row.markdown_row())
 
 
-def _write_html(arm: Arm, motion: Motion, path: Path) -> None:
+def _write_html(arm: Arm, motion: Motion, path: Path, say: Callable[[str], None]) -> None:
     with ArmViewer(arm) as viewer:
         viewer.animate(motion)
         viewer.save_html(path)
         missing = viewer.missing
-    print(f"wrote the animated scene to {path} (open it in a browser; it needs no network)")
+    say(f"wrote the animated scene to {path} (open it in a browser; it needs no network)")
     if missing:
-        print(f"  meshes not found, left out of the scene: {'; '.join(missing)}")
+        say(f"  meshes not found, left out of the scene: {'; '.join(missing)}")
 
 
 def _progress_bar(label: str) -> Callable[[float], None]:

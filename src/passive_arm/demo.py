@@ -161,7 +161,7 @@ def run_ur5_demo(
 
 
 def _save(fig: Figure, path: Path, say: Callable[[str], None]) -> Path:
-    fig.savefig(path, dpi=110)
+    plots.save_figure(fig, path)
     say(f"wrote {path}")
     return path
 

@@ -68,11 +68,18 @@ class InvalidDurationError(PassiveArmError, ValueError):
 
 
 class InvalidSamplesError(PassiveArmError, ValueError):
-    """Too few samples were asked for to describe a trajectory."""
+    """Too few or too many samples were asked for to describe a trajectory."""
 
-    def __init__(self, samples: int) -> None:
+    def __init__(self, samples: object, maximum: int | None = None) -> None:
         self.samples = samples
-        super().__init__(f"samples must be at least 2 (start and goal), got {samples}")
+        self.maximum = maximum
+        if not isinstance(samples, int):
+            rule = "be an integer"
+        elif maximum is not None and samples > maximum:
+            rule = f"be at most {maximum} (a CSV of about {maximum // 2_500_000} GB)"
+        else:
+            rule = "be at least 2 (start and goal)"
+        super().__init__(f"samples must {rule}, got {samples!r}")
 
 
 class InvalidTimesError(PassiveArmError, ValueError):

@@ -1,19 +1,87 @@
-"""CSV export of a planned joint trajectory and its torques, for a real controller."""
+"""Writing results to files: every file is written beside its target and renamed into place.
+
+:func:`atomic_write` is the one way the package writes a file (CSV, HTML, PNG): a failure (disk
+full, Ctrl-C) leaves an existing file as it was and no partial file. Plans stream to CSV in blocks
+of :data:`CSV_BLOCK` samples, so memory stays bounded whatever the number of samples.
+"""
 
 from __future__ import annotations
 
+import os
+import sys
+import tempfile
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager, suppress
 from pathlib import Path
+from typing import IO, Any
 
 import numpy as np
 
 from passive_arm.exceptions import OutputPathError
-from passive_arm.trajectory import PlanSample
+from passive_arm.trajectory import Plan, PlanSample, check_samples
 
 PLAN_COLUMNS: tuple[str, ...] = (
     "t", "x", "y", "theta", "xd", "yd", "thetad", "cp_x", "cp_y", "gamma", "xi", "eta",
     "q1", "q2", "q3", "qd1", "qd2", "qd3", "qdd1", "qdd2", "qdd3", "tau1", "tau2", "tau3",
 )  # fmt: skip
 """Columns of a plan CSV, SI units and radians; q1, q2 actuated in chain order, q3 passive."""
+
+CSV_BLOCK = 16384
+"""Samples of a plan evaluated and written together by :func:`stream_plan_csv`."""
+
+STDOUT = "-"
+"""The path that means standard output for a CSV."""
+
+
+@contextmanager
+def atomic_write(path: str | Path, binary: bool = False) -> Iterator[IO[Any]]:
+    """A file open for writing beside ``path``, renamed to ``path`` when the block ends without
+    error; on any error (an OSError becomes :class:`OutputPathError`) it is removed and an
+    existing ``path`` is left as it was."""
+    target = check_output_path(path)
+    try:
+        descriptor, temporary = tempfile.mkstemp(
+            dir=target.parent, prefix=f".{target.name}.", suffix=".part"
+        )
+    except OSError as error:
+        raise OutputPathError(target, error.strerror or str(error)) from None
+    try:
+        mode = target.stat().st_mode & 0o7777 if target.exists() else _default_mode()
+        os.chmod(temporary, mode)
+        if binary:
+            with os.fdopen(descriptor, "wb") as handle:
+                yield handle
+        else:
+            with os.fdopen(descriptor, "w", encoding="utf-8", newline="") as handle:
+                yield handle
+        os.replace(temporary, target)
+    except OSError as error:
+        _remove(temporary)
+        raise OutputPathError(target, error.strerror or str(error)) from None
+    except BaseException:
+        _remove(temporary)
+        raise
+
+
+def check_output_path(path: str | Path) -> Path:
+    """``path`` as a Path, refused if it is a folder or its folder does not exist."""
+    target = Path(path)
+    if target.is_dir():
+        raise OutputPathError(target, "it is a folder")
+    if not target.parent.is_dir():
+        raise OutputPathError(target, f"folder '{target.parent}' does not exist")
+    return target
+
+
+def _default_mode() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
+
+
+def _remove(temporary: str) -> None:
+    with suppress(OSError):
+        os.unlink(temporary)
 
 
 def plan_table(sample: PlanSample) -> np.ndarray:
@@ -25,22 +93,52 @@ def plan_table(sample: PlanSample) -> np.ndarray:
     return np.column_stack(columns)
 
 
+def _write_rows(handle: IO[str], table: np.ndarray) -> None:
+    np.savetxt(handle, table + 0.0, delimiter=",", fmt="%.17g")
+
+
 def write_csv(path: str | Path, columns: tuple[str, ...], table: np.ndarray) -> Path:
-    """Write ``table`` with a header line to ``path`` (full double precision)."""
-    path = Path(path)
-    if path.is_dir():
-        raise OutputPathError(path, "it is a folder")
-    if not path.parent.is_dir():
-        raise OutputPathError(path, f"folder '{path.parent}' does not exist")
-    try:
-        np.savetxt(
-            path, table + 0.0, delimiter=",", header=",".join(columns), comments="", fmt="%.17g"
-        )
-    except OSError as error:
-        raise OutputPathError(path, error.strerror or str(error)) from None
-    return path
+    """Write ``table`` with a header line to ``path`` (full double precision), atomically;
+    ``"-"`` writes to standard output."""
+    if str(path) == STDOUT:
+        sys.stdout.write(",".join(columns) + "\n")
+        _write_rows(sys.stdout, table)
+        return Path(STDOUT)
+    with atomic_write(path) as handle:
+        handle.write(",".join(columns) + "\n")
+        _write_rows(handle, table)
+    return Path(path)
 
 
 def write_plan_csv(sample: PlanSample, path: str | Path) -> Path:
     """Write a sampled plan as CSV with the columns of :data:`PLAN_COLUMNS`."""
     return write_csv(path, PLAN_COLUMNS, plan_table(sample))
+
+
+def stream_plan_csv(
+    plan: Plan,
+    samples: int,
+    path: str | Path,
+    progress: Callable[[float], None] | None = None,
+) -> Path:
+    """Write ``samples`` equally spaced samples of ``plan`` as CSV, :data:`CSV_BLOCK` at a time
+    (bounded memory), atomically; ``progress`` gets the fraction done after each block."""
+    samples = check_samples(samples)
+    step = plan.duration / (samples - 1)
+
+    def write(handle: IO[str]) -> None:
+        handle.write(",".join(PLAN_COLUMNS) + "\n")
+        for first in range(0, samples, CSV_BLOCK):
+            index = np.arange(first, min(first + CSV_BLOCK, samples))
+            times = np.minimum(index * step, plan.duration)
+            times[index == samples - 1] = plan.duration
+            _write_rows(handle, plan_table(plan.sample(times)))
+            if progress is not None:
+                progress(min(first + CSV_BLOCK, samples) / samples)
+
+    if str(path) == STDOUT:
+        write(sys.stdout)
+        return Path(STDOUT)
+    with atomic_write(path) as handle:
+        write(handle)
+    return Path(path)

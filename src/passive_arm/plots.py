@@ -6,12 +6,15 @@ headless and in notebooks alike (``display(fig)`` or ``fig.savefig(...)``).
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pinocchio as pin
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from passive_arm import kinematics
+from passive_arm.export import atomic_write
 from passive_arm.model import Arm
 from passive_arm.simulation import TrackingResult
 from passive_arm.trajectory import Plan, PlanSample
@@ -192,3 +195,11 @@ def arm_motion(sample: PlanSample, arm: Arm, title: str, poses: int = 12) -> Fig
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize="small")
     return fig
+
+
+def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
+    """Write ``fig`` to ``path`` (format from the suffix, PNG by default), atomically."""
+    target = Path(path)
+    with atomic_write(target, binary=True) as handle:
+        fig.savefig(handle, format=target.suffix.lstrip(".") or "png", dpi=dpi)
+    return target

@@ -20,6 +20,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -85,9 +86,10 @@ class TrackingResult:
         columns = [self.t, self.q, self.qd, self.tau, self.cp, self.cp_reference]
         return np.column_stack([*columns, self.gamma, self.xi, self.eta])
 
-    def write_csv(self, path: str) -> None:
-        """Write the run as CSV with the columns of :data:`TRACK_COLUMNS`."""
-        write_csv(path, TRACK_COLUMNS, self.table())
+    def write_csv(self, path: str | Path) -> Path:
+        """Write the run as CSV with the columns of :data:`TRACK_COLUMNS` (atomically; ``"-"``
+        for standard output)."""
+        return write_csv(path, TRACK_COLUMNS, self.table())
 
 
 def simulate(

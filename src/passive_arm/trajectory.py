@@ -29,6 +29,9 @@ Array = NDArray[np.float64]
 _ORDERS = 5  # CP derivatives 0..4: the flat flags and the input v
 _BLOCK = 4096  # samples evaluated together (see Plan._evaluate)
 
+MAX_SAMPLES = 10_000_000
+"""Most samples a plan is evaluated at in one call or written with (a CSV of about 4 GB)."""
+
 
 @dataclass(frozen=True)
 class Reference:
@@ -102,9 +105,7 @@ class Plan:
 
     def times(self, samples: int) -> Array:
         """``samples`` equally spaced times from 0 to T [s]."""
-        if samples < 2:
-            raise InvalidSamplesError(samples)
-        return np.linspace(0.0, self.duration, samples)
+        return np.linspace(0.0, self.duration, check_samples(samples))
 
     def flat(self, t: ArrayLike, orders: int = 5) -> Array:
         """CP derivatives 0..orders-1 (N, orders, 2) at times t [s]."""
@@ -243,6 +244,15 @@ def raw_motion(
     link = link_from_flat(flags, arm.K, sign, arm.gravity)
     ik = kinematics.solve_positions(arm, np.column_stack([link.x, link.y]))
     return RawMotion(flags, link, ik)
+
+
+def check_samples(samples: int) -> int:
+    """``samples`` if it is an integer in [2, :data:`MAX_SAMPLES`], refused before allocating."""
+    if isinstance(samples, bool) or not isinstance(samples, (int, np.integer)):
+        raise InvalidSamplesError(samples)
+    if not 2 <= samples <= MAX_SAMPLES:
+        raise InvalidSamplesError(int(samples), MAX_SAMPLES)
+    return int(samples)
 
 
 def _check_times(t: ArrayLike, duration: float) -> Array:

@@ -24,7 +24,8 @@ import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm import kinematics
-from passive_arm.exceptions import OutputPathError, ViewerUnavailableError
+from passive_arm.exceptions import ViewerUnavailableError
+from passive_arm.export import atomic_write
 from passive_arm.model import Arm
 from passive_arm.simulation import TrackingResult
 from passive_arm.trajectory import PlanSample
@@ -160,14 +161,10 @@ class ArmViewer:
 
     def save_html(self, path: str | Path) -> Path:
         """Write :meth:`static_html` to ``path``: it plays offline in any browser."""
-        path = Path(path)
-        if not path.parent.is_dir():
-            raise OutputPathError(path, f"folder '{path.parent}' does not exist")
-        try:
-            path.write_text(self.static_html(), encoding="utf-8")
-        except OSError as error:
-            raise OutputPathError(path, error.strerror or str(error)) from None
-        return path
+        page = self.static_html()
+        with atomic_write(path) as handle:
+            handle.write(page)
+        return Path(path)
 
     def live_in_notebook(self, height: int = 450) -> Any:
         """meshcat's live viewer in a notebook cell: it follows later ``show`` and ``animate``
