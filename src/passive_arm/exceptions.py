@@ -59,6 +59,53 @@ class NonFiniteInputError(PassiveArmError, ValueError):
         super().__init__(f"{what} must be finite numbers, got {value}")
 
 
+def shown(value: object) -> str:
+    """``value`` for a message: numpy scalars as plain numbers, arrays as lists, text quoted."""
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    if isinstance(value, float):
+        return f"{value:g}"
+    text = repr(value)
+    return text if len(text) <= 80 else f"{text[:60]}... ({type(value).__name__})"
+
+
+class InvalidNumberError(PassiveArmError, TypeError):
+    """A value given where a real number is expected is not one."""
+
+    def __init__(self, what: str, value: object, unit: str = "") -> None:
+        self.what = what
+        self.value = value
+        unit_text = f" [{unit}]" if unit else ""
+        super().__init__(
+            f"{what} must be a real number{unit_text}, got {shown(value)} "
+            f"({type(value).__name__}); pass a float"
+        )
+
+
+class InvalidStateError(PassiveArmError, ValueError):
+    """A value given where a :class:`~passive_arm.flat.LinkState` is expected is not one."""
+
+    def __init__(self, what: str, value: object) -> None:
+        self.what = what
+        self.value = value
+        super().__init__(
+            f"{what} must be a LinkState, or 3 numbers (x [m], y [m], theta [rad]) at rest, or 6 "
+            f"(x, y, theta, xd, yd, thetad), got {shown(value)}"
+        )
+
+
+class URDFSourceError(PassiveArmError, TypeError):
+    """``load_arm`` was given something other than a bundled name or the path of a URDF file."""
+
+    def __init__(self, value: object) -> None:
+        self.value = value
+        if isinstance(value, str) and value.lstrip().startswith("<"):
+            got = "URDF text; write it to a file and pass its path"
+        else:
+            got = f"{shown(value)} ({type(value).__name__}); pass a str or a pathlib.Path"
+        super().__init__(f"expected a bundled robot name or the path of a URDF file, got {got}")
+
+
 class InvalidDurationError(PassiveArmError, ValueError):
     """The motion duration T is not strictly positive."""
 
@@ -110,11 +157,11 @@ class InvalidBranchError(PassiveArmError, ValueError):
 class InvalidPairError(PassiveArmError, ValueError):
     """Boundary values that should come as a (start, goal) pair but do not."""
 
-    def __init__(self, name: str, values: Sequence[float]) -> None:
+    def __init__(self, name: str, values: object) -> None:
         self.name = name
-        self.values = tuple(values)
+        self.values = values
         super().__init__(
-            f"{name} must be a pair (start, goal), got {list(self.values)}; give two numbers"
+            f"{name} must be a pair (start, goal), got {shown(values)}; give two numbers"
         )
 
 

@@ -35,7 +35,12 @@ from passive_arm._structure import (
     twists,
     zero_configuration,
 )
-from passive_arm.exceptions import ArmStructureError, InvalidScaleError, URDFParseError
+from passive_arm.exceptions import (
+    ArmStructureError,
+    InvalidScaleError,
+    URDFParseError,
+    URDFSourceError,
+)
 from passive_arm.plane import Plane, Twist2, plane_frame
 from passive_arm.robots import BUNDLED_ROBOTS, bundled_urdf
 from passive_arm.urdf import MeshFile, read_description
@@ -273,6 +278,8 @@ def load_arm(
     with Pinocchio's reduced models. ``gravity=False`` models a horizontally mounted arm.
     The three joints must act in one plane, which :class:`Arm` finds from the model.
     """
+    if not isinstance(robot, (str, Path)) or (isinstance(robot, str) and "<" in robot):
+        raise URDFSourceError(robot)
     if isinstance(robot, str) and robot in BUNDLED_ROBOTS:
         name, path = robot, bundled_urdf(robot)
     else:

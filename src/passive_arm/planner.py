@@ -15,6 +15,7 @@ import numpy as np
 from numpy.polynomial import Polynomial
 
 from passive_arm import kinematics, polynomial
+from passive_arm._numbers import link_state, real
 from passive_arm.angles import continuous_angles, preferred_turn
 from passive_arm.exceptions import (
     ArmSingularityError,
@@ -43,8 +44,8 @@ _MAX_ANGLE_STEP = math.pi / 8.0
 
 def plan_motion(
     arm: Arm,
-    start: LinkState,
-    goal: LinkState,
+    start: LinkState | Sequence[float],
+    goal: LinkState | Sequence[float],
     duration: float,
     xi: Sequence[float] = DEFAULT_XI,
     eta: Sequence[float] = DEFAULT_ETA,
@@ -58,7 +59,11 @@ def plan_motion(
     along the motion; ``None`` picks the solution within the joint limits at the start, preferring
     +1 (for ``rrr``: q2 > 0). Raises a :class:`~passive_arm.exceptions.PassiveArmError` subclass
     naming the time and the remedy when the plan would be singular or leave the workspace.
+    ``start`` and ``goal`` may also be 3 numbers (x, y, theta) at rest or 6 with the rates.
     """
+    start, goal = link_state("start", start), link_state("goal", goal)
+    duration = real("duration", duration, "s")
+    gamma_threshold = real("gamma_threshold", gamma_threshold, "m/s^2")
     xi_s, xi_g = _pair("xi", xi)
     eta_s, eta_g = _pair("eta", eta)
     _check_request(start, goal, duration, branch)
@@ -113,7 +118,12 @@ def _gamma_sign(arm: Arm, start: LinkState, goal: LinkState, xi_s: float, xi_g: 
 
 
 def _pair(name: str, values: Sequence[float]) -> tuple[float, float]:
-    array = np.asarray(values, dtype=float).reshape(-1)
+    if isinstance(values, (str, bytes)):
+        raise InvalidPairError(name, values)
+    try:
+        array = np.asarray(values, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidPairError(name, values) from None
     if array.shape != (2,):
         raise InvalidPairError(name, array.tolist())
     _check_finite(name, array)

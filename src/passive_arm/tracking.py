@@ -7,12 +7,13 @@ plant; the CLI's ``passive-arm track`` is a thin layer over it.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
 from passive_arm import kinematics
+from passive_arm._numbers import link_state, real
 from passive_arm.angles import preferred_turn
 from passive_arm.controllers import FlatController, make_controller
 from passive_arm.exceptions import InitialStateError
@@ -40,7 +41,7 @@ def initial_joints(plan: Plan, initial: LinkState) -> tuple[np.ndarray, np.ndarr
 
 def track(
     plan: Plan,
-    initial: LinkState | None = None,
+    initial: LinkState | Sequence[float] | None = None,
     controller: str = "flat",
     control_period: float | None = None,
     dt: float = 1e-3,
@@ -61,12 +62,14 @@ def track(
     ``compensator_integrator``). ``t_end`` defaults to T, after which the arm is held; ``plant``
     to Pinocchio's ABA of the plan's arm.
     """
-    initial = initial or plan.start
+    initial = plan.start if initial is None else link_state("initial state", initial)
+    dt = real("dt", dt, "s")
+    t_end = plan.duration if t_end is None else real("t_end", t_end, "s")
+    control_period = None if control_period is None else real("control_period", control_period, "s")
     if not np.all(np.isfinite(initial.as_array())):
         raise InitialStateError(
             f"the initial state must be finite numbers, got {initial.as_array().tolist()}"
         )
-    t_end = plan.duration if t_end is None else t_end
     check_steps(dt, t_end, control_period)
     q0, qd0 = initial_joints(plan, initial)
     period = dt if control_period is None else control_period

@@ -10,6 +10,7 @@ fixes how many turns theta and the revolute joints have made at any time.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import TypeVar
@@ -20,7 +21,7 @@ from numpy.typing import ArrayLike, NDArray
 from passive_arm import kinematics, polynomial
 from passive_arm.angles import preferred_turn, whole_turns
 from passive_arm.dynamics import default_threads, inverse_dynamics
-from passive_arm.exceptions import InvalidSamplesError, InvalidTimesError
+from passive_arm.exceptions import InvalidNumberError, InvalidSamplesError, InvalidTimesError
 from passive_arm.flat import LinkMotion, LinkState, link_from_flat
 from passive_arm.model import Arm
 
@@ -120,6 +121,8 @@ class Plan:
     def flat_at(self, t: float) -> Array:
         """CP derivatives 0..4 (5, 2) at one time t [s], clamped to [0, T]: the controller's
         reference, cheap enough to call at every control step."""
+        if not math.isfinite(t):
+            raise InvalidTimesError(self.duration, t, t)
         lam = min(max(float(t), 0.0), self.duration) / self.duration
         p = [1.0] * (polynomial.DEGREE + 1)
         for j in range(1, polynomial.DEGREE + 1):
@@ -257,7 +260,10 @@ def check_samples(samples: int) -> int:
 
 def _check_times(t: ArrayLike, duration: float) -> Array:
     """Times t as an array (N,), refused unless finite and in [0, T] (up to rounding)."""
-    times = np.asarray(t, dtype=float).reshape(-1)
+    try:
+        times = np.asarray(t, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidNumberError("each time", t, "s") from None
     if not np.all(np.isfinite(times)):
         raise InvalidTimesError(duration, float(times.min()), float(times.max()))
     tolerance = 1e-9 * max(duration, 1.0)

@@ -60,7 +60,11 @@ class Description:
 
 def read_description(path: Path) -> Description:
     """Parse and validate ``path``: a clear error for a missing, malformed or unphysical file."""
-    if not path.is_file():
+    try:
+        is_file = path.is_file()
+    except OSError:
+        is_file = False
+    if not is_file:
         raise URDFNotFoundError(path)
     try:
         root = ET.parse(path).getroot()
