@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import re
 import subprocess
 import sys
@@ -10,7 +11,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from passive_arm import PLAN_COLUMNS
+from passive_arm import PLAN_COLUMNS, cli
+from passive_arm._cli_parser import build_parser
 from passive_arm.cli import main
 
 HEADER = (
@@ -77,7 +79,7 @@ def test_bad_arguments_exit_2_with_one_line(argv, message, capsys) -> None:  # t
 
 def test_console_script_runs() -> None:
     result = subprocess.run(
-        [sys.executable, "-m", "passive_arm.cli", "plan", "--samples", "5"],
+        [sys.executable, "-m", "passive_arm.cli", "plan"],
         capture_output=True,
         text=True,
         check=False,
@@ -168,7 +170,7 @@ def test_urdf_options_bad_arguments(argv, message, capsys) -> None:  # type: ign
 
 
 def test_plan_with_optimized_compensator(capsys) -> None:  # type: ignore[no-untyped-def]
-    assert main(["plan", "--optimize", "torque", "--margin", "0.05", "--samples", "101"]) == 0
+    assert main(["plan", "--optimize", "torque", "--margin", "0.05"]) == 0
     out = capsys.readouterr().out
     match = re.search(r"min \|gamma\| 0.02531 -> (\S+) m/s\^2, peak \|tau\| (\S+) -> (\S+)", out)
     assert match, out
@@ -198,3 +200,86 @@ def test_plan_keep_path_retimes(capsys) -> None:  # type: ignore[no-untyped-def]
     match = re.search(r"T = (\S+) s", capsys.readouterr().out)
     # the paper's 10 s plan breaks the 100 N m limit, so the re-timed one is slower
     assert match and float(match.group(1)) > 10.0
+
+
+def _walk_options(parser: argparse.ArgumentParser, name: str) -> list[tuple[str, argparse.Action]]:
+    found = []
+    for action in parser._actions:
+        if isinstance(action, argparse._SubParsersAction):
+            for command, sub in action.choices.items():
+                found += _walk_options(sub, command)
+        elif action.option_strings:
+            found.append((name, action))
+    return found
+
+
+def test_every_option_of_every_command_has_a_help_text() -> None:
+    options = _walk_options(build_parser(), "passive-arm")
+    assert len(options) > 40
+    assert [(c, a.option_strings) for c, a in options if not a.help] == []
+
+
+def test_each_command_is_listed_with_a_help_text(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    out = capsys.readouterr().out
+    for command in ("plan", "track", "robustness", "ur5", "demo"):
+        assert re.search(rf"^    {command} +\w", out, re.MULTILINE), command
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (["plan", "--keep-path"], "--keep-path re-times a plan only with --torque-limit"),
+        (["plan", "--margin", "0.1"], "--margin is used only by --optimize torque"),
+        (["plan", "--velocity-limit", "3", "--duration", "5"], "--duration is not used when"),
+        (["plan", "--samples", "11"], "--samples sets the samples of --out or --html only"),
+        (["track", "--dt", "20", "--t-end", "1"], "dt must be at most the run's t_end = 1 s"),
+        (["track", "--dt", "0.3", "--t-end", "1"], "which would otherwise end at 0.9 s"),
+        (["track", "--control-period", "1.5e-3"], "a whole multiple of dt = 0.001 s"),
+    ],
+)
+def test_options_that_would_be_ignored_or_rounded_are_refused(
+    argv: list[str], message: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert message in err and err.count("\n") == 1
+
+
+@pytest.mark.parametrize(
+    "argv", [["plan", "--dur", "1"], ["track", "--init", "0.5", "0.9", "15"], ["pl"]]
+)
+def test_options_and_commands_are_never_abbreviated(
+    argv: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert ("unrecognized arguments: " in err or "invalid choice: 'pl'" in err) and err.count(
+        "\n"
+    ) == 1
+
+
+def test_negative_numbers_in_e_notation_are_values(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["plan", "--xi", "-1e-1", "-1E-1", "--eta", "-0e0", "0"]) == 0
+    assert "min |gamma| = 0.02531 m/s^2" in capsys.readouterr().out
+
+
+def test_a_diverging_run_exits_1_with_a_hint(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["track", "--poles", "-2000", "--t-end", "0.05"]) == 1
+    err = capsys.readouterr().err
+    assert "the run diverged at t = " in err and "smaller --dt" in err
+
+
+def test_ctrl_c_exits_130_with_one_line(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    def interrupted(*_args: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "_run_plan", interrupted)
+    assert main(["plan"]) == 130
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "interrupted" in err

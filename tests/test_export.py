@@ -115,7 +115,8 @@ def test_an_absurd_number_of_samples_is_refused_before_allocating(
             plan.times(samples)
     with pytest.raises(InvalidSamplesError, match=r"samples must be an integer, got 10\.5"):
         plan.times(10.5)  # type: ignore[arg-type]
-    assert main(["plan", "--samples", "1000000000000", "--out", "x.csv"]) == 2
+    with pytest.raises(SystemExit):
+        main(["plan", "--samples", "1000000000000", "--out", "x.csv"])
     assert f"samples must be at most {MAX_SAMPLES}" in capsys.readouterr().err
 
 

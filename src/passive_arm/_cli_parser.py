@@ -4,19 +4,31 @@ from __future__ import annotations
 
 import argparse
 import math
+import re
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
 
 from passive_arm.controllers import CONTROLLERS
 from passive_arm.plants import ENGINES
 from passive_arm.robots import BUNDLED_ROBOTS
 from passive_arm.tasks import REST_TO_REST
+from passive_arm.trajectory import check_samples
 
 EXIT_USAGE = 2
 
 
+_NUMBER = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|infinity|nan)$", re.IGNORECASE)
+"""A negative number, e-notation included: a value, never an option."""
+
+
 class Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line on stderr and exit status 2."""
+    """An argument parser whose errors are one line on stderr and exit status 2; options are
+    never abbreviated and negative numbers (``-1e-1``) are values."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs["allow_abbrev"] = False
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = _NUMBER
 
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_USAGE, f"{self.prog}: error: {message} (see --help)\n")
@@ -41,7 +53,7 @@ def _add_plan(commands: argparse._SubParsersAction[Parser]) -> None:
     add_plan_arguments(plan)
     plan.add_argument(
         "--samples",
-        type=int,
+        type=sample_count,
         default=1001,
         metavar="N",
         help="number of samples in [0, T] (default: 1001)",
@@ -65,8 +77,19 @@ def _add_track(commands: argparse._SubParsersAction[Parser]) -> None:
         help="start of the arm, at rest (default: the plan's start; with no plan arguments, "
         "the paper's tracking case 0.5 0.9 15)",
     )
-    track.add_argument("--initial-xi", type=float, metavar="XI0", help="default: XI_S")
-    track.add_argument("--initial-eta", type=float, default=0.0, metavar="ETA0")
+    track.add_argument(
+        "--initial-xi",
+        type=float,
+        metavar="XI0",
+        help="the flat controller's initial xi [m/s^2] (default: XI_S)",
+    )
+    track.add_argument(
+        "--initial-eta",
+        type=float,
+        default=0.0,
+        metavar="ETA0",
+        help="the flat controller's initial eta [m/s^3] (default: 0)",
+    )
     track.add_argument(
         "--poles", type=float, default=-2.0, metavar="P", help="one pole for all [1/s] (-2)"
     )
@@ -77,7 +100,12 @@ def _add_track(commands: argparse._SubParsersAction[Parser]) -> None:
         metavar="P",
         help="sampled-data controller period [s] (default: continuous)",
     )
-    track.add_argument("--integrator", choices=("rk4", "rk45"), default="rk4")
+    track.add_argument(
+        "--integrator",
+        choices=("rk4", "rk45"),
+        default="rk4",
+        help="the plant's integrator: fixed-step RK4 or adaptive Dormand-Prince (default: rk4)",
+    )
     track.add_argument(
         "--controller",
         choices=tuple(CONTROLLERS),
@@ -143,6 +171,9 @@ def _add_demo(commands: argparse._SubParsersAction[Parser]) -> None:
         help="output folder for CSVs and figures (default: ./passive-arm-demo)",
     )
 
+
+FLAT_OPTIONS = ("--initial-xi", "--initial-eta", "--poles")
+"""Options of the flat controller only."""
 
 PLAN_OPTIONS = (
     "--robot", "--urdf", "--actuated", "--passive", "--lock", "--gravity", "--start",
@@ -309,6 +340,17 @@ def add_plant_arguments(parser: argparse.ArgumentParser) -> None:
         help="Gaussian measurement noise: standard deviations on positions [rad or m] and "
         "velocities [rad/s or m/s]",
     )
+
+
+def sample_count(text: str) -> int:
+    try:
+        samples = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got '{text}'") from None
+    try:
+        return check_samples(samples)
+    except ValueError as error:
+        raise argparse.ArgumentTypeError(str(error)) from None
 
 
 def lock_value(text: str) -> tuple[str, float]:

@@ -8,8 +8,14 @@ import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from passive_arm._cli_parser import EXIT_USAGE, PLAN_OPTIONS, build_parser
-from passive_arm.exceptions import OutputPathError, PassiveArmError, TimingOptionsError
+from passive_arm._cli_parser import EXIT_USAGE, FLAT_OPTIONS, PLAN_OPTIONS, build_parser
+from passive_arm.events import EventKind
+from passive_arm.exceptions import (
+    IgnoredOptionError,
+    OutputPathError,
+    PassiveArmError,
+    TimingOptionsError,
+)
 from passive_arm.export import CSV_BLOCK, STDOUT, stream_plan_csv
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
@@ -20,8 +26,11 @@ from passive_arm.summary import summarize
 from passive_arm.tasks import REST_TO_REST, TRACKING_START
 from passive_arm.timing import scale_to_limits, shortest_duration
 from passive_arm.tracking import track, tracking_summary
-from passive_arm.trajectory import Plan, check_samples
+from passive_arm.trajectory import Plan
 from passive_arm.viewer import ArmViewer, Motion, plan_motion_of, tracking_motion_of
+
+EXIT_FAILED = 1
+EXIT_INTERRUPTED = 130
 
 
 def _state(position: Sequence[float], velocity: Sequence[float]) -> LinkState:
@@ -70,7 +79,6 @@ def _plan(args: argparse.Namespace) -> Plan:
 
 
 def _run_plan(args: argparse.Namespace) -> None:
-    check_samples(args.samples)
     _check_outputs(args)
     plan = _plan(args)
     arm = plan.arm
@@ -105,12 +113,12 @@ def _shown(path: Path) -> str:
     return "standard output" if str(path) == STDOUT else str(path)
 
 
-def _run_track(args: argparse.Namespace, argv: Sequence[str]) -> None:
+def _run_track(args: argparse.Namespace, given: set[str]) -> int:
     _check_outputs(args)
     plan = _plan(args)
     if args.initial is not None:
         initial = _state(args.initial, [0.0, 0.0, 0.0])
-    elif any(a.split("=")[0] in PLAN_OPTIONS for a in argv):
+    elif given & set(PLAN_OPTIONS):
         initial = LinkState(plan.start.x, plan.start.y, plan.start.theta)
     else:
         initial = TRACKING_START
@@ -150,6 +158,15 @@ def _run_track(args: argparse.Namespace, argv: Sequence[str]) -> None:
     )
     for line in tracking_summary(result, plan):
         say(f"  {line}")
+    diverged = [e for e in result.events if e.kind == EventKind.DIVERGED]
+    if diverged:
+        print(
+            f"passive-arm track: error: the run diverged at t = {diverged[0].time:.4g} s; try a "
+            "smaller --dt, --integrator rk45, or slower --poles (closer to 0)",
+            file=sys.stderr,
+        )
+        return EXIT_FAILED
+    return 0
 
 
 def _run_robustness(args: argparse.Namespace) -> None:
@@ -198,27 +215,70 @@ def _progress_bar(label: str) -> Callable[[float], None]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``passive-arm`` command; returns the exit status."""
-    args = build_parser().parse_args(argv)
+    """Entry point of the ``passive-arm`` command; returns the exit status: 0, 1 for a run that
+    failed (diverged), 2 for bad input, 130 when interrupted (Ctrl-C)."""
     try:
-        if args.command == "plan":
-            _run_plan(args)
-        elif args.command == "ur5":
-            from passive_arm.demo import run_ur5_demo
+        argv = list(sys.argv[1:] if argv is None else argv)
+        args = build_parser().parse_args(argv)
+        given = {a.split("=")[0] for a in argv if a.startswith("--")}
+        try:
+            return _run(args, given)
+        except PassiveArmError as error:
+            print(f"passive-arm {args.command}: error: {error}", file=sys.stderr)
+            return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(
+            "passive-arm: interrupted; files being written were left as they were", file=sys.stderr
+        )
+        return EXIT_INTERRUPTED
 
-            run_ur5_demo(args.out)
-        elif args.command == "robustness":
-            _run_robustness(args)
-        elif args.command == "track":
-            _run_track(args, list(sys.argv[1:] if argv is None else argv))
-        else:
-            from passive_arm.demo import run_demo
 
-            run_demo(args.out)
-    except PassiveArmError as error:
-        print(f"passive-arm {args.command}: error: {error}", file=sys.stderr)
-        return EXIT_USAGE
+def _run(args: argparse.Namespace, given: set[str]) -> int:
+    _check_combinations(args, given)
+    if args.command == "plan":
+        _run_plan(args)
+    elif args.command == "ur5":
+        from passive_arm.demo import run_ur5_demo
+
+        run_ur5_demo(args.out)
+    elif args.command == "robustness":
+        _run_robustness(args)
+    elif args.command == "track":
+        return _run_track(args, given)
+    else:
+        from passive_arm.demo import run_demo
+
+        run_demo(args.out)
     return 0
+
+
+def _check_combinations(args: argparse.Namespace, given: set[str]) -> None:
+    """Refuse options that the others given would leave without effect."""
+    if args.command not in ("plan", "track"):
+        return
+    limits = args.torque_limit is not None or args.velocity_limit is not None
+    if "--keep-path" in given and not limits:
+        raise IgnoredOptionError(
+            "--keep-path", "re-times a plan only with --torque-limit or --velocity-limit"
+        )
+    if "--margin" in given and args.optimize != "torque":
+        raise IgnoredOptionError("--margin", "is used only by --optimize torque")
+    if limits and not args.keep_path:
+        for option in ("--duration", "--branch"):
+            if option in given:
+                raise IgnoredOptionError(
+                    option,
+                    "is not used when the limits choose the duration (with --keep-path they "
+                    "re-time the plan of --duration)",
+                )
+    if args.command == "plan" and "--samples" in given and args.out is None and args.html is None:
+        raise IgnoredOptionError("--samples", "sets the samples of --out or --html only")
+    if args.command == "track" and args.controller != "flat":
+        for option in FLAT_OPTIONS:
+            if option in given:
+                raise IgnoredOptionError(
+                    option, f"is an option of the flat controller, not of {args.controller}"
+                )
 
 
 if __name__ == "__main__":

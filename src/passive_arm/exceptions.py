@@ -63,8 +63,6 @@ def shown(value: object) -> str:
     """``value`` for a message: numpy scalars as plain numbers, arrays as lists, text quoted."""
     if hasattr(value, "tolist"):
         value = value.tolist()
-    if isinstance(value, float):
-        return f"{value:g}"
     text = repr(value)
     return text if len(text) <= 80 else f"{text[:60]}... ({type(value).__name__})"
 
@@ -257,10 +255,12 @@ class OutputPathError(PassiveArmError, OSError):
 class InvalidTimeStepError(PassiveArmError, ValueError):
     """A simulation step, control period or horizon is not a positive number of seconds."""
 
-    def __init__(self, what: str, value: float) -> None:
+    def __init__(
+        self, what: str, value: float | None, rule: str = "a positive number of seconds"
+    ) -> None:
         self.what = what
         self.value = value
-        super().__init__(f"{what} must be a positive number of seconds, got {value}")
+        super().__init__(f"{what} must be {rule}, got {shown(value)}")
 
 
 class InvalidGainsError(PassiveArmError, ValueError):
@@ -335,6 +335,15 @@ class NotATranslationError(PassiveArmError, ValueError):
             "a pure translation keeps theta and moves the link along its own axis; the goal must "
             "have the start's angle and lie on the line of the link"
         )
+
+
+class IgnoredOptionError(PassiveArmError, ValueError):
+    """A command-line option that would have no effect with the others given."""
+
+    def __init__(self, option: str, reason: str) -> None:
+        self.option = option
+        self.reason = reason
+        super().__init__(f"{option} {reason}; drop it or add what it needs")
 
 
 class TimingOptionsError(PassiveArmError, ValueError):
