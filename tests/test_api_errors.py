@@ -96,6 +96,8 @@ def test_sequences_are_accepted_as_link_states(rrr: Arm) -> None:
 
 def test_every_error_is_a_passive_arm_error_and_a_builtin() -> None:
     for _, error in inspect.getmembers(exceptions, inspect.isclass):
+        if issubclass(error, Warning):
+            continue
         if issubclass(error, Exception) and error is not PassiveArmError:
             assert issubclass(error, PassiveArmError), error
             builtins = {b for b in error.__mro__ if b.__module__ == "builtins"}

@@ -62,10 +62,14 @@ def test_update_in_a_hand_written_loop_is_the_sampled_data_run(rrr, plan, engine
     assert result.error_at(3.0) < 0.2 * result.error_at(0.0)
 
 
+@pytest.mark.filterwarnings("ignore::passive_arm.exceptions.OverLimitWarning")
 def test_events_and_mode_after_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
     from passive_arm import LinkState, plan_motion
 
-    short = plan_motion(rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 1.0, (-0.2, -0.2))
+    short = plan_motion(
+        rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 1.0, (-0.2, -0.2),
+        allow_over_limits=True,
+    )  # fmt: skip
     controller = make_controller(short, "flat", period=0.01)
     q, qd = initial_joints(short, short.start)
     controller.reset(q, qd)

@@ -141,6 +141,7 @@ def test_evaluation_does_not_depend_on_the_sampling(rrr) -> None:  # type: ignor
     assert np.array_equal(plan.flat_at(plan.duration + 3.0), plan.flat_at(plan.duration))
 
 
+@pytest.mark.filterwarnings("ignore::passive_arm.exceptions.OverLimitWarning")
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
 @settings(
     max_examples=25,
@@ -167,7 +168,10 @@ def test_random_reachable_tasks_have_zero_passive_torque(  # type: ignore[no-unt
     start = LinkState(xs, ys, ths, 0.05 * rate, -0.05 * rate, rate)
     goal = LinkState(xg, yg, thg)
     try:
-        plan = plan_motion(arm, start, goal, duration, (xi_sign * xi, xi_sign * xi), (eta, -eta))
+        plan = plan_motion(
+            arm, start, goal, duration, (xi_sign * xi, xi_sign * xi), (eta, -eta),
+            allow_over_limits=True,
+        )  # fmt: skip
     except (SingularityError, WorkspaceError, ArmSingularityError, CompensatorSignError):
         assume(False)
         return

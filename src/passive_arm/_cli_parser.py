@@ -179,6 +179,7 @@ PLAN_OPTIONS = (
     "--robot", "--urdf", "--actuated", "--passive", "--lock", "--gravity", "--start",
     "--start-velocity", "--goal", "--goal-velocity", "--duration", "--xi", "--eta", "--branch",
     "--optimize", "--margin", "--torque-limit", "--velocity-limit", "--keep-path",
+    "--allow-over-limits",
 )  # fmt: skip
 
 
@@ -294,6 +295,12 @@ def _add_limit_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="with limits: re-time the CP path planned in --duration instead of re-planning "
         "(exact without gravity; xi and eta scale with the timing)",
+    )
+    parser.add_argument(
+        "--allow-over-limits",
+        action="store_true",
+        help="keep a plan whose torques or joint speeds exceed the URDF's effort or velocity "
+        "limits (refused by default), with a warning",
     )
     parser.add_argument(
         "--margin",

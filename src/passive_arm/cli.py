@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -13,6 +14,7 @@ from passive_arm.events import EventKind
 from passive_arm.exceptions import (
     IgnoredOptionError,
     OutputPathError,
+    OverLimitWarning,
     PassiveArmError,
     TimingOptionsError,
 )
@@ -53,29 +55,45 @@ def _plan(args: argparse.Namespace) -> Plan:
         if args.optimize is not None:
             raise TimingOptionsError("--optimize and the limits cannot be combined yet")
         if args.keep_path:
-            base = plan_motion(arm, start, goal, args.duration, args.xi, args.eta, branch)
+            base = _plan_motion(args, arm, start, goal, branch)
             timed = scale_to_limits(base, args.torque_limit, args.velocity_limit)
         else:
             timed = shortest_duration(
                 arm, start, goal, args.torque_limit, args.velocity_limit, args.xi, args.eta
             )
-        print(
+        _say(args)(
             f"shortest duration within the limits: T = {timed.plan.duration:.4g} s "
             f"({timed.evaluations} plans tried)"
         )
         return timed.plan
     if args.optimize is None:
-        return plan_motion(arm, start, goal, args.duration, args.xi, args.eta, branch)
+        return _plan_motion(args, arm, start, goal, branch)
     found = optimize_compensator(
         arm, start, goal, args.duration, args.xi, args.eta, args.optimize, args.margin, branch
     )
-    print(
+    _say(args)(
         f"optimized for {args.optimize}: xi = ({found.plan.xi[0]:.4g}, {found.plan.xi[1]:.4g}) "
         f"m/s^2, eta = ({found.plan.eta[0]:.4g}, {found.plan.eta[1]:.4g}) m/s^3; min |gamma| "
         f"{found.initial_min_gamma:.4g} -> {found.min_gamma:.4g} m/s^2, peak |tau| "
         f"{found.initial_peak_torque:.4g} -> {found.peak_torque:.4g}"
     )
     return found.plan
+
+
+def _plan_motion(
+    args: argparse.Namespace, arm: Arm, start: LinkState, goal: LinkState, branch: int | None
+) -> Plan:
+    """plan_motion with the command's options; a plan kept over the URDF's limits
+    (--allow-over-limits) is reported as a warning on stderr."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", OverLimitWarning)
+        plan = plan_motion(
+            arm, start, goal, args.duration, args.xi, args.eta, branch,
+            allow_over_limits=args.allow_over_limits,
+        )  # fmt: skip
+    for warning in caught:
+        print(f"passive-arm {args.command}: warning: {warning.message}", file=sys.stderr)
+    return plan
 
 
 def _run_plan(args: argparse.Namespace) -> None:
@@ -271,6 +289,10 @@ def _check_combinations(args: argparse.Namespace, given: set[str]) -> None:
                     "is not used when the limits choose the duration (with --keep-path they "
                     "re-time the plan of --duration)",
                 )
+    if "--allow-over-limits" in given and (args.optimize or (limits and not args.keep_path)):
+        raise IgnoredOptionError(
+            "--allow-over-limits", "applies to a plan of --duration, not to a searched one"
+        )
     if args.command == "plan" and "--samples" in given and args.out is None and args.html is None:
         raise IgnoredOptionError("--samples", "sets the samples of --out or --html only")
     if args.command == "track" and args.controller != "flat":

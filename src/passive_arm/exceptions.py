@@ -346,6 +346,41 @@ class IgnoredOptionError(PassiveArmError, ValueError):
         super().__init__(f"{option} {reason}; drop it or add what it needs")
 
 
+class OverLimitError(PassiveArmError, ValueError):
+    """A plan exceeds the URDF's effort or velocity limits; ``violations`` says where first."""
+
+    def __init__(self, violations: Sequence[object]) -> None:
+        self.violations = tuple(violations)
+        super().__init__(
+            f"the plan exceeds the URDF's limits: {describe_violations(self.violations)}; choose "
+            "a longer duration, or pass allow_over_limits=True (--allow-over-limits) to keep it"
+        )
+
+
+def describe_violations(violations: Sequence[object]) -> str:
+    """The first of ``violations`` and how many more there are."""
+    more = len(violations) - 1
+    return f"{violations[0]}" + (f" (and {more} more limit{'s' * (more > 1)})" if more else "")
+
+
+class OverLimitWarning(UserWarning):
+    """A plan kept with ``allow_over_limits=True`` although it exceeds the URDF's limits."""
+
+
+class UntrustedPlanError(PassiveArmError, ArithmeticError):
+    """The closed-form plan lost its precision: its own invariants do not hold on its check grid
+    (boundary conditions, zero passive torque), typically for an extreme duration."""
+
+    def __init__(self, duration: float, reason: str) -> None:
+        self.duration = duration
+        self.reason = reason
+        super().__init__(
+            f"the plan for T = {duration:g} s cannot be trusted: {reason}; the planner's "
+            "arithmetic holds for durations of the order of the motion's own time scale "
+            "(seconds for a metre-sized arm): choose such a duration"
+        )
+
+
 class TimingOptionsError(PassiveArmError, ValueError):
     """Limits that are missing, not positive, or asked for with options they do not combine with."""
 

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Sequence
+from contextlib import suppress
 from dataclasses import dataclass
 from typing import Literal
 
@@ -21,6 +22,7 @@ from numpy.typing import NDArray
 from passive_arm.exceptions import (
     InvalidMarginError,
     OptimizationError,
+    OverLimitError,
     PassiveArmError,
     SingularityError,
     UnknownObjectiveError,
@@ -82,11 +84,13 @@ def optimize_compensator(
     best = _nelder_mead(search.cost, x0, scale=scale, budget=max_evaluations)
     plan = search.build(best)
     if plan is None or not math.isfinite(search.cost(best)):
-        # nothing feasible was found: the planner's own error says why, if it has one
-        plan_motion(arm, start, goal, duration, xi, eta, branch)
+        # nothing feasible was found: the planner's own error says why, if it is not the limits
+        with suppress(OverLimitError):
+            plan_motion(arm, start, goal, duration, xi, eta, branch)
         raise OptimizationError(
-            "no compensator values were found whose plan keeps the actuated torques within the "
-            f"URDF's effort limits {arm.effort_limits[:2].tolist()}; allow a longer duration"
+            "no compensator values were found whose plan keeps the actuated torques and joint "
+            f"speeds within the URDF's effort limits {arm.effort_limits[:2].tolist()} and "
+            f"velocity limits {arm.model.velocityLimit.tolist()}; allow a longer duration"
         )
     if objective == "torque" and abs(plan.min_gamma[1]) < margin:
         raise SingularityError(plan.min_gamma[0], abs(plan.min_gamma[1]), margin)

@@ -9,6 +9,7 @@ and the arm's kinematic singularities before it is returned.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
@@ -16,7 +17,7 @@ from numpy.polynomial import Polynomial
 
 from passive_arm import kinematics, polynomial
 from passive_arm._numbers import link_state, real
-from passive_arm.angles import continuous_angles, preferred_turn
+from passive_arm.angles import continuous_angles, preferred_turn, wrap_angle
 from passive_arm.exceptions import (
     ArmSingularityError,
     CompensatorSignError,
@@ -24,12 +25,17 @@ from passive_arm.exceptions import (
     InvalidDurationError,
     InvalidPairError,
     NonFiniteInputError,
+    OverLimitError,
+    OverLimitWarning,
     SingularityError,
+    UntrustedPlanError,
     WorkspaceError,
+    describe_violations,
 )
 from passive_arm.flat import LinkState, flat_outputs, gamma
+from passive_arm.limits import limit_violations
 from passive_arm.model import Arm
-from passive_arm.trajectory import Plan, RawMotion, Reference, raw_motion, select_branch
+from passive_arm.trajectory import Plan, PlanSample, RawMotion, Reference, raw_motion, select_branch
 
 DEFAULT_XI: tuple[float, float] = (-0.1, -0.1)
 DEFAULT_ETA: tuple[float, float] = (0.0, 0.0)
@@ -51,6 +57,7 @@ def plan_motion(
     eta: Sequence[float] = DEFAULT_ETA,
     branch: int | None = None,
     gamma_threshold: float = GAMMA_THRESHOLD,
+    allow_over_limits: bool = False,
 ) -> Plan:
     """Plan a motion of ``arm`` from ``start`` at t = 0 to ``goal`` at t = ``duration`` [s].
 
@@ -60,6 +67,12 @@ def plan_motion(
     +1 (for ``rrr``: q2 > 0). Raises a :class:`~passive_arm.exceptions.PassiveArmError` subclass
     naming the time and the remedy when the plan would be singular or leave the workspace.
     ``start`` and ``goal`` may also be 3 numbers (x, y, theta) at rest or 6 with the rates.
+
+    The plan is checked on its grid: its boundary conditions and zero passive torque must hold
+    to rounding (else :class:`~passive_arm.exceptions.UntrustedPlanError`), and its torques and
+    joint speeds must stay within the URDF's effort and velocity limits (else
+    :class:`~passive_arm.exceptions.OverLimitError`; with ``allow_over_limits`` an
+    :class:`~passive_arm.exceptions.OverLimitWarning`).
     """
     start, goal = link_state("start", start), link_state("goal", goal)
     duration = real("duration", duration, "s")
@@ -73,9 +86,13 @@ def plan_motion(
 
     flags_s = flat_outputs(start.as_array(), xi_s, eta_s, arm.K, arm.gravity)
     flags_g = flat_outputs(goal.as_array(), xi_g, eta_g, arm.K, arm.gravity)
-    coefficients = polynomial.septic_coefficients(flags_s.T, flags_g.T, duration)
-
-    t_min, gamma_min = _minimum_gamma(coefficients, duration, arm.gravity)
+    try:
+        coefficients = polynomial.septic_coefficients(flags_s.T, flags_g.T, duration)
+        t_min, gamma_min = _minimum_gamma(coefficients, duration, arm.gravity)
+    except (ZeroDivisionError, OverflowError, np.linalg.LinAlgError) as error:
+        raise UntrustedPlanError(duration, f"its polynomials overflow ({error})") from None
+    if not (np.all(np.isfinite(coefficients)) and math.isfinite(gamma_min)):
+        raise UntrustedPlanError(duration, "its polynomials are not finite numbers")
     if gamma_min < gamma_threshold:
         raise SingularityError(t_min, gamma_min, gamma_threshold)
 
@@ -93,7 +110,19 @@ def plan_motion(
         min_gamma=(t_min, sign * gamma_min),
         reference=reference,
     )
-    _check_passive_limits(plan, reference.times)
+    sample = plan.sample(reference.times)
+    _check_arithmetic(plan, sample)
+    _check_passive_limits(plan, sample)
+    violations = limit_violations(arm, sample.t, sample.joints.qd, sample.tau)
+    if violations and not allow_over_limits:
+        raise OverLimitError(violations)
+    if violations:
+        warnings.warn(
+            OverLimitWarning(
+                f"plan kept over the URDF's limits: {describe_violations(violations)}"
+            ),
+            stacklevel=2,
+        )
     return plan
 
 
@@ -228,13 +257,54 @@ def _checked_motion(raw: RawMotion, branch: int, t: np.ndarray) -> tuple[np.ndar
     return qa, points
 
 
-def _check_passive_limits(plan: Plan, grid: np.ndarray) -> None:
+ARITHMETIC_TOLERANCE = 1e-6
+"""Largest error of a plan's boundary conditions (relative, or absolute in SI units for values
+below 1) and of its passive torque (relative to the actuated ones) on its check grid."""
+
+_BOUNDARY = ("x", "y", "theta", "xd", "yd", "thetad", "xi", "eta")
+
+
+def _check_arithmetic(plan: Plan, sample: PlanSample) -> None:
+    """The boundary conditions (link state, xi and eta at t = 0 and T, as the plan evaluates
+    them) and the zero passive torque must hold to ARITHMETIC_TOLERANCE: outside that, rounding
+    has eaten the closed form (e.g. T of microseconds, where xi is a tiny difference of huge CP
+    accelerations)."""
+    link = sample.link
+    for name in _BOUNDARY:
+        values = np.asarray(getattr(link, name), dtype=float)[[0, -1]]
+        if name in ("xi", "eta"):
+            wanted = np.array(getattr(plan, name), dtype=float)
+        else:
+            wanted = np.array([getattr(plan.start, name), getattr(plan.goal, name)], dtype=float)
+        difference = values - wanted
+        error = np.abs(wrap_angle(difference) if name == "theta" else difference)
+        allowed = ARITHMETIC_TOLERANCE * np.maximum(np.abs(wanted), 1.0)
+        bad = ~(error <= allowed)
+        if bad.any():
+            end = int(np.argmax(bad))
+            raise UntrustedPlanError(
+                plan.duration,
+                f"it reaches {name} = {values[end]:.4g} at the {('start', 'goal')[end]} instead "
+                f"of {wanted[end]:.4g}",
+            )
+    tau = np.abs(sample.tau)
+    passive, actuated = float(np.max(tau[:, 2])), float(np.max(tau[:, :2]))
+    if not math.isfinite(passive) or passive > ARITHMETIC_TOLERANCE * actuated + 1e-9:
+        raise UntrustedPlanError(
+            plan.duration,
+            f"its passive torque reaches {passive:.3g} N m against actuated torques of "
+            f"{actuated:.3g}",
+        )
+
+
+def _check_passive_limits(plan: Plan, sample: PlanSample) -> None:
     """A passive joint with stops (revolute, not continuous) must stay between them."""
     arm = plan.arm
     lo, hi = arm.lower_limits[2], arm.upper_limits[2]
     if not (np.isfinite(lo) or np.isfinite(hi)):
         return
-    q3 = plan.joints(grid).q[:, 2]
+    grid = sample.t
+    q3 = sample.joints.q[:, 2]
     outside = (q3 < lo - 1e-12) | (q3 > hi + 1e-12)
     if outside.any():
         k = int(np.argmax(outside))

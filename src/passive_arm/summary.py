@@ -9,8 +9,10 @@ from numpy.typing import NDArray
 
 from passive_arm.trajectory import Plan, PlanSample
 
-_REFINE = 64
-"""Points in the two check-grid intervals around a peak where it is looked for again."""
+_REFINE = 33
+"""Points in the two intervals around a peak where it is looked for again, _ROUNDS times,
+each round zooming in 16 times."""
+_ROUNDS = 4
 
 
 @dataclass(frozen=True)
@@ -61,12 +63,17 @@ def summarize(plan: Plan, sample: PlanSample | None = None) -> PlanSummary:
 def peak_grid(plan: Plan) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Times and torques (N, 3) of the plan's check grid, refined in the intervals next to the
     largest |tau| of each joint: where the peaks of the whole plan are found."""
-    grid = plan.reference.times
-    tau = plan.torques(grid)
-    extra = []
-    for k in range(3):
-        i = int(np.argmax(np.abs(tau[:, k])))
-        low, high = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
-        extra.append(np.linspace(low, high, _REFINE))
-    fine = np.concatenate(extra)
-    return np.concatenate([grid, fine]), np.vstack([tau, plan.torques(fine)])
+    times = [plan.reference.times]
+    torques = [plan.torques(times[0])]
+    around = [times[0]] * 3
+    values = [torques[0]] * 3
+    for _ in range(_ROUNDS):
+        for k in range(3):
+            grid = around[k]
+            i = int(np.argmax(np.abs(values[k][:, k])))
+            low, high = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+            around[k] = np.linspace(low, high, _REFINE)
+            values[k] = plan.torques(around[k])
+            times.append(around[k])
+            torques.append(values[k])
+    return np.concatenate(times), np.vstack(torques)
