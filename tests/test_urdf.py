@@ -289,7 +289,7 @@ def test_missing_mesh_still_loads_the_dynamics(tmp_path: Path) -> None:
     assert pytest.approx(2.0 / 3.0) == arm.K
 
 
-def test_yourdfpy_rejects_a_broken_robot(tmp_path: Path) -> None:
+def test_a_broken_robot_is_refused(tmp_path: Path) -> None:
     path = _write(tmp_path, '<robot name="x"><joint name="j" type="revolute"/></robot>')
     with pytest.raises(URDFParseError, match="cannot read URDF"):
         load_arm(path)

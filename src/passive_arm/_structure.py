@@ -12,7 +12,12 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from passive_arm.exceptions import ArmStructureError, NonFiniteInputError, UnknownJointError
+from passive_arm.exceptions import (
+    ArmStructureError,
+    LockValueError,
+    NonFiniteInputError,
+    UnknownJointError,
+)
 from passive_arm.plane import Plane, Twist2
 from passive_arm.urdf import Description
 
@@ -121,6 +126,12 @@ def _locked_configuration(
         joint = model.joints[model.getJointId(name)]
         if not np.isfinite(value):
             raise NonFiniteInputError(f"lock value of '{name}'", value)
+        if joint.nq == 1:
+            lower = float(model.lowerPositionLimit[joint.idx_q])
+            upper = float(model.upperPositionLimit[joint.idx_q])
+            if not lower <= value <= upper:
+                unit = "m" if "P" in joint.shortname() else "rad"
+                raise LockValueError(name, float(value), lower, upper, unit)
         if joint.nq == 2:
             reference[joint.idx_q : joint.idx_q + 2] = [np.cos(value), np.sin(value)]
         else:

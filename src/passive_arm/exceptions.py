@@ -46,6 +46,33 @@ class URDFParseError(PassiveArmError, ValueError):
         )
 
 
+class URDFValueError(URDFParseError):
+    """A number in a URDF that is not finite, a zero joint axis, or another unusable value."""
+
+    def __init__(self, path: Path, element: str, value: str, rule: str) -> None:
+        self.element = element
+        self.value = value
+        super().__init__(path, f"{element} is '{value}', {rule}")
+
+
+class LockValueError(PassiveArmError, ValueError):
+    """A locked joint's value lies outside the joint's URDF limits."""
+
+    def __init__(self, joint: str, value: float, lower: float, upper: float, unit: str) -> None:
+        self.joint = joint
+        self.value = value
+        self.lower = lower
+        self.upper = upper
+        super().__init__(
+            f"lock value of '{joint}' is {value:g} {unit}, outside its URDF limits "
+            f"[{lower:g}, {upper:g}] {unit}; give a value within them"
+        )
+
+
+class URDFDynamicsWarning(UserWarning):
+    """A joint of the arm declares damping or friction, which the plan does not model."""
+
+
 class ArmStructureError(PassiveArmError, ValueError):
     """The model is not a planar three-joint arm with a passive rotational last joint."""
 

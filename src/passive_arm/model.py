@@ -15,6 +15,7 @@ from __future__ import annotations
 import math
 import operator
 import threading
+import warnings
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -38,12 +39,13 @@ from passive_arm._structure import (
 from passive_arm.exceptions import (
     ArmStructureError,
     InvalidScaleError,
+    URDFDynamicsWarning,
     URDFParseError,
     URDFSourceError,
 )
 from passive_arm.plane import Plane, Twist2, plane_frame
 from passive_arm.robots import BUNDLED_ROBOTS, bundled_urdf
-from passive_arm.urdf import MeshFile, read_description
+from passive_arm.urdf import Description, MeshFile, read_description
 
 __all__ = ["Arm", "JointType", "Plane", "Twist2", "load_arm"]
 
@@ -293,6 +295,7 @@ def load_arm(
     except (ValueError, RuntimeError) as error:
         raise URDFParseError(path, str(error)) from None
     joints, locked, reference = select_joints(model, description, actuated, passive, lock)
+    _warn_dynamics(description, joints)
     if locked:
         model = pin.buildReducedModel(model, locked, reference)
     if not gravity:
@@ -302,6 +305,23 @@ def load_arm(
         name, path, model, joints, efforts, description.missing_meshes,
         (tuple(locked), reference) if locked else None,
     )  # fmt: skip
+
+
+def _warn_dynamics(description: Description, joints: tuple[str, str, str]) -> None:
+    """A warning for each of the arm's joints whose URDF declares damping or friction."""
+    for k, name in enumerate(joints):
+        joint = description.joint(name)
+        if joint.damping or joint.friction:
+            role = "the passive joint" if k == 2 else "actuated joint"
+            warnings.warn(
+                URDFDynamicsWarning(
+                    f"{role} '{name}' of '{description.path}' declares damping "
+                    f"{joint.damping:g} and friction {joint.friction:g}: the plan assumes none "
+                    "(its passive torque is zero only without them); a plant with "
+                    "passive_friction (--plant-friction) shows their effect"
+                ),
+                stacklevel=3,
+            )
 
 
 def _build_arm(
