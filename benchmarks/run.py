@@ -15,6 +15,7 @@ import math
 import os
 import platform
 import statistics
+import subprocess
 import sys
 import time
 from collections.abc import Callable
@@ -287,6 +288,30 @@ def simulation_table(t_end: float, batch: int) -> list[Row]:
     return rows
 
 
+STARTUP_GOAL = 2.5
+"""The plan command may take at most this many times ``python -c "import pinocchio"``."""
+
+
+def startup_table(repeats: int) -> list[Row]:
+    """Wall time of ``passive-arm plan`` (the paper's example, summary only) and of importing
+    Pinocchio alone, each a fresh interpreter, run in turn so that both see the same load."""
+    import passive_arm
+
+    env = dict(os.environ)
+    source = str(Path(passive_arm.__file__).resolve().parents[1])
+    env["PYTHONPATH"] = os.pathsep.join(p for p in (source, env.get("PYTHONPATH")) if p)
+    commands = {
+        "python -c 'import pinocchio'": [sys.executable, "-c", "import pinocchio"],
+        "passive-arm plan": [sys.executable, "-m", "passive_arm.cli", "plan"],
+    }
+
+    def runner(argv: list[str]) -> Callable[[], object]:
+        return lambda: subprocess.run(argv, env=env, check=True, capture_output=True)
+
+    seconds = median_seconds({name: runner(argv) for name, argv in commands.items()}, repeats)
+    return [{"command": name, "wall_s": value} for name, value in seconds.items()]
+
+
 def markdown(results: dict[str, object]) -> str:
     """The tables as Markdown, with ratios to each table's reference row."""
     lines = [f"Measured on {results['machine']}.", ""]
@@ -324,6 +349,13 @@ def markdown(results: dict[str, object]) -> str:
             f"| {r['case']} | {r['wall_s']:.3g} | {factor:.3g} | {reference:.3g} | "
             f"{factor / reference:.2f} |"
         )
+    if "startup" in results:
+        lines += ["", "### Start-up of the plan command", ""]
+        lines += [f"| command | wall time [s] | × import pinocchio (goal ≤ {STARTUP_GOAL:g}) |"]
+        lines += ["|---|---|---|"]
+        reference = results["startup"][0]["wall_s"]  # type: ignore[index]
+        for r in results["startup"]:  # type: ignore[attr-defined]
+            lines.append(f"| {r['command']} | {r['wall_s']:.3g} | {r['wall_s'] / reference:.2f} |")
     return "\n".join(lines) + "\n"
 
 
@@ -357,6 +389,8 @@ def main(argv: list[str] | None = None) -> int:
     results["control"] = control_table(repeats)
     print("closed-loop simulation ...", flush=True)
     results["simulation"] = simulation_table(0.5 if args.quick else 10.0, 4 if args.quick else 100)
+    print("start-up ...", flush=True)
+    results["startup"] = startup_table(repeats)
     text = markdown(results)
     print(text)
     if not args.quick:

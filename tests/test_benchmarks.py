@@ -31,3 +31,12 @@ def test_quick_run_prints_the_tables() -> None:
     assert result.returncode == 0, result.stderr
     for heading in ("### Torques along", "### The control step", "### Closed-loop simulation"):
         assert heading in result.stdout
+    assert "### Start-up of the plan command" in result.stdout
+
+
+def test_the_plan_command_starts_within_its_goal() -> None:
+    rows = run.startup_table(repeats=3)
+    plan, pinocchio = (
+        r["wall_s"] for r in sorted(rows, key=lambda r: r["command"] != "passive-arm plan")
+    )
+    assert plan < run.STARTUP_GOAL * pinocchio, rows
