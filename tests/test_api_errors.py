@@ -60,6 +60,18 @@ def _bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], str]]:
             lambda: track(plan, TRACKING_START, dt="a"),  # type: ignore[arg-type]
             "dt must be a real number",
         ),
+        "positive poles as numpy numbers": (
+            lambda: track(plan, TRACKING_START, poles=[np.float64(1.0)]),
+            r"got \[1.0, 1.0, 1.0, 1.0\]",
+        ),
+        "a numpy duration that is negative": (
+            lambda: plan_motion(arm, START, GOAL, np.float64(-2.0)),
+            "duration T must be positive, got -2.0 s",
+        ),
+        "a goal out of reach, named for any arm": (
+            lambda: plan_motion(arm, START, (5.0, 5.0, 0.0), 10),
+            r"goal: the passive joint 'joint3' at \(5, 5\) m in the plane frame \(arm.plane\)",
+        ),
         "initial state of two": (
             lambda: track(plan, (0.5, 0.9)),
             "initial state must be a LinkState",
@@ -71,7 +83,8 @@ CASES = (
     "xi of three", "xi as text", "duration as text", "start of two numbers", "start as text",
     "a LinkState of text", "URDF text as a path", "a number as a path", "a path too long",
     "times after T", "times as text", "a NaN reference time", "dt as text",
-    "initial state of two",
+    "initial state of two", "positive poles as numpy numbers",
+    "a numpy duration that is negative", "a goal out of reach, named for any arm",
 )  # fmt: skip
 
 

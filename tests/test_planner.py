@@ -203,7 +203,9 @@ def test_non_finite_numbers(rrr, bad) -> None:  # type: ignore[no-untyped-def]
 
 
 def test_start_and_goal_outside_the_workspace(arms) -> None:  # type: ignore[no-untyped-def]
-    with pytest.raises(WorkspaceError, match=r"^start: link-3 base \(3.5, 0\) m is outside"):
+    with pytest.raises(
+        WorkspaceError, match=r"^start: the passive joint 'joint3' at \(3.5, 0\) m .* is outside"
+    ):
         plan_motion(arms["rrr"], LinkState(3.5, 0.0, 0.0), REST_TO_REST.goal, 10.0)
     with pytest.raises(WorkspaceError, match=r"^goal: .*joint 'joint1' would be at 3"):
         plan_motion(arms["ppr"], REST_TO_REST.start, LinkState(3.0, 1.0, 0.0), 10.0)

@@ -124,7 +124,10 @@ def test_tracking_csv(plan, tmp_path) -> None:  # type: ignore[no-untyped-def]
 
 
 def test_initial_state_outside_the_workspace(plan) -> None:  # type: ignore[no-untyped-def]
-    with pytest.raises(WorkspaceError, match=r"^initial state: link-3 base \(4, 0\) m"):
+    with pytest.raises(
+        WorkspaceError,
+        match=r"^initial state: the passive joint 'joint3' at \(4, 0\) m in the plane frame",
+    ):
         track(plan, LinkState(4.0, 0.0, 0.0))
 
 

@@ -228,8 +228,8 @@ def _add_state_arguments(parser: argparse.ArgumentParser) -> None:
             type=float,
             metavar=("X", "Y", "THETA_DEG"),
             default=position,
-            help=f"{end} of the link-3 base [m] and link angle [deg] (default: the paper's "
-            f"{' '.join(f'{v:g}' for v in position)})",
+            help=f"{end} of the passive joint (link-3 base) in the plane frame [m] and link "
+            f"angle [deg] (default: the paper's {' '.join(f'{v:g}' for v in position)})",
         )
         parser.add_argument(
             f"--{end}-velocity",

@@ -17,6 +17,7 @@ from passive_arm.exceptions import (
     LockValueError,
     NonFiniteInputError,
     UnknownJointError,
+    shown,
 )
 from passive_arm.plane import Plane, Twist2
 from passive_arm.urdf import Description
@@ -96,7 +97,7 @@ def _actuated_pair(
         actuated = ancestors[-2:]
     pair = list(actuated)
     if len(pair) != 2 or pair[0] == pair[1]:
-        raise ArmStructureError(f"give two different actuated joints, got {pair}")
+        raise ArmStructureError(f"give two different actuated joints, got {shown(pair)}")
     for name in pair:
         if name not in movable:
             raise UnknownJointError(name, "actuated", tuple(n for n in movable if n != passive))

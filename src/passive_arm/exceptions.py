@@ -83,7 +83,7 @@ class NonFiniteInputError(PassiveArmError, ValueError):
     def __init__(self, what: str, value: object) -> None:
         self.what = what
         self.value = value
-        super().__init__(f"{what} must be finite numbers, got {value}")
+        super().__init__(f"{what} must be finite numbers, got {shown(value)}")
 
 
 def shown(value: object) -> str:
@@ -136,7 +136,9 @@ class InvalidDurationError(PassiveArmError, ValueError):
 
     def __init__(self, duration: float) -> None:
         self.duration = duration
-        super().__init__(f"duration T must be positive, got {duration} s; give a time in seconds")
+        super().__init__(
+            f"duration T must be positive, got {shown(duration)} s; give a time in seconds"
+        )
 
 
 class InvalidSamplesError(PassiveArmError, ValueError):
@@ -176,7 +178,7 @@ class InvalidBranchError(PassiveArmError, ValueError):
 
     def __init__(self, branch: object) -> None:
         self.branch = branch
-        super().__init__(f"branch must be +1, -1 or None (automatic), got {branch}")
+        super().__init__(f"branch must be +1, -1 or None (automatic), got {shown(branch)}")
 
 
 class InvalidPairError(PassiveArmError, ValueError):
@@ -226,15 +228,25 @@ class SingularityError(PassiveArmError, ValueError):
 class WorkspaceError(PassiveArmError, ValueError):
     """A position of the passive joint cannot be reached by the actuated pair."""
 
-    def __init__(self, where: str, point: Iterable[float], reason: str) -> None:
+    def __init__(
+        self, where: str, point: Iterable[float], reason: str, passive: str | None = None
+    ) -> None:
         self.where = where
         self.point = tuple(float(p) for p in point)
         self.reason = reason
+        self.passive = passive
         x, y = self.point
         super().__init__(
-            f"{where}: link-3 base ({x:.4g}, {y:.4g}) m is outside the workspace ({reason}); "
+            f"{where}: {_base(passive, x, y)} is outside the workspace ({reason}); "
             "move the start or goal, or change the duration or compensator values"
         )
+
+
+def _base(passive: str | None, x: float, y: float) -> str:
+    """The point of the planner's coordinates, named for any arm."""
+    if passive is None:
+        return f"link-3 base ({x:.4g}, {y:.4g}) m"
+    return f"the passive joint '{passive}' at ({x:.4g}, {y:.4g}) m in the plane frame (arm.plane)"
 
 
 class InvalidPlantError(PassiveArmError, ValueError):
@@ -258,14 +270,17 @@ class InvalidScaleError(InvalidPlantError):
 class ArmSingularityError(PassiveArmError, ValueError):
     """The actuated pair's Jacobian becomes (nearly) rank-deficient along the motion."""
 
-    def __init__(self, where: str, point: Iterable[float], measure: float) -> None:
+    def __init__(
+        self, where: str, point: Iterable[float], measure: float, passive: str | None = None
+    ) -> None:
         self.where = where
         self.point = tuple(float(p) for p in point)
         self.measure = measure
+        self.passive = passive
         x, y = self.point
         super().__init__(
-            f"{where}: the arm is at a kinematic singularity with link-3 base at "
-            f"({x:.4g}, {y:.4g}) m (actuated Jacobian conditioning {measure:.2g}); keep the "
+            f"{where}: the arm is at a kinematic singularity with {_base(passive, x, y)} "
+            f"(actuated Jacobian conditioning {measure:.2g}); keep the "
             "motion away from a stretched or folded arm, or choose the other branch"
         )
 
@@ -324,7 +339,9 @@ class InvalidMarginError(PassiveArmError, ValueError):
 
     def __init__(self, margin: float) -> None:
         self.margin = margin
-        super().__init__(f"the margin on |gamma| must be a positive number of m/s^2, got {margin}")
+        super().__init__(
+            f"the margin on |gamma| must be a positive number of m/s^2, got {shown(margin)}"
+        )
 
 
 class OptimizationError(PassiveArmError, ValueError):
@@ -434,7 +451,7 @@ class InvalidGuardError(PassiveArmError, ValueError):
     def __init__(self, name: str, value: float) -> None:
         self.name = name
         self.value = value
-        super().__init__(f"{name} must be a positive number, got {value}")
+        super().__init__(f"{name} must be a positive number, got {shown(value)}")
 
 
 class InvalidMeasurementError(PassiveArmError, ValueError):

@@ -355,15 +355,16 @@ def solve_point(
     if branch not in (None, 1, -1):
         raise InvalidBranchError(branch)
     point = np.array([x, y], dtype=float)
+    passive = arm.joint_names[2]
     ik = solve_positions(arm, point[None])
     if not ik.reachable[0]:
-        raise WorkspaceError(where, point, "beyond the reach of the actuated joints")
+        raise WorkspaceError(where, point, "beyond the reach of the actuated joints", passive)
     roots, conditioning, signs = ik.candidates[:, 0], ik.conditioning[:, 0], np.sign(ik.det[:, 0])
     within = np.all(_joints_within_limits(arm, roots), axis=-1)
     if not within.any():
-        raise WorkspaceError(where, point, _limit_reason(arm, roots[0]))
+        raise WorkspaceError(where, point, _limit_reason(arm, roots[0]), passive)
     if conditioning[within].max() < CONDITIONING_THRESHOLD:
-        raise ArmSingularityError(where, point, float(conditioning.max()))
+        raise ArmSingularityError(where, point, float(conditioning.max()), passive)
     for chosen in (1, -1) if branch is None else (branch,):
         usable = (signs == chosen) & within
         if usable.any():
@@ -374,9 +375,11 @@ def solve_point(
                     qa[j] = preferred_turn(float(qa[j]), arm.lower_limits[j], arm.upper_limits[j])
             return PointSolution(qa, chosen, float(conditioning[k]))
     if branch is None:
-        raise WorkspaceError(where, point, "no branch of the actuated pair is within the limits")
+        raise WorkspaceError(
+            where, point, "no branch of the actuated pair is within the limits", passive
+        )
     raise WorkspaceError(
-        where, point, f"branch {branch:+d} is not available here; use the other branch"
+        where, point, f"branch {branch:+d} is not available here; use the other branch", passive
     )
 
 

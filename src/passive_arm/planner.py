@@ -199,7 +199,7 @@ def _reference(
 
     def checked(t: np.ndarray) -> tuple[RawMotion, np.ndarray, np.ndarray]:
         raw = raw_motion(arm, coefficients, duration, sign, t)
-        return raw, *_checked_motion(raw, branch, t)
+        return raw, *_checked_motion(raw, branch, t, arm.joint_names[2])
 
     t = np.linspace(0.0, duration, _GRID_INTERVALS + 1)
     revolute = [True] + [arm.joint_types[k] == "R" for k in range(2)]
@@ -235,11 +235,14 @@ def _reference(
             points[i],
             f"joint '{arm.joint_names[k]}' reaches {qa[i, k]:.4g}, outside its limits "
             f"[{arm.lower_limits[k]:.4g}, {arm.upper_limits[k]:.4g}]",
+            arm.joint_names[2],
         )
     return Reference(times=t, theta=theta, qa=qa)
 
 
-def _checked_motion(raw: RawMotion, branch: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _checked_motion(
+    raw: RawMotion, branch: int, t: np.ndarray, passive: str
+) -> tuple[np.ndarray, np.ndarray]:
     """The roots (N, 2) on ``branch`` of a motion on the grid t and its base positions (N, 2),
     refused where the base is out of reach or the arm is singular."""
     points = np.column_stack([raw.link.x, raw.link.y])
@@ -247,13 +250,15 @@ def _checked_motion(raw: RawMotion, branch: int, t: np.ndarray) -> tuple[np.ndar
     if bad.any():
         k = int(np.argmax(bad))
         raise WorkspaceError(
-            f"at t = {t[k]:.4g} s", points[k], "beyond the reach of the actuated joints"
+            f"at t = {t[k]:.4g} s", points[k], "beyond the reach of the actuated joints", passive
         )
     qa, conditioning = select_branch(raw.ik, branch)
     bad = conditioning < kinematics.CONDITIONING_THRESHOLD
     if bad.any():
         k = int(np.argmax(bad))
-        raise ArmSingularityError(f"at t = {t[k]:.4g} s", points[k], float(conditioning[k]))
+        raise ArmSingularityError(
+            f"at t = {t[k]:.4g} s", points[k], float(conditioning[k]), passive
+        )
     return qa, points
 
 
@@ -314,4 +319,5 @@ def _check_passive_limits(plan: Plan, sample: PlanSample) -> None:
             (float(link.x[0]), float(link.y[0])),
             f"the passive joint '{arm.joint_names[2]}' reaches {q3[k]:.4g}, outside its limits "
             f"[{lo:.4g}, {hi:.4g}]",
+            arm.joint_names[2],
         )

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from passive_arm.exceptions import InfeasibleTimingError, PassiveArmError, TimingOptionsError
+from passive_arm.exceptions import InfeasibleTimingError, PassiveArmError, TimingOptionsError, shown
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
 from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, plan_motion
@@ -70,7 +70,7 @@ def shortest_duration(
         raise TimingOptionsError("give a torque limit, a velocity limit or both")
     for limit in (torque_limit, velocity_limit):
         if limit is not None and not np.all(np.asarray(limit, float) > 0.0):
-            raise TimingOptionsError(f"limits must be positive numbers, got {limit}")
+            raise TimingOptionsError(f"limits must be positive numbers, got {shown(limit)}")
     count = {"n": 0}
 
     def feasible(duration: float) -> TimedPlan | None:
@@ -112,7 +112,9 @@ def time_scaled(plan: Plan, duration: float) -> Plan:
     Without gravity in the plane, torques scale exactly by k^2 and joint speeds by k.
     """
     if not (np.isfinite(duration) and duration > 0.0):
-        raise TimingOptionsError(f"duration must be a positive number of seconds, got {duration}")
+        raise TimingOptionsError(
+            f"duration must be a positive number of seconds, got {shown(duration)}"
+        )
     k = plan.duration / duration
 
     def faster(state: LinkState) -> LinkState:
@@ -151,12 +153,14 @@ def scale_to_limits(
     if torque_limit is not None:
         limit = np.broadcast_to(np.asarray(torque_limit, dtype=float), (2,))
         if not np.all(limit > 0.0):
-            raise TimingOptionsError(f"limits must be positive numbers, got {torque_limit}")
+            raise TimingOptionsError(f"limits must be positive numbers, got {shown(torque_limit)}")
         ratios.append(np.sqrt(np.max(torque / limit)))
     if velocity_limit is not None:
         limit = np.broadcast_to(np.asarray(velocity_limit, dtype=float), (3,))
         if not np.all(limit > 0.0):
-            raise TimingOptionsError(f"limits must be positive numbers, got {velocity_limit}")
+            raise TimingOptionsError(
+                f"limits must be positive numbers, got {shown(velocity_limit)}"
+            )
         ratios.append(np.max(velocity / limit))
     k = 1.0 / max(ratios)  # the speed-up factor that makes the binding limit tight
     scaled = time_scaled(plan, plan.duration / k)

@@ -37,6 +37,7 @@ from passive_arm.exceptions import (
     InvalidModeError,
     NonFiniteInputError,
     UnknownChoiceError,
+    shown,
 )
 from passive_arm.flat import (
     MATH_TRIG,
@@ -85,10 +86,10 @@ class Gains:
         if p.size == 1:
             p = np.repeat(p, 4)
         if p.size != 4 or not np.all(np.isfinite(p)):
-            raise InvalidGainsError(f"give one or four finite poles, got {list(p)}")
+            raise InvalidGainsError(f"give one or four finite poles, got {shown(p)}")
         if np.any(p >= 0.0):
             raise InvalidGainsError(
-                f"poles must lie in the open left half-plane (negative), got {list(p)}; "
+                f"poles must lie in the open left half-plane (negative), got {shown(p)}; "
                 "e.g. -2 for the paper's gains [8 24 32 16]"
             )
         coefficients = np.poly(p)  # s^4 + f3 s^3 + f2 s^2 + f1 s + f0

@@ -16,7 +16,7 @@ from typing import Any
 
 import numpy as np
 
-from passive_arm.exceptions import InvalidPlantError, MissingExtraError
+from passive_arm.exceptions import InvalidPlantError, MissingExtraError, shown
 from passive_arm.model import Arm
 from passive_arm.plants.base import Array, Plant
 from passive_arm.plants.mjcf import mjcf
@@ -108,11 +108,11 @@ class MuJoCoPlant(Plant):
 def _scalar(name: str, value: float, positive: bool) -> float:
     if np.ndim(value) != 0:
         raise InvalidPlantError(
-            f"{name} must be one number for MuJoCo's plant, got {value}; for one value per run "
-            "use PinocchioPlant"
+            f"{name} must be one number for MuJoCo's plant, got {shown(value)}; for one value "
+            "per run use PinocchioPlant"
         )
     number = float(value)
     if not math.isfinite(number) or (number <= 0.0 if positive else number < 0.0):
         bound = "positive" if positive else "zero or positive"
-        raise InvalidPlantError(f"{name} must be a finite {bound} number, got {value}")
+        raise InvalidPlantError(f"{name} must be a finite {bound} number, got {shown(value)}")
     return number

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from passive_arm.exceptions import InvalidPlantError
+from passive_arm.exceptions import InvalidPlantError, shown
 from passive_arm.plants.base import Array, Plant, PlantWrapper
 
 
@@ -18,7 +18,7 @@ class TorqueLimits(PlantWrapper):
         values = np.asarray(limits, dtype=float).reshape(-1)
         if values.shape != (2,) or not np.all(np.isfinite(values)) or np.any(values <= 0.0):
             raise InvalidPlantError(
-                f"torque limits must be two positive numbers [N m or N], got {list(limits)}"
+                f"torque limits must be two positive numbers [N m or N], got {shown(limits)}"
             )
         self.limits = values
 
@@ -39,7 +39,7 @@ class MeasurementNoise(PlantWrapper):
         for name, value in (("position", position), ("velocity", velocity)):
             if not (np.isfinite(value) and value >= 0.0):
                 raise InvalidPlantError(
-                    f"{name} noise must be a standard deviation >= 0, got {value}"
+                    f"{name} noise must be a standard deviation >= 0, got {shown(value)}"
                 )
         self.position, self.velocity, self.seed = float(position), float(velocity), int(seed)
         self._scale = np.r_[np.full(3, self.position), np.full(3, self.velocity)]
