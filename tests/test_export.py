@@ -134,3 +134,28 @@ def test_out_and_html_must_be_two_files(tmp_path: Path, capsys: pytest.CaptureFi
     assert main(["plan", "--out", same, "--html", same]) == 2
     assert "--out and --html name the same file" in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+
+
+def test_an_interrupted_demo_leaves_its_folder_as_it_was(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from passive_arm import demo
+
+    out = tmp_path / "demo"
+    out.mkdir()
+    (out / "rest_to_rest.csv").write_text(OLD)
+
+    def interrupted(*_args: object, **_options: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(demo, "track", interrupted)  # after the plan CSVs and figures
+    with pytest.raises(KeyboardInterrupt):
+        demo.run_demo(out, progress=None)
+    assert _only(out) == ["rest_to_rest.csv"] and (out / "rest_to_rest.csv").read_text() == OLD
+
+
+def test_a_staged_folder_moves_its_files_in_at_the_end(tmp_path: Path) -> None:
+    with export.staged_folder(tmp_path / "new" / "folder") as stage:
+        (stage / "a.csv").write_text("t\n")
+        assert not (tmp_path / "new" / "folder" / "a.csv").exists()
+    assert _only(tmp_path / "new" / "folder") == ["a.csv"]

@@ -5,6 +5,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -13,8 +14,7 @@ from pathlib import Path
 from matplotlib.figure import Figure
 
 from passive_arm import plots
-from passive_arm.exceptions import OutputPathError
-from passive_arm.export import write_plan_csv
+from passive_arm.export import staged_folder, write_plan_csv
 from passive_arm.model import load_arm
 from passive_arm.simulation import TrackingResult
 from passive_arm.summary import PlanSummary, summarize
@@ -53,12 +53,34 @@ def run_demo(
     samples: int = 1001,
     progress: Callable[[str], None] | None = print,
 ) -> DemoResult:
-    """Plan the paper's two examples, track the first; write CSVs and figures to ``out``.
+    """Plan the paper's two examples, track the first; write CSVs and figures to ``out``, all
+    moved into it at the end (an interrupted run leaves its files as they were).
 
     ``progress`` receives one line per step (``None`` for silence).
     """
+    return _staged(out, progress, lambda stage, say: _demo(stage, robot, samples, say))
+
+
+def _staged(
+    out: str | Path,
+    progress: Callable[[str], None] | None,
+    write: Callable[[Path, Callable[[str], None]], DemoResult],
+) -> DemoResult:
+    """``write`` into a staged folder of ``out``, then the files moved into ``out``."""
+    folder = Path(out)
     say = progress or (lambda _message: None)
-    out = _output_folder(out)
+    with staged_folder(folder) as stage:
+        result = write(stage, lambda line: say(line.replace(str(stage), str(folder))))
+
+    def moved(paths: tuple[Path, ...]) -> tuple[Path, ...]:
+        return tuple(folder / path.name for path in paths)
+
+    return dataclasses.replace(
+        result, csv_files=moved(result.csv_files), figure_files=moved(result.figure_files)
+    )
+
+
+def _demo(out: Path, robot: str, samples: int, say: Callable[[str], None]) -> DemoResult:
     arm = load_arm(robot)
     say(f"loaded '{robot}' ({arm.kind}, K = {arm.K:.4g} m) from {arm.urdf_path}")
     csv_files, figures, summaries = [], [], []
@@ -136,10 +158,12 @@ def run_ur5_demo(
     out: str | Path = Path("passive-arm-ur5"), progress: Callable[[str], None] | None = print
 ) -> DemoResult:
     """Plan the UR5 sub-arm's two motions (with and without gravity); CSVs, figures, summaries."""
+    return _staged(out, progress, _ur5_demo)
+
+
+def _ur5_demo(out: Path, say: Callable[[str], None]) -> DemoResult:
     from passive_arm import ur5
 
-    say = progress or (lambda _message: None)
-    out = _output_folder(out)
     csv_files, figures, summaries = [], [], []
     for gravity, make_task in ((True, ur5.rest_to_rest_task), (False, ur5.braking_task)):
         arm = ur5.load_ur5_subarm(gravity)
@@ -163,13 +187,4 @@ def run_ur5_demo(
 def _save(fig: Figure, path: Path, say: Callable[[str], None]) -> Path:
     plots.save_figure(fig, path)
     say(f"wrote {path}")
-    return path
-
-
-def _output_folder(out: str | Path) -> Path:
-    path = Path(out)
-    try:
-        path.mkdir(parents=True, exist_ok=True)
-    except OSError as error:
-        raise OutputPathError(path, error.strerror or str(error)) from None
     return path

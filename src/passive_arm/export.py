@@ -8,6 +8,7 @@ of :data:`CSV_BLOCK` samples, so memory stays bounded whatever the number of sam
 from __future__ import annotations
 
 import os
+import shutil
 import sys
 import tempfile
 from collections.abc import Callable, Iterator
@@ -60,6 +61,30 @@ def atomic_write(path: str | Path, binary: bool = False) -> Iterator[IO[Any]]:
         raise OutputPathError(target, error.strerror or str(error)) from None
     except BaseException:
         _remove(temporary)
+        raise
+
+
+@contextmanager
+def staged_folder(folder: str | Path) -> Iterator[Path]:
+    """A temporary folder inside ``folder`` (created if needed) whose files are renamed into
+    ``folder`` when the block ends without error; on any error it is removed and ``folder``'s
+    files are left as they were."""
+    target = Path(folder)
+    try:
+        target.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(dir=target, prefix=".partial-"))
+    except OSError as error:
+        raise OutputPathError(target, error.strerror or str(error)) from None
+    try:
+        yield stage
+        for path in sorted(stage.iterdir()):
+            os.replace(path, target / path.name)
+        stage.rmdir()
+    except OSError as error:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise OutputPathError(target, error.strerror or str(error)) from None
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
         raise
 
 
