@@ -141,6 +141,7 @@ def test_evaluation_does_not_depend_on_the_sampling(rrr) -> None:  # type: ignor
     assert np.array_equal(plan.flat_at(plan.duration + 3.0), plan.flat_at(plan.duration))
 
 
+@pytest.mark.filterwarnings("ignore::passive_arm.exceptions.OverLimitWarning")
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
 @settings(
     max_examples=25,
@@ -167,7 +168,10 @@ def test_random_reachable_tasks_have_zero_passive_torque(  # type: ignore[no-unt
     start = LinkState(xs, ys, ths, 0.05 * rate, -0.05 * rate, rate)
     goal = LinkState(xg, yg, thg)
     try:
-        plan = plan_motion(arm, start, goal, duration, (xi_sign * xi, xi_sign * xi), (eta, -eta))
+        plan = plan_motion(
+            arm, start, goal, duration, (xi_sign * xi, xi_sign * xi), (eta, -eta),
+            allow_over_limits=True,
+        )  # fmt: skip
     except (SingularityError, WorkspaceError, ArmSingularityError, CompensatorSignError):
         assume(False)
         return
@@ -199,7 +203,9 @@ def test_non_finite_numbers(rrr, bad) -> None:  # type: ignore[no-untyped-def]
 
 
 def test_start_and_goal_outside_the_workspace(arms) -> None:  # type: ignore[no-untyped-def]
-    with pytest.raises(WorkspaceError, match=r"^start: link-3 base \(3.5, 0\) m is outside"):
+    with pytest.raises(
+        WorkspaceError, match=r"^start: the passive joint 'joint3' at \(3.5, 0\) m .* is outside"
+    ):
         plan_motion(arms["rrr"], LinkState(3.5, 0.0, 0.0), REST_TO_REST.goal, 10.0)
     with pytest.raises(WorkspaceError, match=r"^goal: .*joint 'joint1' would be at 3"):
         plan_motion(arms["ppr"], REST_TO_REST.start, LinkState(3.0, 1.0, 0.0), 10.0)

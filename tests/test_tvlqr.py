@@ -45,7 +45,10 @@ def controller(plan):  # type: ignore[no-untyped-def]
 
 @pytest.fixture(scope="module")
 def short_plan(rrr):  # type: ignore[no-untyped-def]
-    return plan_motion(rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 1.0, (-0.2, -0.2))
+    return plan_motion(
+        rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 1.0, (-0.2, -0.2),
+        allow_over_limits=True,  # a fast motion: the controller's mechanics, not the URDF's limits
+    )  # fmt: skip
 
 
 def _state_error(plan, result) -> np.ndarray:  # type: ignore[no-untyped-def]

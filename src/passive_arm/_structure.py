@@ -12,7 +12,13 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from passive_arm.exceptions import ArmStructureError, NonFiniteInputError, UnknownJointError
+from passive_arm.exceptions import (
+    ArmStructureError,
+    LockValueError,
+    NonFiniteInputError,
+    UnknownJointError,
+    shown,
+)
 from passive_arm.plane import Plane, Twist2
 from passive_arm.urdf import Description
 
@@ -91,7 +97,7 @@ def _actuated_pair(
         actuated = ancestors[-2:]
     pair = list(actuated)
     if len(pair) != 2 or pair[0] == pair[1]:
-        raise ArmStructureError(f"give two different actuated joints, got {pair}")
+        raise ArmStructureError(f"give two different actuated joints, got {shown(pair)}")
     for name in pair:
         if name not in movable:
             raise UnknownJointError(name, "actuated", tuple(n for n in movable if n != passive))
@@ -121,6 +127,12 @@ def _locked_configuration(
         joint = model.joints[model.getJointId(name)]
         if not np.isfinite(value):
             raise NonFiniteInputError(f"lock value of '{name}'", value)
+        if joint.nq == 1:
+            lower = float(model.lowerPositionLimit[joint.idx_q])
+            upper = float(model.upperPositionLimit[joint.idx_q])
+            if not lower <= value <= upper:
+                unit = "m" if "P" in joint.shortname() else "rad"
+                raise LockValueError(name, float(value), lower, upper, unit)
         if joint.nq == 2:
             reference[joint.idx_q : joint.idx_q + 2] = [np.cos(value), np.sin(value)]
         else:

@@ -5,12 +5,20 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from passive_arm._cli_parser import EXIT_USAGE, PLAN_OPTIONS, build_parser
-from passive_arm.exceptions import PassiveArmError, TimingOptionsError
-from passive_arm.export import write_plan_csv
+from passive_arm._cli_parser import EXIT_USAGE, FLAT_OPTIONS, PLAN_OPTIONS, build_parser
+from passive_arm.events import EventKind
+from passive_arm.exceptions import (
+    IgnoredOptionError,
+    OutputPathError,
+    OverLimitWarning,
+    PassiveArmError,
+    TimingOptionsError,
+)
+from passive_arm.export import CSV_BLOCK, STDOUT, stream_plan_csv
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
 from passive_arm.optimize import optimize_compensator
@@ -22,6 +30,9 @@ from passive_arm.timing import scale_to_limits, shortest_duration
 from passive_arm.tracking import track, tracking_summary
 from passive_arm.trajectory import Plan
 from passive_arm.viewer import ArmViewer, Motion, plan_motion_of, tracking_motion_of
+
+EXIT_FAILED = 1
+EXIT_INTERRUPTED = 130
 
 
 def _state(position: Sequence[float], velocity: Sequence[float]) -> LinkState:
@@ -44,23 +55,23 @@ def _plan(args: argparse.Namespace) -> Plan:
         if args.optimize is not None:
             raise TimingOptionsError("--optimize and the limits cannot be combined yet")
         if args.keep_path:
-            base = plan_motion(arm, start, goal, args.duration, args.xi, args.eta, branch)
+            base = _plan_motion(args, arm, start, goal, branch)
             timed = scale_to_limits(base, args.torque_limit, args.velocity_limit)
         else:
             timed = shortest_duration(
                 arm, start, goal, args.torque_limit, args.velocity_limit, args.xi, args.eta
             )
-        print(
+        _say(args)(
             f"shortest duration within the limits: T = {timed.plan.duration:.4g} s "
             f"({timed.evaluations} plans tried)"
         )
         return timed.plan
     if args.optimize is None:
-        return plan_motion(arm, start, goal, args.duration, args.xi, args.eta, branch)
+        return _plan_motion(args, arm, start, goal, branch)
     found = optimize_compensator(
         arm, start, goal, args.duration, args.xi, args.eta, args.optimize, args.margin, branch
     )
-    print(
+    _say(args)(
         f"optimized for {args.optimize}: xi = ({found.plan.xi[0]:.4g}, {found.plan.xi[1]:.4g}) "
         f"m/s^2, eta = ({found.plan.eta[0]:.4g}, {found.plan.eta[1]:.4g}) m/s^3; min |gamma| "
         f"{found.initial_min_gamma:.4g} -> {found.min_gamma:.4g} m/s^2, peak |tau| "
@@ -69,25 +80,63 @@ def _plan(args: argparse.Namespace) -> Plan:
     return found.plan
 
 
+def _plan_motion(
+    args: argparse.Namespace, arm: Arm, start: LinkState, goal: LinkState, branch: int | None
+) -> Plan:
+    """plan_motion with the command's options; a plan kept over the URDF's limits
+    (--allow-over-limits) is reported as a warning on stderr."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always", OverLimitWarning)
+        plan = plan_motion(
+            arm, start, goal, args.duration, args.xi, args.eta, branch,
+            allow_over_limits=args.allow_over_limits,
+        )  # fmt: skip
+    for warning in caught:
+        print(f"passive-arm {args.command}: warning: {warning.message}", file=sys.stderr)
+    return plan
+
+
 def _run_plan(args: argparse.Namespace) -> None:
+    _check_outputs(args)
     plan = _plan(args)
     arm = plan.arm
-    sample = plan.sample(plan.times(args.samples))
+    say = _say(args)
     if args.out is not None:
-        write_plan_csv(sample, args.out)
-        print(f"wrote {sample.t.size} samples to {args.out}")
+        progress = _progress_bar("writing") if args.samples > CSV_BLOCK else None
+        stream_plan_csv(plan, args.samples, args.out, progress)
+        say(f"wrote {args.samples} samples to {_shown(args.out)}")
     if args.html is not None:
-        _write_html(arm, plan_motion_of(sample), args.html)
-    print(f"{arm.name} ({arm.kind}), T = {plan.duration:g} s")
-    for line in summarize(plan, sample).lines():
-        print(f"  {line}")
+        _write_html(arm, plan_motion_of(plan.sample(plan.times(args.samples))), args.html, say)
+    say(f"{arm.name} ({arm.kind}), T = {plan.duration:g} s")
+    for line in summarize(plan).lines():
+        say(f"  {line}")
 
 
-def _run_track(args: argparse.Namespace, argv: Sequence[str]) -> None:
+def _check_outputs(args: argparse.Namespace) -> None:
+    """``--out`` and ``--html`` are different files; only the CSV may go to standard output."""
+    out, html = args.out, args.html
+    if html is not None and str(html) == STDOUT:
+        raise OutputPathError(html, "the scene cannot go to standard output; give a file name")
+    if out is not None and html is not None and Path(out).resolve() == Path(html).resolve():
+        raise OutputPathError(out, "--out and --html name the same file; give two names")
+
+
+def _say(args: argparse.Namespace) -> Callable[[str], None]:
+    """print, on stderr when the CSV goes to standard output."""
+    stream = sys.stderr if args.out is not None and str(args.out) == STDOUT else sys.stdout
+    return lambda line: print(line, file=stream)
+
+
+def _shown(path: Path) -> str:
+    return "standard output" if str(path) == STDOUT else str(path)
+
+
+def _run_track(args: argparse.Namespace, given: set[str]) -> int:
+    _check_outputs(args)
     plan = _plan(args)
     if args.initial is not None:
         initial = _state(args.initial, [0.0, 0.0, 0.0])
-    elif any(a.split("=")[0] in PLAN_OPTIONS for a in argv):
+    elif given & set(PLAN_OPTIONS):
         initial = LinkState(plan.start.x, plan.start.y, plan.start.theta)
     else:
         initial = TRACKING_START
@@ -114,18 +163,28 @@ def _run_track(args: argparse.Namespace, argv: Sequence[str]) -> None:
         progress=_progress_bar("simulating"),
         **(options if flat else {}),
     )
+    say = _say(args)
     if args.out is not None:
         result.write_csv(args.out)
-        print(f"wrote {result.t.size} samples to {args.out}")
+        say(f"wrote {result.t.size} samples to {_shown(args.out)}")
     if args.html is not None:
-        _write_html(plan.arm, tracking_motion_of(result), args.html)
+        _write_html(plan.arm, tracking_motion_of(result), args.html, say)
     setting = "continuous" if period is None else f"period {period:g} s"
-    print(
+    say(
         f"{plan.arm.name} ({plan.arm.kind}), T = {plan.duration:g} s, controller {setting} "
         f"({args.controller}), plant: {plant.describe()}"
     )
     for line in tracking_summary(result, plan):
-        print(f"  {line}")
+        say(f"  {line}")
+    diverged = [e for e in result.events if e.kind == EventKind.DIVERGED]
+    if diverged:
+        print(
+            f"passive-arm track: error: the run diverged at t = {diverged[0].time:.4g} s; try a "
+            "smaller --dt, --integrator rk45, or slower --poles (closer to 0)",
+            file=sys.stderr,
+        )
+        return EXIT_FAILED
+    return 0
 
 
 def _run_robustness(args: argparse.Namespace) -> None:
@@ -146,14 +205,14 @@ def _run_robustness(args: argparse.Namespace) -> None:
         print(row.markdown_row())
 
 
-def _write_html(arm: Arm, motion: Motion, path: Path) -> None:
+def _write_html(arm: Arm, motion: Motion, path: Path, say: Callable[[str], None]) -> None:
     with ArmViewer(arm) as viewer:
         viewer.animate(motion)
         viewer.save_html(path)
         missing = viewer.missing
-    print(f"wrote the animated scene to {path} (open it in a browser; it needs no network)")
+    say(f"wrote the animated scene to {path} (open it in a browser; it needs no network)")
     if missing:
-        print(f"  meshes not found, left out of the scene: {'; '.join(missing)}")
+        say(f"  meshes not found, left out of the scene: {'; '.join(missing)}")
 
 
 def _progress_bar(label: str) -> Callable[[float], None]:
@@ -174,27 +233,74 @@ def _progress_bar(label: str) -> Callable[[float], None]:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of the ``passive-arm`` command; returns the exit status."""
-    args = build_parser().parse_args(argv)
+    """Entry point of the ``passive-arm`` command; returns the exit status: 0, 1 for a run that
+    failed (diverged), 2 for bad input, 130 when interrupted (Ctrl-C)."""
     try:
-        if args.command == "plan":
-            _run_plan(args)
-        elif args.command == "ur5":
-            from passive_arm.demo import run_ur5_demo
+        argv = list(sys.argv[1:] if argv is None else argv)
+        args = build_parser().parse_args(argv)
+        given = {a.split("=")[0] for a in argv if a.startswith("--")}
+        try:
+            return _run(args, given)
+        except PassiveArmError as error:
+            print(f"passive-arm {args.command}: error: {error}", file=sys.stderr)
+            return EXIT_USAGE
+    except KeyboardInterrupt:
+        print(
+            "passive-arm: interrupted; files being written were left as they were", file=sys.stderr
+        )
+        return EXIT_INTERRUPTED
 
-            run_ur5_demo(args.out)
-        elif args.command == "robustness":
-            _run_robustness(args)
-        elif args.command == "track":
-            _run_track(args, list(sys.argv[1:] if argv is None else argv))
-        else:
-            from passive_arm.demo import run_demo
 
-            run_demo(args.out)
-    except PassiveArmError as error:
-        print(f"passive-arm {args.command}: error: {error}", file=sys.stderr)
-        return EXIT_USAGE
+def _run(args: argparse.Namespace, given: set[str]) -> int:
+    _check_combinations(args, given)
+    if args.command == "plan":
+        _run_plan(args)
+    elif args.command == "ur5":
+        from passive_arm.demo import run_ur5_demo
+
+        run_ur5_demo(args.out)
+    elif args.command == "robustness":
+        _run_robustness(args)
+    elif args.command == "track":
+        return _run_track(args, given)
+    else:
+        from passive_arm.demo import run_demo
+
+        run_demo(args.out)
     return 0
+
+
+def _check_combinations(args: argparse.Namespace, given: set[str]) -> None:
+    """Refuse options that the others given would leave without effect."""
+    if args.command not in ("plan", "track"):
+        return
+    limits = args.torque_limit is not None or args.velocity_limit is not None
+    if "--keep-path" in given and not limits:
+        raise IgnoredOptionError(
+            "--keep-path", "re-times a plan only with --torque-limit or --velocity-limit"
+        )
+    if "--margin" in given and args.optimize != "torque":
+        raise IgnoredOptionError("--margin", "is used only by --optimize torque")
+    if limits and not args.keep_path:
+        for option in ("--duration", "--branch"):
+            if option in given:
+                raise IgnoredOptionError(
+                    option,
+                    "is not used when the limits choose the duration (with --keep-path they "
+                    "re-time the plan of --duration)",
+                )
+    if "--allow-over-limits" in given and (args.optimize or (limits and not args.keep_path)):
+        raise IgnoredOptionError(
+            "--allow-over-limits", "applies to a plan of --duration, not to a searched one"
+        )
+    if args.command == "plan" and "--samples" in given and args.out is None and args.html is None:
+        raise IgnoredOptionError("--samples", "sets the samples of --out or --html only")
+    if args.command == "track" and args.controller != "flat":
+        for option in FLAT_OPTIONS:
+            if option in given:
+                raise IgnoredOptionError(
+                    option, f"is an option of the flat controller, not of {args.controller}"
+                )
 
 
 if __name__ == "__main__":

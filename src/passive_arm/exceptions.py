@@ -46,6 +46,33 @@ class URDFParseError(PassiveArmError, ValueError):
         )
 
 
+class URDFValueError(URDFParseError):
+    """A number in a URDF that is not finite, a zero joint axis, or another unusable value."""
+
+    def __init__(self, path: Path, element: str, value: str, rule: str) -> None:
+        self.element = element
+        self.value = value
+        super().__init__(path, f"{element} is '{value}', {rule}")
+
+
+class LockValueError(PassiveArmError, ValueError):
+    """A locked joint's value lies outside the joint's URDF limits."""
+
+    def __init__(self, joint: str, value: float, lower: float, upper: float, unit: str) -> None:
+        self.joint = joint
+        self.value = value
+        self.lower = lower
+        self.upper = upper
+        super().__init__(
+            f"lock value of '{joint}' is {value:g} {unit}, outside its URDF limits "
+            f"[{lower:g}, {upper:g}] {unit}; give a value within them"
+        )
+
+
+class URDFDynamicsWarning(UserWarning):
+    """A joint of the arm declares damping or friction, which the plan does not model."""
+
+
 class ArmStructureError(PassiveArmError, ValueError):
     """The model is not a planar three-joint arm with a passive rotational last joint."""
 
@@ -56,7 +83,52 @@ class NonFiniteInputError(PassiveArmError, ValueError):
     def __init__(self, what: str, value: object) -> None:
         self.what = what
         self.value = value
-        super().__init__(f"{what} must be finite numbers, got {value}")
+        super().__init__(f"{what} must be finite numbers, got {shown(value)}")
+
+
+def shown(value: object) -> str:
+    """``value`` for a message: numpy scalars as plain numbers, arrays as lists, text quoted."""
+    if hasattr(value, "tolist"):
+        value = value.tolist()
+    text = repr(value)
+    return text if len(text) <= 80 else f"{text[:60]}... ({type(value).__name__})"
+
+
+class InvalidNumberError(PassiveArmError, TypeError):
+    """A value given where a real number is expected is not one."""
+
+    def __init__(self, what: str, value: object, unit: str = "") -> None:
+        self.what = what
+        self.value = value
+        unit_text = f" [{unit}]" if unit else ""
+        super().__init__(
+            f"{what} must be a real number{unit_text}, got {shown(value)} "
+            f"({type(value).__name__}); pass a float"
+        )
+
+
+class InvalidStateError(PassiveArmError, ValueError):
+    """A value given where a :class:`~passive_arm.flat.LinkState` is expected is not one."""
+
+    def __init__(self, what: str, value: object) -> None:
+        self.what = what
+        self.value = value
+        super().__init__(
+            f"{what} must be a LinkState, or 3 numbers (x [m], y [m], theta [rad]) at rest, or 6 "
+            f"(x, y, theta, xd, yd, thetad), got {shown(value)}"
+        )
+
+
+class URDFSourceError(PassiveArmError, TypeError):
+    """``load_arm`` was given something other than a bundled name or the path of a URDF file."""
+
+    def __init__(self, value: object) -> None:
+        self.value = value
+        if isinstance(value, str) and value.lstrip().startswith("<"):
+            got = "URDF text; write it to a file and pass its path"
+        else:
+            got = f"{shown(value)} ({type(value).__name__}); pass a str or a pathlib.Path"
+        super().__init__(f"expected a bundled robot name or the path of a URDF file, got {got}")
 
 
 class InvalidDurationError(PassiveArmError, ValueError):
@@ -64,15 +136,24 @@ class InvalidDurationError(PassiveArmError, ValueError):
 
     def __init__(self, duration: float) -> None:
         self.duration = duration
-        super().__init__(f"duration T must be positive, got {duration} s; give a time in seconds")
+        super().__init__(
+            f"duration T must be positive, got {shown(duration)} s; give a time in seconds"
+        )
 
 
 class InvalidSamplesError(PassiveArmError, ValueError):
-    """Too few samples were asked for to describe a trajectory."""
+    """Too few or too many samples were asked for to describe a trajectory."""
 
-    def __init__(self, samples: int) -> None:
+    def __init__(self, samples: object, maximum: int | None = None) -> None:
         self.samples = samples
-        super().__init__(f"samples must be at least 2 (start and goal), got {samples}")
+        self.maximum = maximum
+        if not isinstance(samples, int):
+            rule = "be an integer"
+        elif maximum is not None and samples > maximum:
+            rule = f"be at most {maximum} (a CSV of about {maximum // 2_500_000} GB)"
+        else:
+            rule = "be at least 2 (start and goal)"
+        super().__init__(f"samples must {rule}, got {samples!r}")
 
 
 class InvalidTimesError(PassiveArmError, ValueError):
@@ -97,17 +178,17 @@ class InvalidBranchError(PassiveArmError, ValueError):
 
     def __init__(self, branch: object) -> None:
         self.branch = branch
-        super().__init__(f"branch must be +1, -1 or None (automatic), got {branch}")
+        super().__init__(f"branch must be +1, -1 or None (automatic), got {shown(branch)}")
 
 
 class InvalidPairError(PassiveArmError, ValueError):
     """Boundary values that should come as a (start, goal) pair but do not."""
 
-    def __init__(self, name: str, values: Sequence[float]) -> None:
+    def __init__(self, name: str, values: object) -> None:
         self.name = name
-        self.values = tuple(values)
+        self.values = values
         super().__init__(
-            f"{name} must be a pair (start, goal), got {list(self.values)}; give two numbers"
+            f"{name} must be a pair (start, goal), got {shown(values)}; give two numbers"
         )
 
 
@@ -147,15 +228,25 @@ class SingularityError(PassiveArmError, ValueError):
 class WorkspaceError(PassiveArmError, ValueError):
     """A position of the passive joint cannot be reached by the actuated pair."""
 
-    def __init__(self, where: str, point: Iterable[float], reason: str) -> None:
+    def __init__(
+        self, where: str, point: Iterable[float], reason: str, passive: str | None = None
+    ) -> None:
         self.where = where
         self.point = tuple(float(p) for p in point)
         self.reason = reason
+        self.passive = passive
         x, y = self.point
         super().__init__(
-            f"{where}: link-3 base ({x:.4g}, {y:.4g}) m is outside the workspace ({reason}); "
+            f"{where}: {_base(passive, x, y)} is outside the workspace ({reason}); "
             "move the start or goal, or change the duration or compensator values"
         )
+
+
+def _base(passive: str | None, x: float, y: float) -> str:
+    """The point of the planner's coordinates, named for any arm."""
+    if passive is None:
+        return f"link-3 base ({x:.4g}, {y:.4g}) m"
+    return f"the passive joint '{passive}' at ({x:.4g}, {y:.4g}) m in the plane frame (arm.plane)"
 
 
 class InvalidPlantError(PassiveArmError, ValueError):
@@ -179,14 +270,17 @@ class InvalidScaleError(InvalidPlantError):
 class ArmSingularityError(PassiveArmError, ValueError):
     """The actuated pair's Jacobian becomes (nearly) rank-deficient along the motion."""
 
-    def __init__(self, where: str, point: Iterable[float], measure: float) -> None:
+    def __init__(
+        self, where: str, point: Iterable[float], measure: float, passive: str | None = None
+    ) -> None:
         self.where = where
         self.point = tuple(float(p) for p in point)
         self.measure = measure
+        self.passive = passive
         x, y = self.point
         super().__init__(
-            f"{where}: the arm is at a kinematic singularity with link-3 base at "
-            f"({x:.4g}, {y:.4g}) m (actuated Jacobian conditioning {measure:.2g}); keep the "
+            f"{where}: the arm is at a kinematic singularity with {_base(passive, x, y)} "
+            f"(actuated Jacobian conditioning {measure:.2g}); keep the "
             "motion away from a stretched or folded arm, or choose the other branch"
         )
 
@@ -203,10 +297,12 @@ class OutputPathError(PassiveArmError, OSError):
 class InvalidTimeStepError(PassiveArmError, ValueError):
     """A simulation step, control period or horizon is not a positive number of seconds."""
 
-    def __init__(self, what: str, value: float) -> None:
+    def __init__(
+        self, what: str, value: float | None, rule: str = "a positive number of seconds"
+    ) -> None:
         self.what = what
         self.value = value
-        super().__init__(f"{what} must be a positive number of seconds, got {value}")
+        super().__init__(f"{what} must be {rule}, got {shown(value)}")
 
 
 class InvalidGainsError(PassiveArmError, ValueError):
@@ -243,7 +339,9 @@ class InvalidMarginError(PassiveArmError, ValueError):
 
     def __init__(self, margin: float) -> None:
         self.margin = margin
-        super().__init__(f"the margin on |gamma| must be a positive number of m/s^2, got {margin}")
+        super().__init__(
+            f"the margin on |gamma| must be a positive number of m/s^2, got {shown(margin)}"
+        )
 
 
 class OptimizationError(PassiveArmError, ValueError):
@@ -283,6 +381,50 @@ class NotATranslationError(PassiveArmError, ValueError):
         )
 
 
+class IgnoredOptionError(PassiveArmError, ValueError):
+    """A command-line option that would have no effect with the others given."""
+
+    def __init__(self, option: str, reason: str) -> None:
+        self.option = option
+        self.reason = reason
+        super().__init__(f"{option} {reason}; drop it or add what it needs")
+
+
+class OverLimitError(PassiveArmError, ValueError):
+    """A plan exceeds the URDF's effort or velocity limits; ``violations`` says where first."""
+
+    def __init__(self, violations: Sequence[object]) -> None:
+        self.violations = tuple(violations)
+        super().__init__(
+            f"the plan exceeds the URDF's limits: {describe_violations(self.violations)}; choose "
+            "a longer duration, or pass allow_over_limits=True (--allow-over-limits) to keep it"
+        )
+
+
+def describe_violations(violations: Sequence[object]) -> str:
+    """The first of ``violations`` and how many more there are."""
+    more = len(violations) - 1
+    return f"{violations[0]}" + (f" (and {more} more limit{'s' * (more > 1)})" if more else "")
+
+
+class OverLimitWarning(UserWarning):
+    """A plan kept with ``allow_over_limits=True`` although it exceeds the URDF's limits."""
+
+
+class UntrustedPlanError(PassiveArmError, ArithmeticError):
+    """The closed-form plan lost its precision: its own invariants do not hold on its check grid
+    (boundary conditions, zero passive torque), typically for an extreme duration."""
+
+    def __init__(self, duration: float, reason: str) -> None:
+        self.duration = duration
+        self.reason = reason
+        super().__init__(
+            f"the plan for T = {duration:g} s cannot be trusted: {reason}; the planner's "
+            "arithmetic holds for durations of the order of the motion's own time scale "
+            "(seconds for a metre-sized arm): choose such a duration"
+        )
+
+
 class TimingOptionsError(PassiveArmError, ValueError):
     """Limits that are missing, not positive, or asked for with options they do not combine with."""
 
@@ -309,7 +451,7 @@ class InvalidGuardError(PassiveArmError, ValueError):
     def __init__(self, name: str, value: float) -> None:
         self.name = name
         self.value = value
-        super().__init__(f"{name} must be a positive number, got {value}")
+        super().__init__(f"{name} must be a positive number, got {shown(value)}")
 
 
 class InvalidMeasurementError(PassiveArmError, ValueError):

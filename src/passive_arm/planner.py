@@ -9,13 +9,15 @@ and the arm's kinematic singularities before it is returned.
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 
 import numpy as np
 from numpy.polynomial import Polynomial
 
 from passive_arm import kinematics, polynomial
-from passive_arm.angles import continuous_angles, preferred_turn
+from passive_arm._numbers import link_state, real
+from passive_arm.angles import continuous_angles, preferred_turn, wrap_angle
 from passive_arm.exceptions import (
     ArmSingularityError,
     CompensatorSignError,
@@ -23,12 +25,17 @@ from passive_arm.exceptions import (
     InvalidDurationError,
     InvalidPairError,
     NonFiniteInputError,
+    OverLimitError,
+    OverLimitWarning,
     SingularityError,
+    UntrustedPlanError,
     WorkspaceError,
+    describe_violations,
 )
 from passive_arm.flat import LinkState, flat_outputs, gamma
+from passive_arm.limits import limit_violations
 from passive_arm.model import Arm
-from passive_arm.trajectory import Plan, RawMotion, Reference, raw_motion, select_branch
+from passive_arm.trajectory import Plan, PlanSample, RawMotion, Reference, raw_motion, select_branch
 
 DEFAULT_XI: tuple[float, float] = (-0.1, -0.1)
 DEFAULT_ETA: tuple[float, float] = (0.0, 0.0)
@@ -43,13 +50,14 @@ _MAX_ANGLE_STEP = math.pi / 8.0
 
 def plan_motion(
     arm: Arm,
-    start: LinkState,
-    goal: LinkState,
+    start: LinkState | Sequence[float],
+    goal: LinkState | Sequence[float],
     duration: float,
     xi: Sequence[float] = DEFAULT_XI,
     eta: Sequence[float] = DEFAULT_ETA,
     branch: int | None = None,
     gamma_threshold: float = GAMMA_THRESHOLD,
+    allow_over_limits: bool = False,
 ) -> Plan:
     """Plan a motion of ``arm`` from ``start`` at t = 0 to ``goal`` at t = ``duration`` [s].
 
@@ -58,7 +66,17 @@ def plan_motion(
     along the motion; ``None`` picks the solution within the joint limits at the start, preferring
     +1 (for ``rrr``: q2 > 0). Raises a :class:`~passive_arm.exceptions.PassiveArmError` subclass
     naming the time and the remedy when the plan would be singular or leave the workspace.
+    ``start`` and ``goal`` may also be 3 numbers (x, y, theta) at rest or 6 with the rates.
+
+    The plan is checked on its grid: its boundary conditions and zero passive torque must hold
+    to rounding (else :class:`~passive_arm.exceptions.UntrustedPlanError`), and its torques and
+    joint speeds must stay within the URDF's effort and velocity limits (else
+    :class:`~passive_arm.exceptions.OverLimitError`; with ``allow_over_limits`` an
+    :class:`~passive_arm.exceptions.OverLimitWarning`).
     """
+    start, goal = link_state("start", start), link_state("goal", goal)
+    duration = real("duration", duration, "s")
+    gamma_threshold = real("gamma_threshold", gamma_threshold, "m/s^2")
     xi_s, xi_g = _pair("xi", xi)
     eta_s, eta_g = _pair("eta", eta)
     _check_request(start, goal, duration, branch)
@@ -68,9 +86,13 @@ def plan_motion(
 
     flags_s = flat_outputs(start.as_array(), xi_s, eta_s, arm.K, arm.gravity)
     flags_g = flat_outputs(goal.as_array(), xi_g, eta_g, arm.K, arm.gravity)
-    coefficients = polynomial.septic_coefficients(flags_s.T, flags_g.T, duration)
-
-    t_min, gamma_min = _minimum_gamma(coefficients, duration, arm.gravity)
+    try:
+        coefficients = polynomial.septic_coefficients(flags_s.T, flags_g.T, duration)
+        t_min, gamma_min = _minimum_gamma(coefficients, duration, arm.gravity)
+    except (ZeroDivisionError, OverflowError, np.linalg.LinAlgError) as error:
+        raise UntrustedPlanError(duration, f"its polynomials overflow ({error})") from None
+    if not (np.all(np.isfinite(coefficients)) and math.isfinite(gamma_min)):
+        raise UntrustedPlanError(duration, "its polynomials are not finite numbers")
     if gamma_min < gamma_threshold:
         raise SingularityError(t_min, gamma_min, gamma_threshold)
 
@@ -88,7 +110,19 @@ def plan_motion(
         min_gamma=(t_min, sign * gamma_min),
         reference=reference,
     )
-    _check_passive_limits(plan, reference.times)
+    sample = plan.sample(reference.times)
+    _check_arithmetic(plan, sample)
+    _check_passive_limits(plan, sample)
+    violations = limit_violations(arm, sample.t, sample.joints.qd, sample.tau)
+    if violations and not allow_over_limits:
+        raise OverLimitError(violations)
+    if violations:
+        warnings.warn(
+            OverLimitWarning(
+                f"plan kept over the URDF's limits: {describe_violations(violations)}"
+            ),
+            stacklevel=2,
+        )
     return plan
 
 
@@ -113,7 +147,12 @@ def _gamma_sign(arm: Arm, start: LinkState, goal: LinkState, xi_s: float, xi_g: 
 
 
 def _pair(name: str, values: Sequence[float]) -> tuple[float, float]:
-    array = np.asarray(values, dtype=float).reshape(-1)
+    if isinstance(values, (str, bytes)):
+        raise InvalidPairError(name, values)
+    try:
+        array = np.asarray(values, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidPairError(name, values) from None
     if array.shape != (2,):
         raise InvalidPairError(name, array.tolist())
     _check_finite(name, array)
@@ -160,7 +199,7 @@ def _reference(
 
     def checked(t: np.ndarray) -> tuple[RawMotion, np.ndarray, np.ndarray]:
         raw = raw_motion(arm, coefficients, duration, sign, t)
-        return raw, *_checked_motion(raw, branch, t)
+        return raw, *_checked_motion(raw, branch, t, arm.joint_names[2])
 
     t = np.linspace(0.0, duration, _GRID_INTERVALS + 1)
     revolute = [True] + [arm.joint_types[k] == "R" for k in range(2)]
@@ -196,11 +235,14 @@ def _reference(
             points[i],
             f"joint '{arm.joint_names[k]}' reaches {qa[i, k]:.4g}, outside its limits "
             f"[{arm.lower_limits[k]:.4g}, {arm.upper_limits[k]:.4g}]",
+            arm.joint_names[2],
         )
     return Reference(times=t, theta=theta, qa=qa)
 
 
-def _checked_motion(raw: RawMotion, branch: int, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _checked_motion(
+    raw: RawMotion, branch: int, t: np.ndarray, passive: str
+) -> tuple[np.ndarray, np.ndarray]:
     """The roots (N, 2) on ``branch`` of a motion on the grid t and its base positions (N, 2),
     refused where the base is out of reach or the arm is singular."""
     points = np.column_stack([raw.link.x, raw.link.y])
@@ -208,23 +250,66 @@ def _checked_motion(raw: RawMotion, branch: int, t: np.ndarray) -> tuple[np.ndar
     if bad.any():
         k = int(np.argmax(bad))
         raise WorkspaceError(
-            f"at t = {t[k]:.4g} s", points[k], "beyond the reach of the actuated joints"
+            f"at t = {t[k]:.4g} s", points[k], "beyond the reach of the actuated joints", passive
         )
     qa, conditioning = select_branch(raw.ik, branch)
     bad = conditioning < kinematics.CONDITIONING_THRESHOLD
     if bad.any():
         k = int(np.argmax(bad))
-        raise ArmSingularityError(f"at t = {t[k]:.4g} s", points[k], float(conditioning[k]))
+        raise ArmSingularityError(
+            f"at t = {t[k]:.4g} s", points[k], float(conditioning[k]), passive
+        )
     return qa, points
 
 
-def _check_passive_limits(plan: Plan, grid: np.ndarray) -> None:
+ARITHMETIC_TOLERANCE = 1e-6
+"""Largest error of a plan's boundary conditions (relative, or absolute in SI units for values
+below 1) and of its passive torque (relative to the actuated ones) on its check grid."""
+
+_BOUNDARY = ("x", "y", "theta", "xd", "yd", "thetad", "xi", "eta")
+
+
+def _check_arithmetic(plan: Plan, sample: PlanSample) -> None:
+    """The boundary conditions (link state, xi and eta at t = 0 and T, as the plan evaluates
+    them) and the zero passive torque must hold to ARITHMETIC_TOLERANCE: outside that, rounding
+    has eaten the closed form (e.g. T of microseconds, where xi is a tiny difference of huge CP
+    accelerations)."""
+    link = sample.link
+    for name in _BOUNDARY:
+        values = np.asarray(getattr(link, name), dtype=float)[[0, -1]]
+        if name in ("xi", "eta"):
+            wanted = np.array(getattr(plan, name), dtype=float)
+        else:
+            wanted = np.array([getattr(plan.start, name), getattr(plan.goal, name)], dtype=float)
+        difference = values - wanted
+        error = np.abs(wrap_angle(difference) if name == "theta" else difference)
+        allowed = ARITHMETIC_TOLERANCE * np.maximum(np.abs(wanted), 1.0)
+        bad = ~(error <= allowed)
+        if bad.any():
+            end = int(np.argmax(bad))
+            raise UntrustedPlanError(
+                plan.duration,
+                f"it reaches {name} = {values[end]:.4g} at the {('start', 'goal')[end]} instead "
+                f"of {wanted[end]:.4g}",
+            )
+    tau = np.abs(sample.tau)
+    passive, actuated = float(np.max(tau[:, 2])), float(np.max(tau[:, :2]))
+    if not math.isfinite(passive) or passive > ARITHMETIC_TOLERANCE * actuated + 1e-9:
+        raise UntrustedPlanError(
+            plan.duration,
+            f"its passive torque reaches {passive:.3g} N m against actuated torques of "
+            f"{actuated:.3g}",
+        )
+
+
+def _check_passive_limits(plan: Plan, sample: PlanSample) -> None:
     """A passive joint with stops (revolute, not continuous) must stay between them."""
     arm = plan.arm
     lo, hi = arm.lower_limits[2], arm.upper_limits[2]
     if not (np.isfinite(lo) or np.isfinite(hi)):
         return
-    q3 = plan.joints(grid).q[:, 2]
+    grid = sample.t
+    q3 = sample.joints.q[:, 2]
     outside = (q3 < lo - 1e-12) | (q3 > hi + 1e-12)
     if outside.any():
         k = int(np.argmax(outside))
@@ -234,4 +319,5 @@ def _check_passive_limits(plan: Plan, grid: np.ndarray) -> None:
             (float(link.x[0]), float(link.y[0])),
             f"the passive joint '{arm.joint_names[2]}' reaches {q3[k]:.4g}, outside its limits "
             f"[{lo:.4g}, {hi:.4g}]",
+            arm.joint_names[2],
         )

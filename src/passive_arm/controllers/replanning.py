@@ -13,11 +13,12 @@ torques (32 and 7.4 N m instead of 107 and 23).
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterator
 from typing import Literal
 
 from passive_arm import kinematics
-from passive_arm.exceptions import PassiveArmError
+from passive_arm.exceptions import OverLimitWarning, PassiveArmError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
 from passive_arm.optimize import optimize_compensator
@@ -111,10 +112,15 @@ class Replanner:
         with ``goal`` (xi_g, eta_g), or None where none exists (singular, out of reach)."""
         plan = self.plan
         try:
-            found = plan_motion(
-                arm, start, plan.goal, plan.duration - t, (compensator[0], goal[0]),
-                (compensator[1], goal[1]), plan.branch, self.floor,
-            )  # fmt: skip
+            # a re-plan is the controller's own reference, not a plan handed to a user: the
+            # URDF's effort and velocity limits are not checked here (the controller's
+            # torque_limits and the plant's limits act on what is commanded)
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", OverLimitWarning)
+                found = plan_motion(
+                    arm, start, plan.goal, plan.duration - t, (compensator[0], goal[0]),
+                    (compensator[1], goal[1]), plan.branch, self.floor, allow_over_limits=True,
+                )  # fmt: skip
         except PassiveArmError:
             return None
         if found.sign != plan.sign or conditioning(found) < CONDITIONING_MARGIN:
