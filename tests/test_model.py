@@ -75,7 +75,7 @@ def test_unknown_robot_lists_the_names() -> None:
     with pytest.raises(UnknownRobotError) as info:
         load_arm("rrp")
     assert str(info.value) == (
-        "unknown robot 'rrp'; bundled robots are ppr, prr, rpr, rrr "
+        "unknown robot 'rrp'; robots are ppr, prr, rpr, rrr, panda, ur3, ur5, ur10 "
         "(or pass the path of your own URDF)"
     )
 

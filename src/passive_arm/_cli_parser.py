@@ -9,7 +9,7 @@ from typing import NoReturn
 
 from passive_arm.controllers import CONTROLLERS
 from passive_arm.plants import ENGINES
-from passive_arm.robots import BUNDLED_ROBOTS
+from passive_arm.presets import ROBOT_NAMES
 from passive_arm.tasks import REST_TO_REST
 
 EXIT_USAGE = 2
@@ -160,7 +160,11 @@ def add_plan_arguments(parser: argparse.ArgumentParser) -> None:
 
 def _add_arm_arguments(parser: argparse.ArgumentParser) -> None:
     robot = parser.add_mutually_exclusive_group()
-    robot.add_argument("--robot", choices=BUNDLED_ROBOTS, help="bundled arm (default: rrr)")
+    robot.add_argument(
+        "--robot",
+        choices=ROBOT_NAMES,
+        help="bundled arm or example-robot-data preset (default: rrr)",
+    )
     robot.add_argument("--urdf", type=Path, metavar="PATH", help="your own URDF file")
     parser.add_argument(
         "--actuated",

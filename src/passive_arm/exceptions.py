@@ -16,13 +16,13 @@ class PassiveArmError(Exception):
 
 
 class UnknownRobotError(PassiveArmError, ValueError):
-    """A bundled arm was asked for by a name that does not exist."""
+    """An arm was asked for by a name that is neither bundled nor a preset."""
 
     def __init__(self, name: str, names: Sequence[str]) -> None:
         self.name = name
         self.names = tuple(names)
         super().__init__(
-            f"unknown robot '{name}'; bundled robots are {', '.join(self.names)} "
+            f"unknown robot '{name}'; robots are {', '.join(self.names)} "
             "(or pass the path of your own URDF)"
         )
 

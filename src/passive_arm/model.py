@@ -35,8 +35,14 @@ from passive_arm._structure import (
     twists,
     zero_configuration,
 )
-from passive_arm.exceptions import ArmStructureError, InvalidScaleError, URDFParseError
+from passive_arm.exceptions import (
+    ArmStructureError,
+    InvalidScaleError,
+    UnknownRobotError,
+    URDFParseError,
+)
 from passive_arm.plane import Plane, Twist2, plane_frame
+from passive_arm.presets import PRESETS, ROBOT_NAMES
 from passive_arm.robots import BUNDLED_ROBOTS, bundled_urdf
 from passive_arm.urdf import MeshFile, read_description
 
@@ -265,20 +271,26 @@ def load_arm(
     lock: Mapping[str, float] | None = None,
     gravity: bool = True,
 ) -> Arm:
-    """Load a bundled arm by name (one of ``BUNDLED_ROBOTS``) or any URDF file by path.
+    """Load a bundled arm or a preset by name (one of ``ROBOT_NAMES``) or any URDF by path.
 
     ``passive`` names the passive rotational joint (default: the joint whose URDF effort limit is
     zero); ``actuated`` the two joints that drive it (default: the two movable joints before it in
     the chain); every other movable joint is locked at ``lock[name]`` [rad or m] (default: 0),
     with Pinocchio's reduced models. ``gravity=False`` models a horizontally mounted arm.
-    The three joints must act in one plane, which :class:`Arm` finds from the model.
+    The three joints must act in one plane, which :class:`Arm` finds from the model. A preset
+    (:data:`~passive_arm.presets.PRESETS`) gives the joints unless they are given here.
     """
     if isinstance(robot, str) and robot in BUNDLED_ROBOTS:
         name, path = robot, bundled_urdf(robot)
+    elif isinstance(robot, str) and robot in PRESETS:
+        preset = PRESETS[robot]
+        name, path = robot, preset.urdf_path()
+        actuated = preset.actuated if actuated is None else actuated
+        passive = preset.passive if passive is None else passive
     else:
         path = Path(robot)
         if isinstance(robot, str) and path.suffix == "" and not path.exists():
-            bundled_urdf(robot)  # raises UnknownRobotError listing the names
+            raise UnknownRobotError(robot, ROBOT_NAMES)
         name = path.stem
     description = read_description(path)
     try:

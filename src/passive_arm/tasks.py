@@ -1,13 +1,17 @@
-"""Motion tasks: start, goal, duration and compensator values, and the two examples of the paper."""
+"""Motion tasks: start, goal, duration and compensator values; the two examples of the paper and
+the demo tasks of the real arms' presets."""
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
 from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, plan_motion
+from passive_arm.presets import PRESETS
 from passive_arm.trajectory import Plan
 
 
@@ -47,3 +51,21 @@ PAPER_TASKS: tuple[MotionTask, ...] = (REST_TO_REST, MOTION_TO_REST)
 
 TRACKING_START = LinkState(x=0.5, y=0.9, theta=math.radians(15.0))
 """Section 5: the arm starts off the rest-to-rest plan, at rest at (0.5 m, 0.9 m, 15 deg)."""
+
+
+def preset_task(arm: Arm, name: str | None = None) -> MotionTask:
+    """The demo task of the preset ``name`` (default: ``arm.name``) of
+    :data:`~passive_arm.presets.PRESETS`, for ``arm`` loaded with gravity: its passive link hangs
+    at rest at both ends (theta = -90 deg, xi = -e . g, the base not accelerating)."""
+    preset = PRESETS[arm.name if name is None else name]
+    down = -math.pi / 2
+    xi = -float(np.array([math.cos(down), math.sin(down)]) @ arm.gravity)
+    start = arm.link_pose(np.array([*preset.demo_start, 0.0]))[0]
+    goal = arm.link_pose(np.array([*preset.demo_goal, 0.0]))[0]
+    return MotionTask(
+        name=f"{preset.name}_rest_to_rest",
+        start=LinkState(float(start[0]), float(start[1]), down),
+        goal=LinkState(float(goal[0]), float(goal[1]), down),
+        duration=preset.demo_duration,
+        xi=(xi, xi),
+    )

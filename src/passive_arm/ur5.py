@@ -9,15 +9,14 @@ gravity a rest-to-rest motion is impossible within the UR5's reach (see :func:`b
 
 from __future__ import annotations
 
-import importlib.metadata
 import math
 from pathlib import Path
 
 import numpy as np
 
-from passive_arm.exceptions import URDFNotFoundError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
+from passive_arm.presets import example_robot_data_file
 from passive_arm.tasks import MotionTask
 
 ACTUATED = ("shoulder_lift_joint", "elbow_joint")
@@ -27,16 +26,7 @@ _URDF = "ur_description/urdf/ur5_robot.urdf"
 
 def ur5_urdf() -> Path:
     """Path of the UR5 URDF shipped by the ``example-robot-data`` package (no network)."""
-    try:
-        files = importlib.metadata.files("example-robot-data") or []
-    except importlib.metadata.PackageNotFoundError:
-        files = []
-    for file in files:
-        if str(file).endswith(_URDF):
-            return Path(str(file.locate()))
-    raise URDFNotFoundError(
-        Path(f"example-robot-data/robots/{_URDF} (pip install example-robot-data)")
-    )
+    return example_robot_data_file(_URDF)
 
 
 def load_ur5_subarm(gravity: bool = True) -> Arm:
