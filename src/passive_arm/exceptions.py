@@ -377,3 +377,25 @@ class MissingExtraError(PassiveArmError, ImportError):
         super().__init__(
             f'{feature} needs {package}, which is not installed: pip install "passive-arm[{extra}]"'
         )
+
+
+class InvalidSweepError(PassiveArmError, ValueError):
+    """A sweep's setting (a count, an error size, a chunk size) outside its range."""
+
+    def __init__(self, name: str, value: object, expected: str) -> None:
+        self.name = name
+        self.value = value
+        self.expected = expected
+        super().__init__(f"{name} must be {expected}, got {value}")
+
+
+class SchedulerUnreachableError(PassiveArmError, ConnectionError):
+    """No Dask scheduler answered at the address within the timeout."""
+
+    def __init__(self, address: str, timeout: float, reason: str) -> None:
+        self.address = address
+        self.timeout = timeout
+        super().__init__(
+            f"no Dask scheduler answered at '{address}' within {timeout:g} s ({reason}); start one "
+            "with 'dask scheduler' and 'dask worker', or run in-process without --scheduler"
+        )
