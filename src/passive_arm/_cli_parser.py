@@ -31,7 +31,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     commands = parser.add_subparsers(dest="command", required=True, parser_class=Parser)
 
-    for add in (_add_plan, _add_track, _add_robustness, _add_ur5, _add_demo):
+    for add in (_add_plan, _add_track, _add_robustness, _add_ur5, _add_demo, _add_sweep):
         add(commands)
     return parser
 
@@ -142,6 +142,78 @@ def _add_demo(commands: argparse._SubParsersAction[Parser]) -> None:
         metavar="DIR",
         help="output folder for CSVs and figures (default: ./passive-arm-demo)",
     )
+
+
+def _add_sweep(commands: argparse._SubParsersAction[Parser]) -> None:
+    sweep = commands.add_parser(
+        "sweep", help="many runs or plans at once, in-process or on a Dask cluster; CSV and plot"
+    )
+    kinds = sweep.add_subparsers(dest="sweep", required=True, parser_class=Parser)
+    robustness = kinds.add_parser(
+        "robustness", help="Monte Carlo: track a plan on random plants from offset starts"
+    )
+    robustness.add_argument(
+        "--robot", choices=ROBOT_NAMES, default="rrr",
+        help="the arm; its task: the paper's rest-to-rest plan, or a preset's demo (default: rrr)",
+    )  # fmt: skip
+    for flag, kind, default, help_text in (
+        ("--runs", int, 100, "random plants (default: 100)"),
+        ("--seed", int, 0, "seed of the whole sweep; each run has its own (default: 0)"),
+        ("--mass-error", float, 0.1, "masses and inertias x U(1-E, 1+E) (default: 0.1)"),
+        ("--K-error", float, 0.05, "K x U(1-E, 1+E) (default: 0.05)"),
+        ("--friction-max", float, 0.01, "passive friction U(0, B) [N m s/rad] (default: 0.01)"),
+        ("--initial-error", float, 0.0, "initial offset of the link-3 base [m] (default: 0)"),
+        ("--tolerance", float, 0.01, "success: CP error at T within this [m] (default: 0.01)"),
+    ):
+        robustness.add_argument(flag, type=kind, default=default, help=help_text)
+    robustness.add_argument(
+        "--controller", nargs="+", choices=tuple(CONTROLLERS), default=["flat"], metavar="K",
+        help=f"controllers side by side ({', '.join(CONTROLLERS)}; default: flat)",
+    )  # fmt: skip
+    robustness.add_argument(
+        "--noise", nargs=2, type=float, metavar=("SQ", "SQD"),
+        help="measurement noise std on positions and velocities (runs one by one)",
+    )  # fmt: skip
+    workspace = kinds.add_parser(
+        "workspace", help="a map of plans from one start to a grid of goals at rest"
+    )
+    _add_arm_arguments(workspace)
+    workspace.add_argument(
+        "--start", nargs=3, type=float, metavar=("X", "Y", "THETA_DEG"),
+        help="start at rest (default: the paper's, or the preset demo's)",
+    )  # fmt: skip
+    workspace.add_argument("--goal-theta", type=float, metavar="DEG", help="default: the start's")
+    workspace.add_argument("--duration", type=float, metavar="T", help="[s] (default: 10 or demo)")
+    for name in ("xi", "eta"):
+        workspace.add_argument(f"--{name}", nargs=2, type=float, metavar=("START", "GOAL"))
+    for axis in ("x", "y"):
+        workspace.add_argument(
+            f"--{axis}-range", nargs=2, type=float, metavar=("LOW", "HIGH"),
+            help=f"goal {axis} [m] (default: the box the arm reaches)",
+        )  # fmt: skip
+    workspace.add_argument(
+        "--grid", nargs=2, type=int, default=[21, 21], metavar=("NX", "NY"),
+        help="goals along x and y (default: 21 21)",
+    )  # fmt: skip
+    workspace.add_argument("--torque-limit", nargs=2, type=float, metavar=("TAU1", "TAU2"),
+                           help="also the shortest duration within these limits")  # fmt: skip
+    workspace.add_argument("--velocity-limit", type=float, metavar="QD")
+    workspace.add_argument(
+        "--value", choices=("min_gamma", "peak_tau1", "peak_tau2", "shortest_duration"),
+        default="min_gamma", help="what --plot colours (default: min_gamma)",
+    )  # fmt: skip
+    for sub in (robustness, workspace):
+        where = sub.add_mutually_exclusive_group()
+        where.add_argument("--workers", type=int, metavar="W", help="W local worker processes")
+        where.add_argument(
+            "--scheduler", metavar="ADDR",
+            help="a running Dask scheduler, tcp://host:port (default: $DASK_SCHEDULER_ADDRESS; "
+            "neither: in-process)",
+        )  # fmt: skip
+        sub.add_argument("--timeout", type=float, default=10.0, help="to reach it [s] (10)")
+        sub.add_argument("--chunk-size", type=int, metavar="N", help="cases per chunk")
+        sub.add_argument("--out", type=Path, required=True, metavar="FILE.csv")
+        sub.add_argument("--plot", type=Path, metavar="FILE.png")
 
 
 PLAN_OPTIONS = (

@@ -1,4 +1,4 @@
-"""Command line: plan, track, demo, ur5 and robustness, thin layers over the public API."""
+"""Command line: plan, track, demo, ur5, robustness and sweep, thin layers over the public API."""
 
 from __future__ import annotations
 
@@ -185,6 +185,10 @@ def main(argv: Sequence[str] | None = None) -> int:
             run_ur5_demo(args.out)
         elif args.command == "robustness":
             _run_robustness(args)
+        elif args.command == "sweep":
+            from passive_arm._cli_sweep import run_sweep
+
+            return run_sweep(args)
         elif args.command == "track":
             _run_track(args, list(sys.argv[1:] if argv is None else argv))
         else:

@@ -24,6 +24,7 @@ from pathlib import Path
 from typing import Any, Generic, TypeVar
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from passive_arm._sweep_runner import Progress, run_chunks
 from passive_arm.batch import simulate_batch
@@ -66,7 +67,9 @@ class RobustnessCase:
 class RobustnessRow:
     """What a robustness case measured: CP errors at T and the largest [m], the first stop
     (singularity or divergence; "none") and its time [s]; ``error`` is the class of the error the
-    case raised ("" if none) with its ``message``, the measures then NaN."""
+    case raised ("" if none) with its ``message``, the measures then NaN. A diverged run's errors
+    are NaN; its time is where the state blew up (in a batch: the first sample whose CP error is
+    not finite)."""
 
     index: int
     run: int
@@ -204,8 +207,8 @@ def robustness_cases(
 
 def workspace_grid(
     start: LinkState,
-    x: Sequence[float],
-    y: Sequence[float],
+    x: ArrayLike,
+    y: ArrayLike,
     goal_theta: float | None = None,
     duration: float = 10.0,
     xi: tuple[float, float] = DEFAULT_XI,
@@ -214,7 +217,7 @@ def workspace_grid(
     """Rest-to-rest cases from ``start`` to goals at rest on the grid ``x`` by ``y`` [m] (x
     varying fastest), the link at ``goal_theta`` [rad] (default: the start's)."""
     theta = start.theta if goal_theta is None else goal_theta
-    goals = [LinkState(float(gx), float(gy), theta) for gy in y for gx in x]
+    goals = [LinkState(float(gx), float(gy), theta) for gy in np.ravel(y) for gx in np.ravel(x)]
     return tuple(WorkspaceCase(k, start, goal, duration, xi, eta) for k, goal in enumerate(goals))
 
 
@@ -359,6 +362,9 @@ def _batch_rows(
 def _row(
     case: RobustnessCase, final: float, largest: float, event: str, time: float
 ) -> RobustnessRow:
+    """The row of a run; a diverged one has no CP error (NaN) whichever loop ran it."""
+    if event == EventKind.DIVERGED:
+        final = largest = math.nan
     dx, dy = case.initial_offset
     return RobustnessRow(
         case.index, case.run, case.mass_scale, case.K_scale, case.friction, dx, dy,
