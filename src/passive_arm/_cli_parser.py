@@ -164,6 +164,7 @@ def _add_sweep(commands: argparse._SubParsersAction[Parser]) -> None:
         ("--friction-max", float, 0.01, "passive friction U(0, B) [N m s/rad] (default: 0.01)"),
         ("--initial-error", float, 0.0, "initial offset of the link-3 base [m] (default: 0)"),
         ("--tolerance", float, 0.01, "success: CP error at T within this [m] (default: 0.01)"),
+        ("--duration", float, None, "the task's duration T [s] (default: the task's)"),
     ):
         robustness.add_argument(flag, type=kind, default=default, help=help_text)
     robustness.add_argument(

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import collections
+import dataclasses
 import math
 import os
 import sys
@@ -65,7 +66,10 @@ def _task(arm: Arm) -> MotionTask:
 
 def _robustness(args: argparse.Namespace) -> None:
     arm = load_arm(args.robot)
-    plan = _task(arm).plan(arm)
+    task = _task(arm)
+    if args.duration is not None:
+        task = dataclasses.replace(task, duration=args.duration)
+    plan = task.plan(arm)
     cases = sweeps.robustness_cases(
         args.runs, args.seed, args.mass_error, args.K_error, args.friction_max,
         args.initial_error, args.controller,

@@ -1,0 +1,268 @@
+"""Sweeps: the same table in-process, on a local cluster and on a separately started Dask
+scheduler and worker; a row is the single run it stands for; bad input is refused clearly and a
+failing case is a row, not a failed sweep."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+import socket
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from passive_arm import REST_TO_REST, load_arm, make_plant, plan_motion, track
+from passive_arm.cli import main
+from passive_arm.exceptions import (
+    InvalidSweepError,
+    MissingExtraError,
+    SchedulerUnreachableError,
+    UnknownControllerError,
+)
+from passive_arm.sweeps import (
+    RobustnessCase,
+    SweepTable,
+    robustness_cases,
+    run_robustness_sweep,
+    run_workspace_sweep,
+    summarize_robustness,
+    workspace_grid,
+)
+from passive_arm.tasks import preset_task
+from passive_arm.trajectory import Plan
+
+SRC = Path(__file__).resolve().parents[1] / "src"
+CHUNK = 3
+
+
+@pytest.fixture(scope="module")
+def plan() -> Plan:
+    """The Panda's demo task in 1 s: short runs (1000 steps), far from the singularity."""
+    arm = load_arm("panda")
+    return dataclasses.replace(preset_task(arm), duration=1.0).plan(arm)
+
+
+@pytest.fixture(scope="module")
+def cases() -> tuple[RobustnessCase, ...]:
+    return robustness_cases(6, seed=3, mass_error=0.05, K_error=0.02, initial_error=0.01)
+
+
+@pytest.fixture(scope="module")
+def in_process(plan: Plan, cases: tuple[RobustnessCase, ...]) -> SweepTable:  # type: ignore[type-arg]
+    return run_robustness_sweep(plan, cases, chunk_size=CHUNK)
+
+
+def _same(a: SweepTable, b: SweepTable) -> bool:  # type: ignore[type-arg]
+    """Equal rows, NaN equal to NaN."""
+    return repr(a.rows) == repr(b.rows)
+
+
+def test_rows_are_sorted_and_carry_the_cases(in_process, cases) -> None:  # type: ignore[no-untyped-def]
+    assert [row.index for row in in_process.rows] == list(range(len(cases)))
+    for row, case in zip(in_process.rows, cases, strict=True):
+        assert (row.mass_scale, row.K_scale, row.friction) == (
+            case.mass_scale, case.K_scale, case.friction,
+        )  # fmt: skip
+        assert math.hypot(row.offset_x, row.offset_y) == pytest.approx(0.01)
+    assert in_process.columns[:13] == (
+        "index", "run", "mass_scale", "K_scale", "friction", "offset_x", "offset_y",
+        "controller", "seed", "final_error", "max_error", "first_event", "first_event_time",
+    )  # fmt: skip
+
+
+def test_a_row_is_the_single_track_run(plan, cases, in_process) -> None:  # type: ignore[no-untyped-def]
+    for k in (0, 3):
+        case, row = cases[k], in_process.rows[k]
+        dx, dy = case.initial_offset
+        initial = dataclasses.replace(plan.start, x=plan.start.x + dx, y=plan.start.y + dy)
+        plant = make_plant(
+            plan.arm, mass_scale=case.mass_scale, K_scale=case.K_scale,
+            passive_friction=case.friction, seed=case.seed,
+        )  # fmt: skip
+        single = track(plan, initial, controller="flat", control_period=1e-3, plant=plant)
+        assert row.first_event == "none"
+        assert row.final_error == pytest.approx(single.error_at(plan.duration), abs=1e-9)
+        largest = float(np.linalg.norm(single.cp_error, axis=1).max())
+        assert row.max_error == pytest.approx(largest, abs=1e-9)
+
+
+def test_noisy_rows_run_one_by_one_with_their_seed(plan, cases) -> None:  # type: ignore[no-untyped-def]
+    noise = (1e-5, 1e-4)
+    table = run_robustness_sweep(plan, cases[:1], noise=noise)
+    case = cases[0]
+    dx, dy = case.initial_offset
+    initial = dataclasses.replace(plan.start, x=plan.start.x + dx, y=plan.start.y + dy)
+    plant = make_plant(
+        plan.arm, mass_scale=case.mass_scale, K_scale=case.K_scale,
+        passive_friction=case.friction, noise=noise, seed=case.seed,
+    )  # fmt: skip
+    single = track(plan, initial, control_period=1e-3, plant=plant)
+    assert table.rows[0].final_error == pytest.approx(single.error_at(1.0), abs=1e-12)
+
+
+def test_local_cluster_gives_the_same_table(plan, cases, in_process) -> None:  # type: ignore[no-untyped-def]
+    seen: list[int] = []
+    table = run_robustness_sweep(
+        plan, cases, chunk_size=CHUNK, workers=2, progress=lambda done, total: seen.append(done)
+    )
+    assert _same(table, in_process)
+    assert sorted(seen) == [3, 6]
+
+
+def _free_port() -> int:
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        return int(probe.getsockname()[1])
+
+
+@pytest.fixture
+def scheduler() -> Iterator[str]:
+    """A real ``dask scheduler`` and one ``dask worker`` on 127.0.0.1, as a user starts them."""
+    dask = str(Path(sys.executable).parent / "dask")
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    env = {**os.environ, "PYTHONPATH": str(SRC)}
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL, "env": env}
+    port = address.rsplit(":", 1)[1]
+    started = [
+        subprocess.Popen(
+            [dask, "scheduler", "--host", "127.0.0.1", "--port", port, "--no-dashboard"], **quiet
+        )
+    ]
+    try:
+        started.append(
+            subprocess.Popen(
+                [dask, "worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard"],
+                **quiet,
+            )
+        )
+        from distributed import Client
+
+        with Client(address, timeout=30) as client:
+            client.wait_for_workers(1, timeout=60)
+        yield address
+    finally:
+        for process in reversed(started):
+            process.terminate()
+        for process in reversed(started):
+            process.wait(timeout=30)
+
+
+def test_running_scheduler_gives_the_same_table(plan, cases, in_process, scheduler) -> None:  # type: ignore[no-untyped-def]
+    table = run_robustness_sweep(plan, cases, chunk_size=CHUNK, scheduler=scheduler)
+    assert _same(table, in_process)
+
+
+def test_unreachable_scheduler_is_a_clear_error_within_the_timeout(plan, cases) -> None:  # type: ignore[no-untyped-def]
+    address = f"tcp://127.0.0.1:{_free_port()}"
+    begin = time.monotonic()
+    with pytest.raises(SchedulerUnreachableError) as info:
+        run_robustness_sweep(plan, cases[:1], scheduler=address, timeout=0.5)
+    assert time.monotonic() - begin < 10.0
+    assert str(info.value).startswith(f"no Dask scheduler answered at '{address}' within 0.5 s")
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"runs": 0}, "the number of runs must be a positive whole number, got 0"),
+        ({"runs": -3}, "the number of runs must be a positive whole number, got -3"),
+        ({"runs": 2, "mass_error": 1.5}, "the mass error must be in [0, 1) (a relative error)"),
+        ({"runs": 2, "K_error": -0.1}, "the K error must be in [0, 1) (a relative error), got"),
+        ({"runs": 2, "friction_max": -1.0}, "friction_max must be a finite number >= 0, got -1"),
+        ({"runs": 2, "initial_error": math.nan}, "the initial error must be a finite number >="),
+    ],
+)
+def test_bad_sweep_settings_are_refused(options, message) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(InvalidSweepError) as info:
+        robustness_cases(**options)
+    assert str(info.value).startswith(message)
+
+
+def test_bad_places_to_run_are_refused(plan, cases) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(UnknownControllerError):
+        robustness_cases(2, controllers=("pid",))
+    with pytest.raises(InvalidSweepError, match="the chunk size must be a positive whole number"):
+        run_robustness_sweep(plan, cases, chunk_size=0)
+    with pytest.raises(InvalidSweepError, match="the number of workers must be a positive"):
+        run_robustness_sweep(plan, cases, workers=0)
+    with pytest.raises(InvalidSweepError, match="one of client, workers or scheduler"):
+        run_robustness_sweep(plan, cases, workers=1, scheduler="tcp://127.0.0.1:1")
+
+
+def test_failing_cases_are_rows(plan, cases) -> None:  # type: ignore[no-untyped-def]
+    bad_plant = dataclasses.replace(cases[1], mass_scale=-1.0)
+    out_of_reach = dataclasses.replace(cases[2], initial_offset=(5.0, 0.0))
+    table = run_robustness_sweep(plan, [cases[0], bad_plant, out_of_reach], chunk_size=3)
+    good, plant_row, reach_row = table.rows
+    assert good.error == "" and good.first_event == "none"
+    assert plant_row.error == "InvalidPlantError" and "mass_scale must be positive" in (
+        plant_row.message
+    )
+    assert reach_row.error == "WorkspaceError" and math.isnan(reach_row.final_error)
+    (summary,) = summarize_robustness(table)
+    assert summary.runs == 3 and summary.worst[0].error
+
+
+def test_workspace_rows_are_the_planner_answers() -> None:
+    arm = load_arm("rrr")
+    start = REST_TO_REST.start
+    cases = workspace_grid(start, [-2.5, 1.5], [1.0, 2.0], duration=10.0)
+    table = run_workspace_sweep(arm, cases, chunk_size=3)
+    by_goal = {(row.goal_x, row.goal_y): row for row in table.rows}
+    assert by_goal[(1.5, 1.0)].refusal == "SingularityError"  # straight along theta = 0
+    assert by_goal[(-2.5, 1.0)].refusal in ("WorkspaceError", "SingularityError")
+    feasible = by_goal[(1.5, 2.0)]
+    assert feasible.feasible and feasible.refusal == ""
+    direct = plan_motion(arm, start, cases[3].goal, 10.0)
+    assert feasible.min_gamma == pytest.approx(abs(direct.min_gamma[1]), rel=1e-12)
+
+
+def test_cli_robustness_writes_the_table_and_the_summary(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    out, picture = tmp_path / "runs.csv", tmp_path / "runs.png"
+    argv = ["sweep", "robustness", "--robot", "panda", "--duration", "1", "--runs", "3"]
+    argv += ["--mass-error", "0.02", "--initial-error", "0.001", "--out", str(out)]
+    assert main([*argv, "--plot", str(picture)]) == 0
+    printed = capsys.readouterr().out
+    assert "flat: " in printed and "95 % interval" in printed and "worst: run" in printed
+    header = out.read_text().splitlines()[0]
+    assert header.startswith(
+        "index,run,mass_scale,K_scale,friction,offset_x,offset_y,controller,seed,final_error,"
+        "max_error,first_event,first_event_time"
+    )
+    assert picture.stat().st_size > 10_000
+
+
+def test_cli_workspace_map(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+    out, picture = tmp_path / "map.csv", tmp_path / "map.png"
+    argv = ["sweep", "workspace", "--robot", "rrr", "--grid", "4", "3", "--out", str(out)]
+    assert main([*argv, "--plot", str(picture), "--value", "peak_tau1"]) == 0
+    assert "goals plan from" in capsys.readouterr().out
+    assert len(out.read_text().splitlines()) == 1 + 12
+    assert picture.stat().st_size > 10_000
+
+
+def test_cli_bad_runs_and_ctrl_c(tmp_path, capsys, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    out = str(tmp_path / "x.csv")
+    assert main(["sweep", "robustness", "--runs", "0", "--out", out]) == 2
+    assert "the number of runs must be a positive whole number, got 0" in capsys.readouterr().err
+
+    def interrupted(*args: object, **kwargs: object) -> None:
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("passive_arm.sweeps.run_robustness_sweep", interrupted)
+    argv = ["sweep", "robustness", "--robot", "panda", "--duration", "1", "--out", out]
+    assert main(argv) == 130
+    assert "interrupted" in capsys.readouterr().err
+
+
+def test_dask_missing_is_a_missing_extra(plan, cases, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+    monkeypatch.setitem(sys.modules, "distributed", None)
+    with pytest.raises(MissingExtraError, match=r'pip install "passive-arm\[sweeps\]"'):
+        run_robustness_sweep(plan, cases[:1], workers=1)
+    assert run_robustness_sweep(plan, cases[:1]).rows  # in-process needs no Dask
