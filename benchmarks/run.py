@@ -10,6 +10,7 @@ reference row of the same table: only ratios are stable on a noisy machine.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -287,6 +288,85 @@ def simulation_table(t_end: float, batch: int) -> list[Row]:
     return rows
 
 
+def sweep_table(
+    runs: int, duration: float, chunks: tuple[int, ...], workers: tuple[int, ...]
+) -> list[Row]:
+    """Cases per second of a robustness sweep (the Panda's demo task in ``duration`` s, flat
+    controller, noiseless: batched chunks) in-process for each chunk size and on local clusters
+    at the default chunk size, and Dask's round trip per chunk. The clusters are started (and
+    timed) before their sweeps."""
+    from distributed import Client, LocalCluster
+
+    from passive_arm import sweeps
+    from passive_arm.tasks import preset_task
+
+    arm = load_arm("panda")
+    plan = dataclasses.replace(preset_task(arm), duration=duration).plan(arm)
+    cases = sweeps.robustness_cases(runs, seed=1, mass_error=1e-3, K_error=1e-3, initial_error=1e-3)
+    rows: list[Row] = []
+
+    def add(case: str, run: Callable[[], object], count: int) -> float:
+        start = time.perf_counter()
+        run()
+        seconds = time.perf_counter() - start
+        rows.append(
+            {"case": case, "cases": count, "wall_s": seconds, "cases_per_s": count / seconds}
+        )
+        return seconds
+
+    serial = cases[: max(2, min(runs, 20))]
+    add(
+        "in-process, one track() per case",
+        lambda: [
+            track(plan, sweeps.initial_state(plan, c), control_period=1e-3,
+                  plant=make_plant(arm, mass_scale=c.mass_scale, K_scale=c.K_scale,
+                                   passive_friction=c.friction))
+            for c in serial
+        ],
+        len(serial),
+    )  # fmt: skip
+    chunk_seconds = {}
+    for chunk in chunks:
+        seconds = add(
+            f"in-process batch, chunk {chunk}",
+            lambda chunk=chunk: sweeps.run_robustness_sweep(plan, cases, chunk_size=chunk),
+            runs,
+        )
+        chunk_seconds[chunk] = seconds / math.ceil(runs / chunk)
+    chunk = sweeps.DEFAULT_CHUNK_SIZE if sweeps.DEFAULT_CHUNK_SIZE in chunks else chunks[-1]
+    for count in workers:
+        start = time.perf_counter()
+        with (
+            LocalCluster(
+                n_workers=count, threads_per_worker=1, processes=True, dashboard_address=None
+            ) as cluster,
+            Client(cluster) as client,
+        ):
+            startup = time.perf_counter() - start
+            sweeps.run_robustness_sweep(plan, cases[:count], chunk_size=1, client=client)
+            add(
+                f"LocalCluster, {count} worker process(es), chunk {chunk} (started in "
+                f"{startup:.2f} s)",
+                lambda client=client: sweeps.run_robustness_sweep(
+                    plan, cases, chunk_size=chunk, client=client
+                ),
+                runs,
+            )
+            client.gather([client.submit(sweeps.workspace_chunk, None, []) for _ in range(5)])
+            start = time.perf_counter()
+            empty = [client.submit(sweeps.workspace_chunk, None, [], pure=False) for _ in range(50)]
+            client.gather(empty)
+            overhead = (time.perf_counter() - start) / len(empty)
+            rows.append(
+                {
+                    "case": f"Dask round trip of an empty chunk, {count} worker(s)",
+                    "overhead_ms": 1e3 * overhead,
+                    "share_of_chunk": overhead / chunk_seconds[chunk],
+                }
+            )
+    return rows
+
+
 def markdown(results: dict[str, object]) -> str:
     """The tables as Markdown, with ratios to each table's reference row."""
     lines = [f"Measured on {results['machine']}.", ""]
@@ -324,6 +404,23 @@ def markdown(results: dict[str, object]) -> str:
             f"| {r['case']} | {r['wall_s']:.3g} | {factor:.3g} | {reference:.3g} | "
             f"{factor / reference:.2f} |"
         )
+    lines += ["", "### Sweeps: cases per second", ""]
+    sweep = results["sweeps"]  # type: ignore[index]
+    timed = [r for r in sweep if "cases_per_s" in r]  # type: ignore[attr-defined]
+    chunk = timed[-1]["case"].split("chunk ")[1].split(" ")[0]
+    batch = next(r for r in timed if r["case"] == f"in-process batch, chunk {chunk}")
+    lines += [f"| case | cases | wall time [s] | cases per s | x in-process batch, chunk {chunk} |"]
+    lines += ["|---|---|---|---|---|"]
+    for r in timed:
+        ratio = r["cases_per_s"] / batch["cases_per_s"]
+        lines.append(
+            f"| {r['case']} | {r['cases']} | {r['wall_s']:.3g} | {r['cases_per_s']:.3g} | "
+            f"{ratio:.2f} |"
+        )
+    lines += ["", "| Dask overhead | ms per chunk | share of a chunk's run time |", "|---|---|---|"]
+    for r in sweep:  # type: ignore[attr-defined]
+        if "overhead_ms" in r:
+            lines.append(f"| {r['case']} | {r['overhead_ms']:.3g} | {r['share_of_chunk']:.2%} |")
     return "\n".join(lines) + "\n"
 
 
@@ -357,6 +454,11 @@ def main(argv: list[str] | None = None) -> int:
     results["control"] = control_table(repeats)
     print("closed-loop simulation ...", flush=True)
     results["simulation"] = simulation_table(0.5 if args.quick else 10.0, 4 if args.quick else 100)
+    print("sweeps ...", flush=True)
+    if args.quick:
+        results["sweeps"] = sweep_table(4, 0.5, (2,), (2,))
+    else:
+        results["sweeps"] = sweep_table(1000, 1.0, (10, 50, 100, 250), (1, 2))
     text = markdown(results)
     print(text)
     if not args.quick:

@@ -29,5 +29,6 @@ def test_quick_run_prints_the_tables() -> None:
         timeout=600,
     )
     assert result.returncode == 0, result.stderr
-    for heading in ("### Torques along", "### The control step", "### Closed-loop simulation"):
+    headings = ("### Torques along", "### The control step", "### Closed-loop simulation")
+    for heading in (*headings, "### Sweeps"):
         assert heading in result.stdout

@@ -40,9 +40,10 @@ from passive_arm.timing import shortest_duration
 from passive_arm.tracking import initial_joints, track
 from passive_arm.trajectory import Plan
 
-DEFAULT_CHUNK_SIZE = 50
-"""Cases per chunk; the benchmark's "Sweeps" table shows the Dask overhead per chunk it keeps
-small (benchmarks/README.md)."""
+DEFAULT_CHUNK_SIZE = 100
+"""Cases per chunk: a batch's cost per step has a fixed part, so larger chunks run more cases per
+second (benchmarks/README.md, "Sweeps": chunk 100 within about 10 % of chunk 250, Dask's round
+trip well under 1 % of a chunk), while 1000 cases still make ten chunks to share out."""
 
 STOPS = (EventKind.SINGULARITY, EventKind.DIVERGED)
 
@@ -291,7 +292,8 @@ def robustness_chunk(
     return [rows[c.index] for c in cases]
 
 
-def _initial(plan: Plan, case: RobustnessCase) -> LinkState:
+def initial_state(plan: Plan, case: RobustnessCase) -> LinkState:
+    """Where the case's run starts: the plan's start moved by the case's offset."""
     dx, dy = case.initial_offset
     return dataclasses.replace(plan.start, x=plan.start.x + dx, y=plan.start.y + dy)
 
@@ -304,7 +306,7 @@ def _single_row(setup: RobustnessSetup, case: RobustnessCase) -> RobustnessRow:
             passive_friction=case.friction, noise=setup.noise, seed=case.seed,
         )  # fmt: skip
         result = track(
-            plan, _initial(plan, case), controller=case.controller,
+            plan, initial_state(plan, case), controller=case.controller,
             control_period=setup.control_period, dt=setup.dt, plant=plant,
         )  # fmt: skip
     except Exception as error:  # a failing case is a row, never a failed sweep
@@ -329,7 +331,7 @@ def _batch_rows(
     starts = []
     for case in cases:
         try:
-            starts.append(initial_joints(plan, _initial(plan, case)))
+            starts.append(initial_joints(plan, initial_state(plan, case)))
             ready.append(case)
         except Exception as error:
             rows[case.index] = _error_row(case, error)
