@@ -186,7 +186,10 @@ def _add_sweep(commands: argparse._SubParsersAction[Parser]) -> None:
     workspace.add_argument("--goal-theta", type=float, metavar="DEG", help="default: the start's")
     workspace.add_argument("--duration", type=float, metavar="T", help="[s] (default: 10 or demo)")
     for name in ("xi", "eta"):
-        workspace.add_argument(f"--{name}", nargs=2, type=float, metavar=("START", "GOAL"))
+        workspace.add_argument(
+            f"--{name}", nargs=2, type=float, metavar=("START", "GOAL"),
+            help=f"compensator {name} (default: the demo's; with --start, the planner's)",
+        )  # fmt: skip
     for axis in ("x", "y"):
         workspace.add_argument(
             f"--{axis}-range", nargs=2, type=float, metavar=("LOW", "HIGH"),
@@ -198,7 +201,7 @@ def _add_sweep(commands: argparse._SubParsersAction[Parser]) -> None:
     )  # fmt: skip
     workspace.add_argument("--torque-limit", nargs=2, type=float, metavar=("TAU1", "TAU2"),
                            help="also the shortest duration within these limits")  # fmt: skip
-    workspace.add_argument("--velocity-limit", type=float, metavar="QD")
+    workspace.add_argument("--velocity-limit", type=float, metavar="QD", help="[rad/s or m/s]")
     workspace.add_argument(
         "--value", choices=("min_gamma", "peak_tau1", "peak_tau2", "shortest_duration"),
         default="min_gamma", help="what --plot colours (default: min_gamma)",
