@@ -147,9 +147,8 @@ def scheduler() -> Iterator[str]:
             client.wait_for_workers(1, timeout=60)
         yield address
     finally:
-        for process in reversed(started):
+        for process in reversed(started):  # the worker first, while its scheduler still answers
             process.terminate()
-        for process in reversed(started):
             process.wait(timeout=30)
 
 
