@@ -10,6 +10,7 @@ reference row of the same table: only ratios are stable on a noisy machine.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -35,10 +36,12 @@ from passive_arm import (  # noqa: E402
     load_arm,
     make_controller,
     make_plant,
+    plan_motion,
+    simulate,
     track,
 )
 from passive_arm.batch import simulate_batch  # noqa: E402
-from passive_arm.controllers import FlatTrackingController  # noqa: E402
+from passive_arm.controllers import CONTROLLERS, FlatTrackingController  # noqa: E402
 from passive_arm.controllers.flat import feedback  # noqa: E402
 from passive_arm.flat import MATH_TRIG, cp_derivatives  # noqa: E402
 from passive_arm.linearization import measure, partial_linearization  # noqa: E402
@@ -199,6 +202,47 @@ def control_table(repeats: int) -> list[Row]:
     return [{"part": name, "us_per_call": 1e6 * seconds[name] / calls} for name, _ in parts]
 
 
+class _TimedUpdate:
+    """A controller's update method, timed call by call."""
+
+    def __init__(self, update: Callable[[float, object, object], np.ndarray]) -> None:
+        self.update = update
+        self.calls: list[float] = []
+
+    def __call__(self, t: float, q: object, qd: object) -> np.ndarray:
+        begin = time.perf_counter()
+        out = self.update(t, q, qd)
+        self.calls.append(time.perf_counter() - begin)
+        return out
+
+
+def controllers_table(t_end: float) -> list[Row]:
+    """Each controller kind on the paper's tracking case (1 kHz, RK4 at 1 ms, plant with mass
+    x 1.1): the time to build it (TVLQR gains, the robust controller's first plan) and the wall
+    time of its update calls over the run (mean and median), measured side by side."""
+    arm = load_arm("rrr")
+    plan = REST_TO_REST.plan(arm)
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    plant = make_plant(arm, mass_scale=1.1)
+    rows: list[Row] = []
+    for kind in CONTROLLERS:
+        start = time.perf_counter()
+        controller = make_controller(plan, kind, 1e-3)
+        built = time.perf_counter() - start
+        timed = _TimedUpdate(controller.update)
+        controller.update = timed  # type: ignore[method-assign]  # the timing wrapper
+        simulate(controller, q0, qd0, t_end, plant)
+        rows.append(
+            {
+                "kind": kind,
+                "build_s": built,
+                "update_mean_us": 1e6 * statistics.fmean(timed.calls),
+                "update_median_us": 1e6 * statistics.median(timed.calls),
+            }
+        )
+    return rows
+
+
 def pd_reference_loop(arm: Arm, t_end: float, dt: float = 1e-3) -> None:
     """The issue's reference point: a Python RK4 loop over pin.aba with a plain PD law."""
     model, data = arm.model, arm.model.createData()
@@ -315,6 +359,90 @@ def startup_table(repeats: int) -> list[Row]:
     return [{"command": name, "wall_s": value} for name, value in seconds.items()]
 
 
+def sweep_table(
+    runs: int, duration: float, chunks: tuple[int, ...], workers: tuple[int, ...]
+) -> list[Row]:
+    """Cases per second of a robustness sweep (the Panda's demo task in ``duration`` s, flat
+    controller, noiseless: batched chunks) in-process for each chunk size and on local clusters
+    at the default chunk size, and Dask's round trip per chunk. The clusters are started (and
+    timed) before their sweeps."""
+    from distributed import Client, LocalCluster
+
+    from passive_arm import sweeps
+    from passive_arm.tasks import preset_task
+
+    arm = load_arm("panda")
+    task = dataclasses.replace(preset_task(arm), duration=duration)
+    # shortened to keep the benchmark quick: faster than the Panda's URDF allows, which the
+    # timing does not care about
+    plan = plan_motion(
+        arm, task.start, task.goal, task.duration, task.xi, task.eta, allow_over_limits=True
+    )
+    cases = sweeps.robustness_cases(runs, seed=1, mass_error=1e-3, K_error=1e-3, initial_error=1e-3)
+    rows: list[Row] = []
+
+    def add(case: str, run: Callable[[], object], count: int) -> float:
+        start = time.perf_counter()
+        run()
+        seconds = time.perf_counter() - start
+        rows.append(
+            {"case": case, "cases": count, "wall_s": seconds, "cases_per_s": count / seconds}
+        )
+        return seconds
+
+    serial = cases[: max(2, min(runs, 20))]
+    add(
+        "in-process, one track() per case",
+        lambda: [
+            track(plan, sweeps.initial_state(plan, c), control_period=1e-3,
+                  plant=make_plant(arm, mass_scale=c.mass_scale, K_scale=c.K_scale,
+                                   passive_friction=c.friction))
+            for c in serial
+        ],
+        len(serial),
+    )  # fmt: skip
+    chunk_seconds = {}
+    for chunk in chunks:
+        seconds = add(
+            f"in-process batch, chunk {chunk}",
+            lambda chunk=chunk: sweeps.run_robustness_sweep(plan, cases, chunk_size=chunk),
+            runs,
+        )
+        chunk_seconds[chunk] = seconds / math.ceil(runs / chunk)
+    chunk = sweeps.DEFAULT_CHUNK_SIZE if sweeps.DEFAULT_CHUNK_SIZE in chunks else chunks[-1]
+    for count in workers:
+        start = time.perf_counter()
+        with (
+            LocalCluster(
+                n_workers=count, threads_per_worker=1, processes=True, dashboard_address=None
+            ) as cluster,
+            Client(cluster) as client,
+        ):
+            startup = time.perf_counter() - start
+            sweeps.run_robustness_sweep(plan, cases[:count], chunk_size=1, client=client)
+            add(
+                f"LocalCluster, {count} worker process(es), chunk {chunk} (started in "
+                f"{startup:.2f} s)",
+                lambda client=client: sweeps.run_robustness_sweep(
+                    plan, cases, chunk_size=chunk, client=client
+                ),
+                runs,
+            )
+            client.gather([client.submit(sweeps.workspace_chunk, None, []) for _ in range(5)])
+            start = time.perf_counter()
+            empty = [client.submit(sweeps.workspace_chunk, None, [], pure=False) for _ in range(50)]
+            client.gather(empty)
+            overhead = (time.perf_counter() - start) / len(empty)
+            rows.append(
+                {
+                    "case": f"Dask round trip of an empty chunk, {count} worker(s)",
+                    "overhead_ms": 1e3 * overhead,
+                    "share_of_chunk": overhead / chunk_seconds[chunk],
+                }
+            )
+    return rows
+
+
 def markdown(results: dict[str, object]) -> str:
     """The tables as Markdown, with ratios to each table's reference row."""
     lines = [f"Measured on {results['machine']}.", ""]
@@ -341,6 +469,18 @@ def markdown(results: dict[str, object]) -> str:
     whole = results["control"][0]["us_per_call"]  # type: ignore[index]
     for r in results["control"]:  # type: ignore[attr-defined]
         lines.append(f"| {r['part']} | {r['us_per_call']:.3g} | {r['us_per_call'] / whole:.2f} |")
+    if "controllers" in results:
+        lines += ["", "### The controllers on the paper's case (plant: mass x 1.1)", ""]
+        lines += [
+            "| kind | build [s] | update, mean [µs] | median [µs] | mean × flat's |",
+            "|---|---|---|---|---|",
+        ]
+        flat = results["controllers"][0]["update_mean_us"]  # type: ignore[index]
+        for r in results["controllers"]:  # type: ignore[attr-defined]
+            lines.append(
+                f"| {r['kind']} | {r['build_s']:.3g} | {r['update_mean_us']:.3g} | "
+                f"{r['update_median_us']:.3g} | {r['update_mean_us'] / flat:.2f} |"
+            )
     lines += ["", "### Closed-loop simulation", ""]
     lines += [
         "| case | wall time [s] | real-time factor | reference loop just before | ratio |",
@@ -359,6 +499,23 @@ def markdown(results: dict[str, object]) -> str:
         reference = results["startup"][0]["wall_s"]  # type: ignore[index]
         for r in results["startup"]:  # type: ignore[attr-defined]
             lines.append(f"| {r['command']} | {r['wall_s']:.3g} | {r['wall_s'] / reference:.2f} |")
+    lines += ["", "### Sweeps: cases per second", ""]
+    sweep = results["sweeps"]  # type: ignore[index]
+    timed = [r for r in sweep if "cases_per_s" in r]  # type: ignore[attr-defined]
+    chunk = timed[-1]["case"].split("chunk ")[1].split(" ")[0]
+    batch = next(r for r in timed if r["case"] == f"in-process batch, chunk {chunk}")
+    lines += [f"| case | cases | wall time [s] | cases per s | x in-process batch, chunk {chunk} |"]
+    lines += ["|---|---|---|---|---|"]
+    for r in timed:
+        ratio = r["cases_per_s"] / batch["cases_per_s"]
+        lines.append(
+            f"| {r['case']} | {r['cases']} | {r['wall_s']:.3g} | {r['cases_per_s']:.3g} | "
+            f"{ratio:.2f} |"
+        )
+    lines += ["", "| Dask overhead | ms per chunk | share of a chunk's run time |", "|---|---|---|"]
+    for r in sweep:  # type: ignore[attr-defined]
+        if "overhead_ms" in r:
+            lines.append(f"| {r['case']} | {r['overhead_ms']:.3g} | {r['share_of_chunk']:.2%} |")
     return "\n".join(lines) + "\n"
 
 
@@ -390,10 +547,17 @@ def main(argv: list[str] | None = None) -> int:
         results["agreement"][str(n)] = checks  # type: ignore[index]
     print("control step ...", flush=True)
     results["control"] = control_table(repeats)
+    print("controllers ...", flush=True)
+    results["controllers"] = controllers_table(1.0 if args.quick else 10.0)
     print("closed-loop simulation ...", flush=True)
     results["simulation"] = simulation_table(0.5 if args.quick else 10.0, 4 if args.quick else 100)
     print("start-up ...", flush=True)
     results["startup"] = startup_table(repeats)
+    print("sweeps ...", flush=True)
+    if args.quick:
+        results["sweeps"] = sweep_table(4, 0.5, (2,), (2,))
+    else:
+        results["sweeps"] = sweep_table(1000, 1.0, (10, 50, 100, 250), (1, 2))
     text = markdown(results)
     print(text)
     if not args.quick:

@@ -16,13 +16,13 @@ class PassiveArmError(Exception):
 
 
 class UnknownRobotError(PassiveArmError, ValueError):
-    """A bundled arm was asked for by a name that does not exist."""
+    """An arm was asked for by a name that is neither bundled nor a preset."""
 
     def __init__(self, name: str, names: Sequence[str]) -> None:
         self.name = name
         self.names = tuple(names)
         super().__init__(
-            f"unknown robot '{name}'; bundled robots are {', '.join(self.names)} "
+            f"unknown robot '{name}'; robots are {', '.join(self.names)} "
             "(or pass the path of your own URDF)"
         )
 
@@ -559,4 +559,26 @@ class PlanTooShortError(PassiveArmError, ValueError):
         super().__init__(
             f"the plan lasts {duration:g} s, fewer than {minimum} control periods of {period:g} s; "
             f"use a period of at most {duration / minimum:g} s or plan a longer motion"
+        )
+
+
+class InvalidSweepError(PassiveArmError, ValueError):
+    """A sweep's setting (a count, an error size, a chunk size) outside its range."""
+
+    def __init__(self, name: str, value: object, expected: str) -> None:
+        self.name = name
+        self.value = value
+        self.expected = expected
+        super().__init__(f"{name} must be {expected}, got {value}")
+
+
+class SchedulerUnreachableError(PassiveArmError, ConnectionError):
+    """No Dask scheduler answered at the address within the timeout."""
+
+    def __init__(self, address: str, timeout: float, reason: str) -> None:
+        self.address = address
+        self.timeout = timeout
+        super().__init__(
+            f"no Dask scheduler answered at '{address}' within {timeout:g} s ({reason}); start one "
+            "with 'dask scheduler' and 'dask worker', or run in-process without --scheduler"
         )
