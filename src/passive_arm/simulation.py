@@ -117,15 +117,21 @@ def simulate(
     controller.reset(run.x[:3], run.x[3:6])
     held = np.zeros(2)
     compensator = controller.compensator
+    update, noise, record, rates = (
+        controller.update,
+        plant.measurement_noise,
+        run.record,
+        run.held_rates,
+    )  # bound once: the loop runs at every step (benchmarks/README.md, the single-run rows)
     for k in range(run.steps + 1):
         if k % per_sample == 0:
-            measured = run.measured(run.x, plant.measurement_noise())
+            measured = run.measured(run.x, noise())
             compensator = controller.compensator
-            held = run.actuate(controller.update(k * dt, measured[:3], measured[3:6]), k * dt)
+            held = run.actuate(update(k * dt, measured[:3], measured[3:6]), k * dt)
             run.hold(held)
-        if not run.record(k, held, controller.mode, compensator):
+        if not record(k, held, controller.mode, compensator):
             break
-        run.x = advance(run.held_rates, k * dt, run.x, dt, integrator)
+        run.x = advance(rates, k * dt, run.x, dt, integrator)
         if run.diverged(k, dt):
             break
     return run.result(controller, dt)
@@ -229,6 +235,7 @@ class _Run:
         self.modes: list[Mode] = []
         self.events: list[Event] = []
         self._held = [0.0, 0.0]
+        self._accelerations = plant.accelerations
         self._saturated = False
 
     @staticmethod
@@ -252,7 +259,8 @@ class _Run:
 
     def held_rates(self, t: float, state: list[float]) -> list[float]:
         """Rates of the joint state (q, qd) (6) under the held torques."""
-        return [*state[3:6], *self.plant.accelerations(state[:3], state[3:6], self._held)]
+        q1, q2, q3, v1, v2, v3 = state
+        return [v1, v2, v3, *self._accelerations([q1, q2, q3], [v1, v2, v3], self._held)]
 
     def record(
         self, k: int, tau: Array, mode: Mode, compensator: tuple[float, float] | None

@@ -88,7 +88,8 @@ class PinocchioPlant(Plant):
         q1, q2, q3 = q
         applied = self._applied  # the caller's torques written into one buffer: no new array
         applied[0], applied[1] = tau
-        applied[2] = -self._friction * qd[2] if self._friction else 0.0
+        if self._friction:
+            applied[2] = -self._friction * qd[2]
         config = self._arm.configuration_of(q1, q2, q3)
         qdd: list[float] = pin.aba(
             self._arm.model, self._data, config, np.array(qd), applied
