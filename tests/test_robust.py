@@ -134,3 +134,14 @@ def test_the_rescue_keeps_a_frictional_run_going(plan) -> None:  # type: ignore[
     assert "replan" in kinds and "singularity" not in kinds
     assert all(m == "track" for m, t in zip(result.mode, result.t, strict=True) if t < 10.0)
     assert _model_cp_error(result, plan) < 0.01
+
+
+def test_a_plan_shorter_than_the_estimation_window_is_refused(rrr) -> None:  # type: ignore[no-untyped-def]
+    from passive_arm import LinkState, PlanTooShortError, plan_motion
+
+    short = plan_motion(
+        rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 0.05, (-0.2, -0.2),
+        allow_over_limits=True,
+    )  # fmt: skip
+    with pytest.raises(PlanTooShortError, match=r"fewer than 100 control periods of 0\.001 s"):
+        make_controller(short, "robust", period=1e-3)

@@ -44,3 +44,22 @@ def test_the_exact_plant_always_succeeds(rrr) -> None:  # type: ignore[no-untype
     assert "2/2 runs within 1 cm" in result.summary()
     with pytest.raises(UnknownChoiceError, match="number of runs"):
         monte_carlo(plan, TRACKING_START, runs=0)
+
+
+def test_robust_beats_flat_on_every_perturbed_scenario(rrr) -> None:  # type: ignore[no-untyped-def]
+    """On each model error of the table, and all of them at once, the robust controller ends
+    nearer the goal than the paper's controller, and never stops; flat stops on the model errors
+    (its singularity guard) and is beaten even where it does not."""
+    from passive_arm.robustness import run_robustness
+
+    plan = REST_TO_REST.plan(rrr)
+    rows = run_robustness(plan, TRACKING_START, controllers=("flat", "robust"))
+    by = {(r.scenario.name, r.controller): r for r in rows}
+    perturbed = sorted({name for name, _ in by} - {"exact"})
+    assert len(perturbed) == 8
+    for name in perturbed:
+        flat, robust = by[(name, "flat")], by[(name, "robust")]
+        assert not robust.stopped, name
+        assert robust.final_error < flat.final_error, name
+        assert robust.final_error < 0.01, name
+    assert all(by[(name, "flat")].stopped for name in ("mass x1.1", "K x1.05", "combination"))

@@ -56,7 +56,11 @@ from passive_arm.controllers.replanning import (
     boundary_values,
 )
 from passive_arm.events import EventKind, Mode
-from passive_arm.exceptions import ControllerStateError, InvalidControllerSettingError
+from passive_arm.exceptions import (
+    ControllerStateError,
+    InvalidControllerSettingError,
+    PlanTooShortError,
+)
 from passive_arm.flat import LinkState
 from passive_arm.linearization import Measurement, measure, partial_linearization
 from passive_arm.model import Arm
@@ -127,6 +131,9 @@ class RobustController(Controller):
         self.replan_every = None if replan_period is None else max(1, round(replan_period / period))
         self.replan_stop = float(replan_stop)
         self.window = max(1, round(estimation_window / period))
+        if plan.duration < self.window * self.period * (1.0 - 1e-9):
+            # the estimators need one full window of measurements before the plan ends
+            raise PlanTooShortError(plan.duration, self.period, self.window)
         self.forgetting, self.mass_forgetting = float(forgetting), float(mass_forgetting)
         self.torque_limits = None if torque_limits is None else tuple(map(float, torque_limits))
         self.boundary = boundary_values(plan, compensator, margin)
