@@ -134,3 +134,35 @@ def test_the_paper_case_ends_alike_on_both_engines(rrr, plan) -> None:  # type: 
     ]
     assert errors[0] < 2e-3  # the 1 kHz sampling error, first order in the period
     assert abs(errors[0] - errors[1]) < 1e-9
+
+
+@pytest.mark.parametrize("kind", ["flat", "tvlqr"])
+def test_every_kind_refuses_a_period_the_plan_cannot_hold(plan, kind) -> None:  # type: ignore[no-untyped-def]
+    from passive_arm import PlanTooShortError
+
+    with pytest.raises(PlanTooShortError, match="fewer than 10 control periods of 20 s"):
+        make_controller(plan, kind, period=20.0)
+
+
+@pytest.mark.parametrize("t", [-1.0, float("nan"), float("inf"), "0", None, True])
+def test_update_refuses_a_time_that_is_not_one(plan, t) -> None:  # type: ignore[no-untyped-def]
+    from passive_arm import InvalidControlTimeError
+
+    controller = make_controller(plan, "flat")
+    q, qd = initial_joints(plan, TRACKING_START)
+    controller.reset(q, qd)
+    with pytest.raises(InvalidControlTimeError, match="the control time t must be a finite"):
+        controller.update(t, q, qd)
+
+
+def test_gains_are_checked_and_exclusive_with_poles(plan) -> None:  # type: ignore[no-untyped-def]
+    from passive_arm import Gains, InvalidGainsError
+
+    with pytest.raises(InvalidGainsError, match="four finite numbers"):
+        Gains(np.full(4, np.nan))
+    with pytest.raises(InvalidGainsError, match="real part >= 0"):
+        Gains(np.array([-1.0, -1.0, -1.0, -1.0]))
+    with pytest.raises(InvalidGainsError, match="poles or gains, not both"):
+        make_controller(plan, "flat", poles=[-2.0], gains=Gains.from_poles([-3.0]))
+    stepped = make_controller(plan, "flat", gains=Gains.from_poles([-3.0]))
+    assert np.allclose(stepped.law.gains.F, np.poly([-3.0] * 4)[1:])  # type: ignore[attr-defined]

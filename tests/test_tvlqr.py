@@ -27,7 +27,8 @@ from passive_arm import (
     simulate,
     simulate_open_loop,
 )
-from passive_arm.controllers.tvlqr import MIN_PLAN_PERIODS, discretize
+from passive_arm.controllers.base import MIN_PLAN_PERIODS
+from passive_arm.controllers.tvlqr import discretize
 from passive_arm.dynamics import forward_dynamics, inverse_dynamics, linearized_dynamics
 from passive_arm.kinematics import wrap_angle
 from passive_arm.tracking import initial_joints

@@ -582,3 +582,14 @@ class SchedulerUnreachableError(PassiveArmError, ConnectionError):
             f"no Dask scheduler answered at '{address}' within {timeout:g} s ({reason}); start one "
             "with 'dask scheduler' and 'dask worker', or run in-process without --scheduler"
         )
+
+
+class InvalidControlTimeError(PassiveArmError, ValueError):
+    """The time given to a controller's update is not a time since the start of the plan."""
+
+    def __init__(self, value: object) -> None:
+        self.value = value
+        super().__init__(
+            f"the control time t must be a finite number of seconds >= 0 (the time since the "
+            f"plan's start, as at reset), got {value!r}"
+        )

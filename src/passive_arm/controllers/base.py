@@ -13,6 +13,7 @@ singularity guard, are written here once and serve plain floats (one run) and ar
 from __future__ import annotations
 
 import math
+import numbers
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal
@@ -22,10 +23,13 @@ from numpy.typing import ArrayLike, NDArray
 
 from passive_arm.events import Event, EventKind, Mode
 from passive_arm.exceptions import (
+    InvalidControllerSettingError,
+    InvalidControlTimeError,
     InvalidGuardError,
     InvalidMeasurementError,
     InvalidTimeStepError,
     NonFiniteInputError,
+    PlanTooShortError,
     UnknownChoiceError,
 )
 from passive_arm.flat import Real
@@ -89,6 +93,21 @@ def compensator_step(
     return xi_next, eta + alpha1 * h
 
 
+MIN_PLAN_PERIODS = 10
+"""Fewest control periods a plan must last for any controller. With fewer, the held torques are a
+coarse staircase of the plan's (see the TVLQR controller's discretization)."""
+
+
+def measured_state(t: float, q: ArrayLike, qd: ArrayLike) -> tuple[float, list[float], list[float]]:
+    """The control time [s] (a finite number >= 0) and :func:`measured_joints`, refused with the
+    package's errors otherwise."""
+    real = isinstance(t, numbers.Real) and not isinstance(t, bool)  # type: ignore[unreachable]
+    if not (real and math.isfinite(t) and t >= 0.0):
+        raise InvalidControlTimeError(t)
+    q_floats, qd_floats = measured_joints(q, qd)
+    return float(t), q_floats, qd_floats
+
+
 def measured_joints(q: ArrayLike, qd: ArrayLike) -> tuple[list[float], list[float]]:
     """The measured joint positions and velocities as three floats each, refused with the
     package's error when they are not three finite numbers each."""
@@ -117,8 +136,13 @@ class Controller(ABC):
     kind: ClassVar[str]
 
     def __init__(self, plan: Plan, period: float) -> None:
-        if not (isinstance(period, (int, float)) and np.isfinite(period) and period > 0.0):
+        real = isinstance(period, numbers.Real) and not isinstance(period, bool)  # type: ignore[unreachable]
+        if not (real and np.isfinite(period) and period > 0.0):
             raise InvalidTimeStepError("control period", period)
+        if not isinstance(plan, Plan):
+            raise InvalidControllerSettingError(self.kind, "plan", plan, "a Plan (plan_motion)")
+        if plan.duration < MIN_PLAN_PERIODS * float(period) * (1.0 - 1e-9):
+            raise PlanTooShortError(plan.duration, float(period), MIN_PLAN_PERIODS)
         self.plan = plan
         self.period = float(period)
         self.events: list[Event] = []

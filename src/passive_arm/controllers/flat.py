@@ -28,12 +28,14 @@ from passive_arm.controllers.base import (
     Guard,
     compensator_step,
     measured_joints,
+    measured_state,
 )
 from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import (
     ControllerStateError,
     InitialStateError,
     InvalidGainsError,
+    InvalidGuardError,
     InvalidModeError,
     NonFiniteInputError,
     UnknownChoiceError,
@@ -78,6 +80,24 @@ class Gains:
     """
 
     F: Array
+
+    def __post_init__(self) -> None:
+        """Refuse a gain row that is not four finite numbers making the error dynamics stable
+        (s^4 + f3 s^3 + f2 s^2 + f1 s + f0 with every root in the open left half-plane)."""
+        try:
+            F = np.asarray(self.F, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise InvalidGainsError(
+                f"the gain row F must be four numbers, got {self.F!r}"
+            ) from None
+        if F.shape != (4,) or not np.all(np.isfinite(F)):
+            raise InvalidGainsError(f"the gain row F must be four finite numbers, got {shown(F)}")
+        if np.any(np.roots(np.r_[1.0, F]).real >= 0.0):
+            raise InvalidGainsError(
+                f"the gain row F = {shown(F)} leaves an error-dynamics pole with real part >= 0; "
+                "give gains of a stable s^4 + f3 s^3 + f2 s^2 + f1 s + f0, e.g. Gains.from_poles"
+            )
+        object.__setattr__(self, "F", F)
 
     @classmethod
     def from_poles(cls, poles: Sequence[float]) -> Gains:
@@ -248,7 +268,7 @@ class FlatController(Controller):
         self,
         plan: Plan,
         period: float = 1e-3,
-        poles: Sequence[float] = DEFAULT_POLES,
+        poles: Sequence[float] | None = None,
         gains: Gains | None = None,
         xi0: float | None = None,
         eta0: float = 0.0,
@@ -256,7 +276,13 @@ class FlatController(Controller):
         compensator_integrator: CompensatorIntegrator = "rk4",
     ) -> None:
         super().__init__(plan, period)
-        gains = gains or Gains.from_poles(poles)
+        if gains is not None and poles is not None:
+            raise InvalidGainsError("give poles or gains, not both (the gains set the poles)")
+        if gains is not None and not isinstance(gains, Gains):
+            raise InvalidGainsError(f"gains must be a Gains (Gains.from_poles), got {gains!r}")
+        if not isinstance(guard, Guard):
+            raise InvalidGuardError("guard (a Guard)", guard)
+        gains = gains or Gains.from_poles(DEFAULT_POLES if poles is None else poles)
         self.law = FlatTrackingController(plan.arm, plan, gains, plan.sign, guard)
         self.xi0 = plan.xi[0] if xi0 is None else float(xi0)
         self.eta0 = float(eta0)
@@ -324,7 +350,7 @@ class FlatController(Controller):
         return out
 
     def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
-        q_floats, qd_floats = measured_joints(q, qd)
+        t, q_floats, qd_floats = measured_state(t, q, qd)
         out = self.evaluate(t, q_floats, qd_floats)
         if out.mode == Mode.TRACK and self._state is not None:
             alpha1, alpha2 = out.alpha.tolist()

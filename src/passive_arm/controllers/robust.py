@@ -40,6 +40,7 @@ from passive_arm.controllers.base import (
     Guard,
     compensator_step,
     measured_joints,
+    measured_state,
 )
 from passive_arm.controllers.estimators import (
     BaseObserver,
@@ -212,7 +213,7 @@ class RobustController(Controller):
         self._arm, self._data = arm, arm.model.createData()
 
     def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
-        q_f, qd_f = measured_joints(q, qd)
+        t, q_f, qd_f = measured_state(t, q, qd)
         if self._state is None:
             raise ControllerStateError("call reset(q, qd) with the measured state before update")
         if not self._ended and t >= self.plan.duration - 1e-12:

@@ -17,24 +17,22 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm.angles import wrap_angle
-from passive_arm.controllers.base import Controller, measured_joints
+from passive_arm.controllers.base import (
+    Controller,
+    measured_joints,
+    measured_state,
+)
 from passive_arm.dynamics import LinearModel, inverse_dynamics, linearized_dynamics
 from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import (
     ControllerStateError,
     InvalidWeightsError,
     NonFiniteInputError,
-    PlanTooShortError,
 )
 from passive_arm.model import Arm
 from passive_arm.trajectory import Plan
 
 Array = NDArray[np.float64]
-
-MIN_PLAN_PERIODS = 10
-"""Fewest control periods a plan must last. The controller holds the plan's torques over each
-period; with fewer periods the held torques are a coarse staircase of the plan's, and the
-Riccati recursion has too few steps to move its gains away from those of the final weight."""
 
 _NUMBER = (int, float, np.integer, np.floating)
 
@@ -203,8 +201,6 @@ class TVLQRController(Controller):
         R: ArrayLike | None = None,
     ) -> None:
         super().__init__(plan, period)
-        if plan.duration < MIN_PLAN_PERIODS * self.period * (1.0 - 1e-9):
-            raise PlanTooShortError(plan.duration, self.period, MIN_PLAN_PERIODS)
         self.weights = LQRWeights.from_options(
             position_weight, velocity_weight, torque_weight, final_weight, Q, R
         )
@@ -238,7 +234,7 @@ class TVLQRController(Controller):
     def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
         """tau = tau_k - K_k e, with e the joint-state error at the knot k nearest to t [s] (the
         goal at rest from T on) and revolute joints' position errors wrapped to [-pi, pi) [rad]."""
-        q_floats, qd_floats = measured_joints(q, qd)
+        t, q_floats, qd_floats = measured_state(t, q, qd)
         if not self._started:
             raise ControllerStateError("call reset(q, qd) with the measured state before update")
         if not math.isfinite(t):
