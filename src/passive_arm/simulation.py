@@ -113,7 +113,7 @@ def simulate(
     check_integrator(integrator)
     plant = plant or PinocchioPlant(controller.plan.arm)
     per_sample = _samples_per_period(dt, t_end, controller.period)
-    run = _Run(plant, controller.plan.arm, q0, qd0, round(t_end / dt), progress)
+    run = _Run(plant, q0, qd0, round(t_end / dt), progress)
     controller.reset(run.x[:3], run.x[3:6])
     held = np.zeros(2)
     compensator = controller.compensator
@@ -156,7 +156,7 @@ def simulate_continuous(
     check_integrator(integrator)
     plant = plant or PinocchioPlant(controller.plan.arm)
     check_steps(dt, t_end)
-    run = _Run(plant, controller.plan.arm, q0, qd0, round(t_end / dt), progress)
+    run = _Run(plant, q0, qd0, round(t_end / dt), progress)
     controller.reset(run.x[:3], run.x[3:6])
     xi, eta = controller.xi0, controller.eta0
     x = [*run.x, xi, eta]
@@ -221,7 +221,6 @@ class _Run:
     def __init__(
         self,
         plant: Plant,
-        model_arm: Arm,
         q0: ArrayLike,
         qd0: ArrayLike,
         steps: int,

@@ -21,6 +21,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from passive_arm import kinematics
 from passive_arm.controllers.base import (
     DEFAULT_GUARD,
     CompensatorIntegrator,
@@ -307,7 +308,7 @@ class FlatController(Controller):
         gamma = xi0 - K thetad^2 of the wrong sign or within the guard's threshold of zero."""
         _, qd_floats = measured_joints(q, qd)
         arm, plan = self.plan.arm, self.plan
-        thetad = sum(t.omega * v for t, v in zip(arm.twists, qd_floats, strict=True))
+        thetad = float(kinematics.link_rate(arm, np.array(qd_floats)))
         gamma0 = self.xi0 - arm.K * thetad * thetad
         if not self.law.guard.gamma_ok(gamma0, plan.sign):
             raise InitialStateError(

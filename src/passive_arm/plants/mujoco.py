@@ -47,10 +47,7 @@ class MuJoCoPlant(Plant):
         self.mass_scale = _scalar("mass_scale", mass_scale, positive=True)
         self.K_scale = _scalar("K_scale", K_scale, positive=True)
         self.passive_friction = _scalar("passive_friction", passive_friction, positive=False)
-        try:
-            self._arm = arm.perturbed(self.mass_scale, self.K_scale)
-        except ValueError as error:
-            raise InvalidPlantError(f"{error}; choose K_scale closer to 1") from None
+        self._arm = arm.perturbed(self.mass_scale, self.K_scale)  # InvalidScaleError if unphysical
         self.mjcf = mjcf(self._arm)
         self._model: Any = None
         self._data: Any = None
