@@ -422,7 +422,15 @@ def add_plant_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=0.0,
         metavar="B",
-        help="viscous friction on the plant's passive joint [N m s/rad] (default: 0)",
+        help="viscous friction on the plant's passive joint [N m s/rad], added to the URDF's "
+        "(default: 0)",
+    )
+    parser.add_argument(
+        "--plant-urdf-friction",
+        choices=("on", "off"),
+        default="on",
+        help="'off' leaves out the joint damping and friction the URDF declares, which the "
+        "plant applies by default",
     )
     parser.add_argument(
         "--noise",

@@ -146,6 +146,7 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
         mass_scale=args.plant_mass_scale,
         K_scale=args.plant_K_scale,
         passive_friction=args.plant_friction,
+        urdf_friction=args.plant_urdf_friction == "on",
         noise=None if args.noise is None else (args.noise[0], args.noise[1]),
     )
     flat = args.controller == "flat"

@@ -20,7 +20,7 @@ from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -49,7 +49,24 @@ from passive_arm.presets import PRESETS, ROBOT_NAMES
 from passive_arm.robots import BUNDLED_ROBOTS, bundled_urdf
 from passive_arm.urdf import Description, MeshFile, read_description
 
-__all__ = ["Arm", "JointType", "Plane", "Twist2", "load_arm"]
+__all__ = ["Arm", "JointFriction", "JointType", "Plane", "Twist2", "load_arm"]
+
+
+class JointFriction(NamedTuple):
+    """The URDF's ``<dynamics>`` of the arm's three joints (q1, q2, q3): viscous ``damping``
+    [N m s/rad or N s/m] and dry ``friction`` [N m or N], 0 where the file declares none. The
+    plan assumes neither; the plants apply both (docs/derivations.md, D12)."""
+
+    damping: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    friction: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @property
+    def any(self) -> bool:
+        """Whether any joint declares damping or friction."""
+        return any(self.damping) or any(self.friction)
+
+
+NO_FRICTION = JointFriction()
 
 
 @dataclass(frozen=True)
@@ -82,6 +99,7 @@ class Arm:
     missing_meshes: tuple[MeshFile, ...] = field(repr=False)
     locked: tuple[tuple[int, ...], NDArray[np.float64]] | None = field(repr=False)
     """Joints of the URDF's full model locked to make this one, and their configuration."""
+    joint_friction: JointFriction = field(repr=False)
     _pools: threading.local = field(
         default_factory=threading.local, init=False, repr=False, compare=False
     )
@@ -144,7 +162,7 @@ class Arm:
         efforts = tuple(float(e) for e in self.effort_limits)
         return _build_arm(
             f"{self.name}-perturbed", self.urdf_path, model, self.joint_names, efforts,
-            self.missing_meshes, self.locked,
+            self.missing_meshes, self.locked, self.joint_friction,
         )  # fmt: skip
 
     @property
@@ -309,9 +327,13 @@ def load_arm(
     if not gravity:
         model.gravity = pin.Motion.Zero()
     efforts = tuple(description.joint(n).effort for n in joints)
+    j1, j2, j3 = (description.joint(n) for n in joints)
+    friction = JointFriction(
+        (j1.damping, j2.damping, j3.damping), (j1.friction, j2.friction, j3.friction)
+    )
     return _build_arm(
         name, path, model, joints, efforts, description.missing_meshes,
-        (tuple(locked), reference) if locked else None,
+        (tuple(locked), reference) if locked else None, friction,
     )  # fmt: skip
 
 
@@ -325,8 +347,8 @@ def _warn_dynamics(description: Description, joints: tuple[str, str, str]) -> No
                 URDFDynamicsWarning(
                     f"{role} '{name}' of '{description.path}' declares damping "
                     f"{joint.damping:g} and friction {joint.friction:g}: the plan assumes none "
-                    "(its passive torque is zero only without them); a plant with "
-                    "passive_friction (--plant-friction) shows their effect"
+                    "(its passive torque is zero only without them); the plants apply them "
+                    "(urdf_friction=False, --plant-urdf-friction off, leaves them out)"
                 ),
                 stacklevel=3,
             )
@@ -340,6 +362,7 @@ def _build_arm(
     efforts: tuple[float | None, ...],
     missing_meshes: tuple[MeshFile, ...] = (),
     locked: tuple[tuple[int, ...], NDArray[np.float64]] | None = None,
+    friction: JointFriction = NO_FRICTION,
 ) -> Arm:
     """The :class:`Arm` of a model whose movable joints are ``joint_names`` (actuated, actuated,
     passive), checked to be one planar serial chain with a physical passive link."""
@@ -369,7 +392,7 @@ def _build_arm(
             "of mass must be off its joint axis"
         )
     com_dir = plane.vector_to_plane(placement.rotation @ lever_perp)
-    # the one place an Arm is made: a keyword per field (62 lines in all, 21 of them this call)
+    # the one place an Arm is made: a keyword per field (64 lines in all, 22 of them this call)
     return Arm(
         name=name,
         urdf_path=path,
@@ -394,4 +417,5 @@ def _build_arm(
         effort_limits=np.array([e if e is not None else np.inf for e in efforts[:2]] + [0.0]),
         missing_meshes=missing_meshes,
         locked=locked,
+        joint_friction=friction,
     )

@@ -32,16 +32,20 @@ def make_plant(
     noise: tuple[float, float] | None = None,
     torque_limits: Sequence[float] | None = None,
     seed: int = 0,
+    urdf_friction: bool = True,
 ) -> Plant:
-    """A plant for ``arm``: the ``engine`` with the model errors, then the optional torque limits
-    (2,) [N m or N] and measurement noise (std on positions, on velocities) with its ``seed``."""
+    """A plant for ``arm``: the ``engine`` with the model errors and the URDF's joint damping and
+    friction (unless ``urdf_friction`` is False), then the optional torque limits (2,) [N m or N]
+    and measurement noise (std on positions, on velocities) with its ``seed``."""
     plant: Plant
     if engine == "pinocchio":
-        plant = PinocchioPlant(arm, mass_scale, K_scale, passive_friction)
+        plant = PinocchioPlant(
+            arm, mass_scale, K_scale, passive_friction, urdf_friction=urdf_friction
+        )
     elif engine == "mujoco":
         from passive_arm.plants.mujoco import MuJoCoPlant
 
-        plant = MuJoCoPlant(arm, mass_scale, K_scale, passive_friction)
+        plant = MuJoCoPlant(arm, mass_scale, K_scale, passive_friction, urdf_friction)
     else:
         raise InvalidPlantError(f"unknown engine '{engine}'; engines are {', '.join(ENGINES)}")
     if torque_limits is not None:

@@ -12,20 +12,78 @@ four things only, so any member of the family serves any loop:
 * :meth:`Plant.reset`, called at the start of every run (it restarts the noise stream).
 
 Torques ``tau`` are the two actuated ones [N m or N]: the passive joint receives no torque but
-the plant's own passive friction, -b qd3.
+the plant's friction. The engines apply one :class:`FrictionLaw` to the three joints: the URDF's
+``<dynamics>`` damping and dry friction (:attr:`~passive_arm.model.Arm.joint_friction`) plus a
+viscous ``passive_friction`` b on the passive joint, a model error of the plant's own
+(docs/derivations.md, D12).
 """
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
+from typing import NamedTuple
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
-from passive_arm.model import Arm
+from passive_arm.exceptions import InvalidPlantError
+from passive_arm.model import NO_FRICTION, Arm
 
 Array = NDArray[np.float64]
+
+COULOMB_SPEED = 0.01
+"""Joint speed [rad/s or m/s] over which dry friction f rises to its full value: the plants apply
+f tanh(qd / COULOMB_SPEED), a smooth sign that explicit integrators can step (D12)."""
+
+
+class FrictionLaw(NamedTuple):
+    """Friction torques on the three joints, -b qd - f tanh(qd / COULOMB_SPEED) (D12).
+
+    ``damping`` b is (3,) or, with one passive friction per run, (B, 3) [N m s/rad or N s/m];
+    ``friction`` f is (3,) [N m or N].
+    """
+
+    damping: Array
+    friction: Array
+
+    def torques(self, qd: Array) -> Array:
+        """The friction torques (3,) or (B, 3) at the joint velocities ``qd`` of that shape."""
+        dry = self.friction * np.tanh(qd / COULOMB_SPEED) if np.any(self.friction) else 0.0
+        return np.asarray(-(self.damping * qd) - dry)
+
+
+def friction_law(arm: Arm, passive_friction: ArrayLike, urdf_friction: bool) -> FrictionLaw | None:
+    """The plant's :class:`FrictionLaw`: the URDF's damping and friction of ``arm``'s joints
+    (unless ``urdf_friction`` is False) with ``passive_friction`` b [N m s/rad] (a number or one
+    per run) added to the passive joint's damping; None when every coefficient is zero."""
+    declared = arm.joint_friction if urdf_friction else NO_FRICTION
+    extra = np.asarray(passive_friction, dtype=float)
+    damping = np.tile(np.asarray(declared.damping, dtype=float), (*extra.shape, 1))
+    damping[..., 2] += extra
+    friction = np.asarray(declared.friction, dtype=float)
+    if not (np.any(damping) or np.any(friction)):
+        return None
+    return FrictionLaw(damping, friction)
+
+
+def flag_option(name: str, value: object) -> bool:
+    """A plant's on/off option, refused unless it is a bool (a string such as "off" is true)."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidPlantError(f"{name} must be True or False, got {value!r}")
+    return bool(value)
+
+
+def describe_friction(arm: Arm, urdf_friction: bool) -> list[str]:
+    """The words for the URDF's joint damping and friction that a plant applies (none if it
+    applies none)."""
+    declared = arm.joint_friction
+    if not (urdf_friction and declared.any):
+        return []
+    return [
+        f"URDF damping {[round(v, 6) for v in declared.damping]} and "
+        f"friction {[round(v, 6) for v in declared.friction]}"
+    ]
 
 
 class Plant(ABC):

@@ -18,7 +18,7 @@ import numpy as np
 
 from passive_arm.exceptions import InvalidPlantError, MissingExtraError, shown
 from passive_arm.model import Arm
-from passive_arm.plants.base import Array, Plant
+from passive_arm.plants.base import Array, Plant, describe_friction, flag_option, friction_law
 from passive_arm.plants.mjcf import mjcf
 
 try:
@@ -33,7 +33,8 @@ class MuJoCoPlant(Plant):
     ``mass_scale`` scales every link's mass and inertia, ``K_scale`` the passive link's inertia
     about its joint so that K becomes ``K_scale`` K, as for the Pinocchio plant (the MJCF is
     built from the perturbed model); ``passive_friction`` b [N m s/rad] applies -b qd3 to the
-    passive joint.
+    passive joint, on top of the URDF's joint damping and friction (applied unless
+    ``urdf_friction`` is False), by the same law as the Pinocchio plant (D12).
     """
 
     def __init__(
@@ -42,11 +43,14 @@ class MuJoCoPlant(Plant):
         mass_scale: float = 1.0,
         K_scale: float = 1.0,
         passive_friction: float = 0.0,
+        urdf_friction: bool = True,
     ) -> None:
         self.nominal = arm
         self.mass_scale = _scalar("mass_scale", mass_scale, positive=True)
         self.K_scale = _scalar("K_scale", K_scale, positive=True)
         self.passive_friction = _scalar("passive_friction", passive_friction, positive=False)
+        self.urdf_friction = flag_option("urdf_friction", urdf_friction)
+        self._friction = friction_law(arm, self.passive_friction, self.urdf_friction)
         self._arm = arm.perturbed(self.mass_scale, self.K_scale)  # InvalidScaleError if unphysical
         self.mjcf = mjcf(self._arm)
         self._model: Any = None
@@ -66,7 +70,7 @@ class MuJoCoPlant(Plant):
                 ("passive friction [N m s/rad] ", self.passive_friction, 0.0),
             )
             if value != neutral
-        ]
+        ] + describe_friction(self.nominal, self.urdf_friction)
         return "MuJoCo" + (f" ({', '.join(parts)})" if parts else "")
 
     def accelerations(
@@ -77,7 +81,9 @@ class MuJoCoPlant(Plant):
         model, data = self._model, self._data
         data.qpos[:] = q
         data.qvel[:] = qd
-        data.qfrc_applied[:] = (tau[0], tau[1], -self.passive_friction * qd[2])
+        data.qfrc_applied[:] = (tau[0], tau[1], 0.0)
+        if self._friction is not None:
+            data.qfrc_applied += self._friction.torques(np.asarray(qd, dtype=float))
         mujoco.mj_forward(model, data)
         qdd: list[float] = data.qacc.tolist()
         return qdd

@@ -3,11 +3,13 @@
 Model errors are options of the plant: ``mass_scale`` scales every link's mass and inertia,
 ``K_scale`` the passive link's inertia about its joint so that K becomes ``K_scale`` K (its mass
 and centre of mass kept), ``passive_friction`` is a viscous friction on the passive joint
-[N m s/rad]. With plain numbers the plant integrates the perturbed model itself. For a batch each
-option may instead be an array with one value per run; all runs then share the nominal model and
-the per-run errors enter exactly through two facts (docs/derivations.md, D8): scaling all
-inertias by s scales M(q) and h(q, qd) by s, and changing only the passive link's rotational
-inertia by dI adds dI w w^T to M(q), where w = d(theta)/dq is constant, without changing h.
+[N m s/rad], added to the joint damping and friction the URDF declares (applied unless
+``urdf_friction`` is False; D12). With plain numbers the plant integrates the perturbed model
+itself. For a batch each option may instead be an array with one value per run; all runs then
+share the nominal model and the per-run errors enter exactly through two facts
+(docs/derivations.md, D8): scaling all inertias by s scales M(q) and h(q, qd) by s, and changing
+only the passive link's rotational inertia by dI adds dI w w^T to M(q), where w = d(theta)/dq is
+constant, without changing h.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ from numpy.typing import ArrayLike
 from passive_arm.dynamics import default_threads
 from passive_arm.exceptions import InvalidPlantError
 from passive_arm.model import Arm
-from passive_arm.plants.base import Array, Plant
+from passive_arm.plants.base import Array, Plant, describe_friction, flag_option, friction_law
 
 
 class PinocchioPlant(Plant):
@@ -35,6 +37,7 @@ class PinocchioPlant(Plant):
         K_scale: ArrayLike = 1.0,
         passive_friction: ArrayLike = 0.0,
         threads: int | None = None,
+        urdf_friction: bool = True,
     ) -> None:
         self.nominal = arm
         self.mass_scale = _option("mass_scale", mass_scale, positive=True)
@@ -48,8 +51,8 @@ class PinocchioPlant(Plant):
             self._arm = arm
         else:
             self._arm = arm.perturbed(float(self.mass_scale), float(self.K_scale))
-        self._friction = 0.0 if self.per_run else float(self.passive_friction)
-        self._friction_free = bool(np.all(np.asarray(self.passive_friction) == 0.0))
+        self.urdf_friction = flag_option("urdf_friction", urdf_friction)
+        self._friction = friction_law(arm, self.passive_friction, self.urdf_friction)
         self._inverse_scale = 1.0 / np.asarray(self.mass_scale)[..., None]
         self._inertia_change: tuple[Array, Array] | None = None
         if self.per_run and np.any(np.asarray(self.K_scale) != 1.0):
@@ -73,6 +76,7 @@ class PinocchioPlant(Plant):
         ):
             if np.any(np.asarray(value) != neutral):
                 parts.append(f"{name}{_show(value)}")
+        parts += describe_friction(self.nominal, self.urdf_friction)
         return "Pinocchio ABA" + (f" ({', '.join(parts)})" if parts else "")
 
     def accelerations(
@@ -88,18 +92,20 @@ class PinocchioPlant(Plant):
         q1, q2, q3 = q
         applied = self._applied  # the caller's torques written into one buffer: no new array
         applied[0], applied[1] = tau
-        if self._friction:
-            applied[2] = -self._friction * qd[2]
+        velocity = np.array(qd)
+        if self._friction is not None:
+            applied[2] = 0.0
+            applied += self._friction.torques(velocity)
         config = self._arm.configuration_of(q1, q2, q3)
-        qdd: list[float] = pin.aba(
-            self._arm.model, self._data, config, np.array(qd), applied
-        ).tolist()
+        qdd: list[float] = pin.aba(self._arm.model, self._data, config, velocity, applied).tolist()
         return qdd
 
     def accelerations_batch(self, q: Array, qd: Array, tau: Array) -> Array:
         applied = np.empty((q.shape[0], 3))
         applied[:, :2] = tau
-        applied[:, 2] = 0.0 if self._friction_free else -self.passive_friction * qd[:, 2]
+        applied[:, 2] = 0.0
+        if self._friction is not None:
+            applied += self._friction.torques(qd)
         if not self.per_run:
             return self._aba(q, qd, applied)
         applied *= self._inverse_scale
