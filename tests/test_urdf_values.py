@@ -10,7 +10,13 @@ import pytest
 from conftest import URDF_FILES
 from passive_arm import load_arm
 from passive_arm.cli import main
-from passive_arm.exceptions import LockValueError, URDFDynamicsWarning, URDFValueError
+from passive_arm.exceptions import (
+    LockBreaksPlaneError,
+    LockValueError,
+    NotPlanarError,
+    URDFDynamicsWarning,
+    URDFValueError,
+)
 from passive_arm.ur5 import ur5_urdf
 
 RRR = URDF_FILES[-1]
@@ -74,6 +80,34 @@ def test_a_lock_outside_the_joints_limits_is_refused(capsys: pytest.CaptureFixtu
     argv += ["--passive", "wrist_1_joint", "--lock", "shoulder_pan_joint=7"]
     assert main(argv) == 2
     assert "outside its URDF limits" in capsys.readouterr().err
+
+
+@pytest.mark.filterwarnings("ignore::passive_arm.exceptions.URDFDynamicsWarning")
+def test_a_lock_that_breaks_the_plane_is_named(capsys: pytest.CaptureFixture[str]) -> None:
+    """The Panda is planar with panda_joint3 at 0; at 0.5 rad it tilts panda_joint2's axis: the
+    error names the lock and its value, not only the joint whose axis it tilted. A lock that keeps
+    the plane (panda_joint1, before the chain) loads."""
+    with pytest.raises(LockBreaksPlaneError) as caught:
+        load_arm("panda", lock={"panda_joint3": 0.5, "panda_joint1": 0.3})
+    assert caught.value.locks == {"panda_joint3": 0.5}
+    assert caught.value.joint == "panda_joint2"
+    assert str(caught.value).startswith(
+        "locking 'panda_joint3' at 0.5 rad takes the joints out of one plane (the axis of "
+        "revolute joint 'panda_joint2' is not parallel to the passive joint's axis"
+    )
+    assert "while with it at 0 the arm is planar" in str(caught.value)
+    assert load_arm("panda", lock={"panda_joint1": 0.3}).joint_names[2] == "panda_joint6"
+    assert main(["plan", "--robot", "panda", "--lock", "panda_joint5=0.4"]) == 2
+    assert "locking 'panda_joint5' at 0.4 rad takes the joints out" in capsys.readouterr().err
+
+
+def test_a_plane_broken_by_the_file_itself_blames_no_lock(tmp_path: Path) -> None:
+    path = tmp_path / "tilted.urdf"
+    path.write_text(RRR.read_text().replace('<axis xyz="0 0 1"/>', '<axis xyz="0 1 0"/>', 1))
+    with pytest.raises(NotPlanarError) as caught:
+        load_arm(path)
+    assert not isinstance(caught.value, LockBreaksPlaneError)
+    assert caught.value.joint == "joint1"
 
 
 def test_declared_damping_is_a_warning_with_the_values(tmp_path: Path) -> None:

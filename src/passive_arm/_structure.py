@@ -16,6 +16,7 @@ from passive_arm.exceptions import (
     ArmStructureError,
     LockValueError,
     NonFiniteInputError,
+    NotPlanarError,
     UnknownJointError,
     shown,
 )
@@ -168,10 +169,7 @@ def twists(
         v, w = spatial[:3, k], spatial[3:, k]
         if np.linalg.norm(w) > AXIS_TOLERANCE:
             if np.linalg.norm(np.cross(w, normal)) > 1e-6:
-                raise ArmStructureError(
-                    f"the axis of revolute joint '{names[k]}' is not parallel to the passive "
-                    f"joint's axis {np.round(normal, 6).tolist()}; the joints must act in one plane"
-                )
+                raise NotPlanarError(names[k], "revolute", normal.tolist())
             types.append("R")
             omega = float(normal @ w)
             twists.append(
@@ -179,10 +177,7 @@ def twists(
             )
         else:
             if abs(normal @ v) > 1e-6:
-                raise ArmStructureError(
-                    f"the axis of prismatic joint '{names[k]}' is not perpendicular to the passive "
-                    f"joint's axis {np.round(normal, 6).tolist()}; the joints must act in one plane"
-                )
+                raise NotPlanarError(names[k], "prismatic", normal.tolist())
             types.append("P")
             twists.append(Twist2(plane.vector_to_plane(v), 0.0))
     return (types[0], types[1], types[2]), (twists[0], twists[1], twists[2])

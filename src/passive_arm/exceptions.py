@@ -7,7 +7,7 @@ that explains it, and says what to do next in its message.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from pathlib import Path
 
 
@@ -75,6 +75,40 @@ class URDFDynamicsWarning(UserWarning):
 
 class ArmStructureError(PassiveArmError, ValueError):
     """The model is not a planar three-joint arm with a passive rotational last joint."""
+
+
+class NotPlanarError(ArmStructureError):
+    """A chosen joint does not act in the plane of the passive joint."""
+
+    def __init__(self, joint: str, kind: str, normal: Sequence[float]) -> None:
+        self.joint = joint
+        self.normal = tuple(float(v) for v in normal)
+        relation = "parallel" if kind == "revolute" else "perpendicular"
+        axis = [round(v, 6) for v in self.normal]
+        self.detail = f"the axis of {kind} joint '{joint}' is not {relation} to the passive "
+        self.detail += f"joint's axis {axis}"
+        super().__init__(f"{self.detail}; the joints must act in one plane")
+
+
+class LockBreaksPlaneError(NotPlanarError):
+    """The arm is planar with its locked joints at zero but not at the values given."""
+
+    def __init__(
+        self, locks: Mapping[str, float], units: Mapping[str, str], cause: NotPlanarError
+    ) -> None:
+        self.locks = dict(locks)
+        self.joint, self.normal, self.detail = cause.joint, cause.normal, cause.detail
+        shown_locks = " and ".join(
+            f"'{name}' at {value:g} {units[name]}" for name, value in self.locks.items()
+        )
+        one = len(self.locks) == 1
+        ArmStructureError.__init__(
+            self,
+            f"locking {shown_locks} takes the joints out of one plane ({self.detail}), while "
+            f"with {'it' if one else 'them'} at 0 the arm is planar; lock "
+            f"{'it at a value that keeps' if one else 'them at values that keep'} the three "
+            "joints in one plane, such as 0",
+        )
 
 
 class NonFiniteInputError(PassiveArmError, ValueError):

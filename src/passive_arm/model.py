@@ -39,6 +39,8 @@ from passive_arm._structure import (
 from passive_arm.exceptions import (
     ArmStructureError,
     InvalidScaleError,
+    LockBreaksPlaneError,
+    NotPlanarError,
     UnknownRobotError,
     URDFDynamicsWarning,
     URDFParseError,
@@ -322,19 +324,53 @@ def load_arm(
         raise URDFParseError(path, str(error)) from None
     joints, locked, reference = select_joints(model, description, actuated, passive, lock)
     _warn_dynamics(description, joints)
-    if locked:
-        model = pin.buildReducedModel(model, locked, reference)
-    if not gravity:
-        model.gravity = pin.Motion.Zero()
-    efforts = tuple(description.joint(n).effort for n in joints)
     j1, j2, j3 = (description.joint(n) for n in joints)
     friction = JointFriction(
         (j1.damping, j2.damping, j3.damping), (j1.friction, j2.friction, j3.friction)
     )
-    return _build_arm(
-        name, path, model, joints, efforts, description.missing_meshes,
-        (tuple(locked), reference) if locked else None, friction,
-    )  # fmt: skip
+
+    def build(values: Mapping[str, float] | None) -> Arm:
+        reduced, config = model, reference
+        if values is not lock:
+            config = select_joints(model, description, joints[:2], joints[2], values)[2]
+        if locked:
+            reduced = pin.buildReducedModel(model, locked, config)
+        if not gravity:
+            reduced.gravity = pin.Motion.Zero()
+        return _build_arm(
+            name, path, reduced, joints, (j1.effort, j2.effort, j3.effort),
+            description.missing_meshes, (tuple(locked), config) if locked else None, friction,
+        )  # fmt: skip
+
+    try:
+        return build(lock)
+    except NotPlanarError as error:
+        raise _blame_locks(model, dict(lock or {}), error, build) from None
+
+
+def _blame_locks(
+    model: pin.Model,
+    lock: dict[str, float],
+    error: NotPlanarError,
+    build: Callable[[Mapping[str, float]], Arm],
+) -> NotPlanarError:
+    """The error to report when the joints are not in one plane: a :class:`LockBreaksPlaneError`
+    naming the locks whose values cause it (the arm is planar with them at 0), else ``error``."""
+    moved = {name: value for name, value in lock.items() if value != 0.0}
+    candidates = [{name: moved[name]} for name in moved]
+    if len(moved) > 1:
+        candidates.append(moved)  # no single lock to blame: perhaps all of them together
+    for culprits in candidates:
+        try:
+            build({name: v for name, v in lock.items() if name not in culprits})
+        except NotPlanarError:
+            continue
+        units = {
+            name: "m" if "P" in model.joints[model.getJointId(name)].shortname() else "rad"
+            for name in culprits
+        }
+        return LockBreaksPlaneError(culprits, units, error)
+    return error
 
 
 def _warn_dynamics(description: Description, joints: tuple[str, str, str]) -> None:
