@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from passive_arm import load_arm
+from passive_arm import CompensatorSignError, WorkspaceError, flat_outputs, load_arm, plan_motion
 from passive_arm.cli import main
 from passive_arm.presets import PRESETS, ROBOT_NAMES
 from passive_arm.tasks import preset_task
@@ -39,3 +39,40 @@ def test_cli_plans_on_a_preset(capsys: pytest.CaptureFixture[str]) -> None:
     argv += ["--duration", "4", "--xi", "-9.81", "-9.81", "--eta", "0", "0"]
     assert main(argv) == 0
     assert "panda (RRR), T = 4 s" in capsys.readouterr().out
+
+
+@pytest.mark.filterwarnings("ignore::passive_arm.exceptions.URDFDynamicsWarning")
+@pytest.mark.parametrize("name", ["ur5", "panda"])
+def test_the_default_xi_with_gravity_starts_a_hanging_link_without_falling(name: str) -> None:
+    """Without xi, a plan of a hanging link takes -e.g at both ends: the centre of percussion
+    starts and ends without acceleration (y_ddot = gamma e + g = 0), where the paper's -0.1 starts
+    it falling at nearly g."""
+    arm = load_arm(name)
+    task = preset_task(arm)
+    plan = plan_motion(arm, task.start, task.goal, task.duration)
+    g = float(np.linalg.norm(arm.gravity))
+    assert plan.xi == pytest.approx((-g, -g))
+    ends = plan.flat([0.0, task.duration])
+    assert np.allclose(ends[:, 2], 0.0, atol=1e-9)
+    falling = flat_outputs(task.start.as_array(), -0.1, 0.0, arm.K, arm.gravity)[2]
+    assert float(np.linalg.norm(falling)) == pytest.approx(g - 0.1)
+    with pytest.raises(WorkspaceError):  # with the paper's value the link falls out of reach
+        plan_motion(arm, task.start, task.goal, task.duration, xi=(-0.1, -0.1))
+
+
+@pytest.mark.filterwarnings("ignore::passive_arm.exceptions.URDFDynamicsWarning")
+def test_no_default_xi_serves_a_link_across_gravity(capsys: pytest.CaptureFixture[str]) -> None:
+    arm = load_arm("ur5")
+    task = preset_task(arm)
+    across = (task.start.x, task.start.y, 0.0)  # the link horizontal: -e.g = 0
+    with pytest.raises(CompensatorSignError, match=r"the default xi = -e\.g") as caught:
+        plan_motion(arm, across, task.goal, task.duration)
+    assert "is 0 at the start and -9.81 at the goal [m/s^2]; pass xi (--xi XI_S XI_G)" in str(
+        caught.value
+    )
+    argv = ["plan", "--robot", "ur5", "--start", f"{task.start.x}", f"{task.start.y}", "0"]
+    argv += ["--goal", f"{task.goal.x}", f"{task.goal.y}", "-90", "--duration", "4"]
+    assert main(argv) == 2
+    assert "the default xi = -e.g (which holds the link at rest)" in capsys.readouterr().err
+    argv[argv.index("0")] = "-90"
+    assert main(argv) == 0

@@ -334,18 +334,19 @@ def _add_compensator_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="T",
         help="duration T [s] (default: 10)",
     )
-    for name, values, unit in (
-        ("xi", REST_TO_REST.xi, "m/s^2"),
-        ("eta", REST_TO_REST.eta, "m/s^3"),
-    ):
+    for name, values, unit, default, note in (
+        ("xi", REST_TO_REST.xi, "m/s^2", None, "; with gravity in the plane -e.g at each end, "
+         "which holds a hanging link at rest"),
+        ("eta", REST_TO_REST.eta, "m/s^3", list(REST_TO_REST.eta), ""),
+    ):  # fmt: skip
         parser.add_argument(
             f"--{name}",
             nargs=2,
             type=float,
-            default=list(values),
+            default=default,
             metavar=(f"{name.upper()}_S", f"{name.upper()}_G"),
             help=f"compensator {name} at start and goal [{unit}] (default: "
-            f"{' '.join(f'{v:g}' for v in values)})",
+            f"{' '.join(f'{v:g}' for v in values)}{note})",
         )
     parser.add_argument(
         "--branch",

@@ -233,14 +233,17 @@ class CompensatorSignError(PassiveArmError, ValueError):
     otherwise the plan has to cross the singularity gamma = 0.
     """
 
-    def __init__(self, gamma_start: float, gamma_goal: float) -> None:
+    def __init__(self, gamma_start: float, gamma_goal: float, hint: str | None = None) -> None:
         self.gamma_start = gamma_start
         self.gamma_goal = gamma_goal
+        remedy = hint or (
+            "so choose xi_s and xi_g nonzero with one sign (e.g. --xi -0.1 -0.1), or split the "
+            "motion in two phases with xi changing sign in between"
+        )
         super().__init__(
             f"gamma = xi - K*thetadot^2 is {gamma_start:.6g} m/s^2 at the start and "
             f"{gamma_goal:.6g} m/s^2 at the goal; both must be nonzero and of the same sign, "
-            "so choose xi_s and xi_g nonzero with one sign (e.g. --xi -0.1 -0.1), or split the "
-            "motion in two phases with xi changing sign in between"
+            f"{remedy}"
         )
 
 

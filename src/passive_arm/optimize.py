@@ -29,7 +29,7 @@ from passive_arm.exceptions import (
 )
 from passive_arm.flat import LinkState, gamma
 from passive_arm.model import Arm
-from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, plan_motion
+from passive_arm.planner import DEFAULT_ETA, default_xi, plan_motion
 from passive_arm.trajectory import Plan
 
 Objective = Literal["margin", "torque"]
@@ -55,7 +55,7 @@ def optimize_compensator(
     start: LinkState,
     goal: LinkState,
     duration: float,
-    xi: Sequence[float] = DEFAULT_XI,
+    xi: Sequence[float] | None = None,
     eta: Sequence[float] = DEFAULT_ETA,
     objective: Objective = "margin",
     margin: float = 0.05,
@@ -65,13 +65,15 @@ def optimize_compensator(
 ) -> OptimizedPlan:
     """The plan from ``start`` to ``goal`` in ``duration`` [s] with the best compensator values.
 
-    ``xi`` and ``eta`` are the starting guess (and fix the sign of gamma). With
+    ``xi`` (default: :func:`~passive_arm.planner.default_xi`) and ``eta`` are the starting guess
+    (and fix the sign of gamma). With
     ``objective="torque"`` the peak |tau| over ``samples`` times is minimized among plans whose
     |gamma| stays above ``margin`` [m/s^2]; a :class:`SingularityError` says so when none does.
     Either way, plans whose torques exceed the URDF's effort limits are not considered.
     """
     if objective not in OBJECTIVES:
         raise UnknownObjectiveError(objective, OBJECTIVES)
+    xi = default_xi(arm, start, goal) if xi is None else xi
     if not (math.isfinite(margin) and margin > 0.0):
         raise InvalidMarginError(margin)
     sign = math.copysign(1.0, float(gamma(xi[0], start.thetad, arm.K)) or -1.0)

@@ -38,6 +38,7 @@ from passive_arm.model import Arm
 from passive_arm.trajectory import Plan, PlanSample, RawMotion, Reference, raw_motion, select_branch
 
 DEFAULT_XI: tuple[float, float] = (-0.1, -0.1)
+"""The paper's xi_s, xi_g [m/s^2]: the default without gravity in the plane (see default_xi)."""
 DEFAULT_ETA: tuple[float, float] = (0.0, 0.0)
 GAMMA_THRESHOLD = 1e-3
 """Smallest |gamma| [m/s^2] a plan may reach: theta_dot and the torques grow like 1/gamma."""
@@ -53,7 +54,7 @@ def plan_motion(
     start: LinkState | Sequence[float],
     goal: LinkState | Sequence[float],
     duration: float,
-    xi: Sequence[float] = DEFAULT_XI,
+    xi: Sequence[float] | None = None,
     eta: Sequence[float] = DEFAULT_ETA,
     branch: int | None = None,
     gamma_threshold: float = GAMMA_THRESHOLD,
@@ -62,9 +63,10 @@ def plan_motion(
     """Plan a motion of ``arm`` from ``start`` at t = 0 to ``goal`` at t = ``duration`` [s].
 
     ``xi`` = (xi_s, xi_g) [m/s^2] and ``eta`` = (eta_s, eta_g) [m/s^3] are the compensator values at
-    both ends (Section 4). ``branch`` (+1 or -1) is the sign of the actuated Jacobian's determinant
-    along the motion; ``None`` picks the solution within the joint limits at the start, preferring
-    +1 (for ``rrr``: q2 > 0). Raises a :class:`~passive_arm.exceptions.PassiveArmError` subclass
+    both ends (Section 4); ``xi=None`` takes :func:`default_xi`. ``branch`` (+1 or -1) is the sign
+    of the actuated Jacobian's determinant along the motion; ``None`` picks the solution within
+    the joint limits at the start, preferring +1 (for ``rrr``: q2 > 0). Raises a
+    :class:`~passive_arm.exceptions.PassiveArmError` subclass
     naming the time and the remedy when the plan would be singular or leave the workspace.
     ``start`` and ``goal`` may also be 3 numbers (x, y, theta) at rest or 6 with the rates.
 
@@ -77,7 +79,7 @@ def plan_motion(
     start, goal = link_state("start", start), link_state("goal", goal)
     duration = real("duration", duration, "s")
     gamma_threshold = real("gamma_threshold", gamma_threshold, "m/s^2")
-    xi_s, xi_g = _pair("xi", xi)
+    xi_s, xi_g = default_xi(arm, start, goal) if xi is None else _pair("xi", xi)
     eta_s, eta_g = _pair("eta", eta)
     _check_request(start, goal, duration, branch)
     sign = _gamma_sign(arm, start, goal, xi_s, xi_g)
@@ -124,6 +126,40 @@ def plan_motion(
             stacklevel=2,
         )
     return plan
+
+
+def default_xi(
+    arm: Arm, start: LinkState | Sequence[float], goal: LinkState | Sequence[float]
+) -> tuple[float, float]:
+    """The compensator's xi_s, xi_g [m/s^2] when none are given (docs/derivations.md, D5).
+
+    Without gravity in the plane, the paper's (-0.1, -0.1). With it, -e.g at each end, e the
+    link's direction: the base then starts and ends without acceleration along the link, and for
+    a link hanging (or standing) at rest the centre of percussion starts and ends without
+    acceleration, y_ddot = gamma e + g = 0, where the paper's small value would let it fall at
+    nearly g. Raises :class:`~passive_arm.exceptions.CompensatorSignError` saying what to pass when
+    these values do not give gamma = xi - K thetad^2 one sign at both ends (a link across
+    gravity at one end).
+    """
+    start, goal = link_state("start", start), link_state("goal", goal)
+    if not np.any(arm.gravity):
+        return DEFAULT_XI
+    xi_s, xi_g = (
+        0.0 - float(np.array([math.cos(s.theta), math.sin(s.theta)]) @ arm.gravity)
+        for s in (start, goal)
+    )
+    gamma_s = float(gamma(xi_s, start.thetad, arm.K))
+    gamma_g = float(gamma(xi_g, goal.thetad, arm.K))
+    if abs(gamma_s) < GAMMA_THRESHOLD or abs(gamma_g) < GAMMA_THRESHOLD or gamma_s * gamma_g < 0:
+        raise CompensatorSignError(
+            gamma_s,
+            gamma_g,
+            hint=f"and with gravity in the plane the default xi = -e.g (which holds the link at "
+            f"rest) is {xi_s:.4g} at the start and {xi_g:.4g} at the goal [m/s^2]; pass xi "
+            "(--xi XI_S XI_G) nonzero with one sign, e.g. the value of the end where the link "
+            "hangs or stands for both, or split the motion in two phases",
+        )
+    return xi_s, xi_g
 
 
 def _check_request(start: LinkState, goal: LinkState, duration: float, branch: int | None) -> None:

@@ -17,7 +17,7 @@ from numpy.typing import ArrayLike
 from passive_arm.exceptions import InfeasibleTimingError, PassiveArmError, TimingOptionsError, shown
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
-from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, plan_motion
+from passive_arm.planner import DEFAULT_ETA, default_xi, plan_motion
 from passive_arm.trajectory import Plan
 
 
@@ -52,7 +52,7 @@ def shortest_duration(
     goal: LinkState,
     torque_limit: ArrayLike | None = None,
     velocity_limit: ArrayLike | None = None,
-    xi: Sequence[float] = DEFAULT_XI,
+    xi: Sequence[float] | None = None,
     eta: Sequence[float] = DEFAULT_ETA,
     shortest: float = 0.2,
     longest: float = 120.0,
@@ -68,6 +68,7 @@ def shortest_duration(
     """
     if torque_limit is None and velocity_limit is None:
         raise TimingOptionsError("give a torque limit, a velocity limit or both")
+    xi = default_xi(arm, start, goal) if xi is None else xi
     for limit in (torque_limit, velocity_limit):
         if limit is not None and not np.all(np.asarray(limit, float) > 0.0):
             raise TimingOptionsError(f"limits must be positive numbers, got {shown(limit)}")
