@@ -76,3 +76,20 @@ def test_no_default_xi_serves_a_link_across_gravity(capsys: pytest.CaptureFixtur
     assert "the default xi = -e.g (which holds the link at rest)" in capsys.readouterr().err
     argv[argv.index("0")] = "-90"
     assert main(argv) == 0
+
+
+@pytest.mark.filterwarnings("ignore::passive_arm.exceptions.URDFDynamicsWarning")
+@pytest.mark.parametrize("name", sorted(PRESETS))
+def test_plan_on_a_preset_defaults_to_its_demo_task(
+    name: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """`plan --robot NAME` alone plans the preset's demo task (the paper's start lies outside a
+    real arm's reach); with gravity off there is no hanging link and the paper's task is the
+    default again, refused with the workspace named."""
+    assert main(["plan", "--robot", name]) == 0
+    task = preset_task(load_arm(name))
+    assert f"{name} (RRR), T = {task.duration:g} s" in capsys.readouterr().out
+    assert main(["plan", "--robot", name, "--gravity", "off"]) == 2
+    assert "(0.5, 1) m in the plane frame (arm.plane) is outside the workspace" in (
+        capsys.readouterr().err
+    )

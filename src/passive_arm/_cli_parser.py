@@ -312,9 +312,9 @@ def _add_state_arguments(parser: argparse.ArgumentParser) -> None:
             nargs=3,
             type=float,
             metavar=("X", "Y", "THETA_DEG"),
-            default=position,
             help=f"{end} of the passive joint (link-3 base) in the plane frame [m] and link "
-            f"angle [deg] (default: the paper's {' '.join(f'{v:g}' for v in position)})",
+            f"angle [deg] (default: the paper's {' '.join(f'{v:g}' for v in position)}; for a "
+            "preset with gravity, its demo task's)",
         )
         parser.add_argument(
             f"--{end}-velocity",
@@ -330,9 +330,9 @@ def _add_compensator_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--duration",
         type=float,
-        default=REST_TO_REST.duration,
         metavar="T",
-        help="duration T [s] (default: 10)",
+        help=f"duration T [s] (default: {REST_TO_REST.duration:g}; for a preset with gravity, its "
+        "demo task's)",
     )
     for name, values, unit, default, note in (
         ("xi", REST_TO_REST.xi, "m/s^2", None, "; with gravity in the plane -e.g at each end, "

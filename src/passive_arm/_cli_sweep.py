@@ -17,9 +17,8 @@ from passive_arm.exceptions import InvalidSweepError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
 from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI
-from passive_arm.presets import PRESETS
 from passive_arm.sweeps import DEFAULT_CHUNK_SIZE
-from passive_arm.tasks import REST_TO_REST, MotionTask, preset_task
+from passive_arm.tasks import default_task
 
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report Ctrl-C
 
@@ -60,13 +59,9 @@ def _progress(done: int, total: int) -> None:
         print(line, file=sys.stderr, flush=True)
 
 
-def _task(arm: Arm) -> MotionTask:
-    return preset_task(arm) if arm.name in PRESETS else REST_TO_REST
-
-
 def _robustness(args: argparse.Namespace) -> None:
     arm = load_arm(args.robot)
-    task = _task(arm)
+    task = default_task(arm)
     if args.duration is not None:
         task = dataclasses.replace(task, duration=args.duration)
     plan = task.plan(arm)
@@ -95,7 +90,7 @@ def _workspace(args: argparse.Namespace) -> None:
         actuated=args.actuated, passive=args.passive, lock=dict(args.lock),
         gravity=args.gravity == "on",
     )  # fmt: skip
-    task = _task(arm)
+    task = default_task(arm)
     if args.start is None:
         start = task.start
     else:

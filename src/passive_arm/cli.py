@@ -25,7 +25,7 @@ from passive_arm.optimize import optimize_compensator
 from passive_arm.planner import plan_motion
 from passive_arm.plants import make_plant
 from passive_arm.summary import summarize
-from passive_arm.tasks import REST_TO_REST, TRACKING_START
+from passive_arm.tasks import REST_TO_REST, TRACKING_START, default_task
 from passive_arm.timing import scale_to_limits, shortest_duration
 from passive_arm.tracking import track, tracking_summary
 from passive_arm.trajectory import Plan
@@ -41,6 +41,15 @@ def _state(position: Sequence[float], velocity: Sequence[float]) -> LinkState:
     return LinkState(x, y, math.radians(theta), xd, yd, math.radians(thetad))
 
 
+def _end(
+    position: Sequence[float] | None, velocity: Sequence[float], default: LinkState
+) -> LinkState:
+    """The state given on the command line, the default task's position where none is given."""
+    if position is None:
+        position = (default.x, default.y, math.degrees(default.theta))
+    return _state(position, velocity)
+
+
 def _plan(args: argparse.Namespace) -> Plan:
     arm = load_arm(
         args.urdf if args.urdf is not None else (args.robot or "rrr"),
@@ -49,13 +58,16 @@ def _plan(args: argparse.Namespace) -> Plan:
         lock=dict(args.lock),
         gravity=args.gravity == "on",
     )
-    start, goal = _state(args.start, args.start_velocity), _state(args.goal, args.goal_velocity)
+    task = default_task(arm)
+    start = _end(args.start, args.start_velocity, task.start)
+    goal = _end(args.goal, args.goal_velocity, task.goal)
+    duration = task.duration if args.duration is None else args.duration
     branch = None if args.branch == "auto" else int(args.branch)
     if args.torque_limit is not None or args.velocity_limit is not None:
         if args.optimize is not None:
             raise TimingOptionsError("--optimize and the limits cannot be combined yet")
         if args.keep_path:
-            base = _plan_motion(args, arm, start, goal, branch)
+            base = _plan_motion(args, arm, start, goal, duration, branch)
             timed = scale_to_limits(base, args.torque_limit, args.velocity_limit)
         else:
             timed = shortest_duration(
@@ -67,9 +79,9 @@ def _plan(args: argparse.Namespace) -> Plan:
         )
         return timed.plan
     if args.optimize is None:
-        return _plan_motion(args, arm, start, goal, branch)
+        return _plan_motion(args, arm, start, goal, duration, branch)
     found = optimize_compensator(
-        arm, start, goal, args.duration, args.xi, args.eta, args.optimize, args.margin, branch
+        arm, start, goal, duration, args.xi, args.eta, args.optimize, args.margin, branch
     )
     _say(args)(
         f"optimized for {args.optimize}: xi = ({found.plan.xi[0]:.4g}, {found.plan.xi[1]:.4g}) "
@@ -81,14 +93,19 @@ def _plan(args: argparse.Namespace) -> Plan:
 
 
 def _plan_motion(
-    args: argparse.Namespace, arm: Arm, start: LinkState, goal: LinkState, branch: int | None
+    args: argparse.Namespace,
+    arm: Arm,
+    start: LinkState,
+    goal: LinkState,
+    duration: float,
+    branch: int | None,
 ) -> Plan:
     """plan_motion with the command's options; a plan kept over the URDF's limits
     (--allow-over-limits) is reported as a warning on stderr."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", OverLimitWarning)
         plan = plan_motion(
-            arm, start, goal, args.duration, args.xi, args.eta, branch,
+            arm, start, goal, duration, args.xi, args.eta, branch,
             allow_over_limits=args.allow_over_limits,
         )  # fmt: skip
     for warning in caught:

@@ -69,3 +69,11 @@ def preset_task(arm: Arm, name: str | None = None) -> MotionTask:
         duration=preset.demo_duration,
         xi=(xi, xi),
     )
+
+
+def default_task(arm: Arm) -> MotionTask:
+    """The task to plan when none is given: a preset's demo task for a preset loaded with gravity
+    in its plane (:func:`preset_task`), else the paper's rest-to-rest example."""
+    if arm.name in PRESETS and np.any(arm.gravity):
+        return preset_task(arm)
+    return REST_TO_REST
