@@ -3,17 +3,25 @@ the passive joint but its friction, batched or not; wrappers change only what th
 
 from __future__ import annotations
 
+import importlib.util
+
 import numpy as np
 import pinocchio as pin
 import pytest
 
 from passive_arm import (
+    EventKind,
     InvalidPlantError,
     MeasurementNoise,
     PinocchioPlant,
     TorqueLimits,
+    make_controller,
     make_plant,
+    simulate,
 )
+from passive_arm.exceptions import NonFiniteStateError, PlantInputError
+from passive_arm.plants import PlantWrapper
+from passive_arm.tasks import REST_TO_REST
 
 
 def _states(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -97,3 +105,70 @@ def test_bad_plant_options(rrr, options, message) -> None:  # type: ignore[no-un
     with pytest.raises(InvalidPlantError) as info:
         make_plant(rrr, **options)
     assert message in str(info.value)
+
+
+def _engines(arm):  # type: ignore[no-untyped-def]
+    plants = [PinocchioPlant(arm)]
+    if importlib.util.find_spec("mujoco") is not None:
+        plants.append(make_plant(arm, "mujoco"))
+    return plants
+
+
+@pytest.mark.parametrize(
+    ("q", "qd", "tau", "shapes"),
+    [
+        ([0.0] * 4, [0.0] * 3, [1.0] * 2, "got q (4,), qd (3,), tau (2,)"),
+        ([0.0] * 3, [0.0] * 2, [1.0] * 2, "got q (3,), qd (2,), tau (2,)"),
+        ([0.0] * 3, [0.0] * 3, [1.0] * 3, "got q (3,), qd (3,), tau (3,)"),
+        ("abc", [0.0] * 3, [1.0] * 2, "got q a str, qd (3,), tau (2,)"),
+    ],
+)
+def test_a_plant_refuses_joint_values_of_the_wrong_shape(rrr, q, qd, tau, shapes) -> None:  # type: ignore[no-untyped-def]
+    for plant in _engines(rrr):
+        with pytest.raises(PlantInputError) as caught:
+            plant.accelerations(q, qd, tau)
+        assert str(caught.value) == (
+            "a plant's accelerations take q and qd (3 numbers each) and tau (2, the actuated "
+            f"joints) [rad or m, rad/s or m/s, N m or N]; {shapes}"
+        )
+
+
+def test_a_plant_refuses_a_non_finite_state_and_a_batch_marks_its_run(rrr) -> None:  # type: ignore[no-untyped-def]
+    for plant in _engines(rrr):
+        with pytest.raises(NonFiniteStateError, match=r"not finite at q = \[0.0, 0.0, nan\]"):
+            plant.accelerations([0.0, 0.0, float("nan")], [0.0] * 3, [1.0, 1.0])
+        with pytest.raises(NonFiniteStateError, match=r"tau = \[inf, 1.0\]"):
+            plant.accelerations([0.0] * 3, [0.0] * 3, [float("inf"), 1.0])
+        q, qd, tau = _states(np.random.default_rng(3), 3)
+        q[1, 0] = np.nan
+        out = plant.accelerations_batch(q, qd, tau)
+        assert np.all(np.isnan(out[1])) and np.all(np.isfinite(out[[0, 2]]))
+        assert np.allclose(
+            out[0], plant.accelerations(q[0].tolist(), qd[0].tolist(), tau[0].tolist())
+        )
+        with pytest.raises(PlantInputError, match=r"take q and qd \(B, 3\) and tau \(B, 2\)"):
+            plant.accelerations_batch(q, qd, tau[:2])
+        with pytest.raises(PlantInputError, match=r"got q \(3,\)"):
+            plant.accelerations_batch(q[0], qd[0], tau[0])
+
+
+class _Failing(PlantWrapper):
+    """A plant whose actuators send NaN after a number of updates (a broken driver)."""
+
+    def __init__(self, plant: PinocchioPlant, after: int) -> None:
+        super().__init__(plant)
+        self.calls, self.after = 0, after
+
+    def actuate(self, tau: np.ndarray) -> np.ndarray:
+        self.calls += 1
+        return tau if self.calls <= self.after else np.full(2, np.nan)
+
+
+def test_a_simulation_reports_non_finite_accelerations_as_divergence(rrr) -> None:  # type: ignore[no-untyped-def]
+    plan = REST_TO_REST.plan(rrr)
+    controller = make_controller(plan, "flat", 1e-3)
+    q0, qd0 = plan.joints([0.0]).q[0], plan.joints([0.0]).qd[0]
+    result = simulate(controller, q0, qd0, 1.0, plant=_Failing(PinocchioPlant(rrr), 100))
+    kinds = [event.kind for event in result.events]
+    assert EventKind.DIVERGED in kinds
+    assert result.t[-1] == pytest.approx(0.1, abs=2e-3)

@@ -290,6 +290,50 @@ class InvalidPlantError(PassiveArmError, ValueError):
     """A plant option (model error, friction, noise, torque limits, engine) is out of range."""
 
 
+class PlantInputError(PassiveArmError, ValueError):
+    """A plant was asked for accelerations at joint values of the wrong shape."""
+
+    def __init__(self, q: object, qd: object, tau: object, batch: bool = False) -> None:
+        self.q, self.qd, self.tau = q, qd, tau
+        shapes = ", ".join(
+            f"{name} {_shape(v)}" for name, v in (("q", q), ("qd", qd), ("tau", tau))
+        )
+        expected = (
+            "q and qd (B, 3) and tau (B, 2) for B runs"
+            if batch
+            else "q and qd (3 numbers each) and tau (2, the actuated joints)"
+        )
+        super().__init__(
+            f"a plant's accelerations take {expected} [rad or m, rad/s or m/s, N m or N]; got "
+            f"{shapes}"
+        )
+
+
+class NonFiniteStateError(PlantInputError):
+    """A plant's accelerations at one state are NaN or infinite, from non-finite or absurd joint
+    values or torques (a simulation reports this as a ``diverged`` event)."""
+
+    def __init__(self, q: object, qd: object, tau: object) -> None:
+        self.q, self.qd, self.tau = q, qd, tau
+        ValueError.__init__(
+            self,
+            f"a plant's accelerations are not finite at q = {shown(q)}, qd = {shown(qd)}, "
+            f"tau = {shown(tau)}; pass finite joint values and torques of a physical size",
+        )
+
+
+def _shape(value: object) -> str:
+    """The shape of ``value`` for a message: an array's shape, (n,) or (n, m) for sequences, else
+    its type."""
+    shape = getattr(value, "shape", None)
+    if shape is not None:
+        return str(tuple(shape))
+    if isinstance(value, (list, tuple)):
+        rows = {len(v) for v in value if isinstance(v, (list, tuple))}
+        return f"({len(value)}, {rows.pop()})" if len(rows) == 1 else f"({len(value)},)"
+    return f"a {type(value).__name__}"
+
+
 class InvalidScaleError(InvalidPlantError):
     """A perturbed copy of an arm that would not be a physical plant."""
 

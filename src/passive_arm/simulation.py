@@ -29,7 +29,7 @@ from passive_arm import kinematics
 from passive_arm.controllers.base import Controller
 from passive_arm.controllers.flat import FlatController
 from passive_arm.events import Event, EventKind, Mode
-from passive_arm.exceptions import InvalidTimeStepError
+from passive_arm.exceptions import InvalidTimeStepError, NonFiniteStateError
 from passive_arm.export import write_csv
 from passive_arm.integrators import Integrator, advance, check_integrator
 from passive_arm.model import Arm
@@ -131,7 +131,7 @@ def simulate(
             run.hold(held)
         if not record(k, held, controller.mode, compensator):
             break
-        run.x = advance(rates, k * dt, run.x, dt, integrator)
+        run.x = _advance(rates, k * dt, run.x, dt, integrator)
         if run.diverged(k, dt):
             break
     return run.result(controller, dt)
@@ -176,11 +176,26 @@ def simulate_continuous(
         run.x = x[:6]
         if not run.record(k, run.actuate(out.tau, k * dt), controller.mode, (x[6], x[7])):
             break
-        x = advance(rates, k * dt, x, dt, integrator)
+        x = _advance(rates, k * dt, x, dt, integrator)
         run.x = x[:6]
         if run.diverged(k, dt, x):
             break
     return run.result(controller, dt)
+
+
+def _advance(
+    rates: Callable[[float, list[float]], list[float]],
+    t: float,
+    x: list[float],
+    dt: float,
+    integrator: Integrator,
+) -> list[float]:
+    """One step of the closed loop; where the plant's accelerations are not finite inside it, a
+    NaN state, which the loop reports as a ``diverged`` event."""
+    try:
+        return advance(rates, t, x, dt, integrator)
+    except NonFiniteStateError:
+        return [math.nan] * len(x)
 
 
 def simulate_open_loop(

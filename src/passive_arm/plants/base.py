@@ -20,6 +20,7 @@ viscous ``passive_friction`` b on the passive joint, a model error of the plant'
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from typing import NamedTuple
@@ -27,7 +28,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from passive_arm.exceptions import InvalidPlantError
+from passive_arm.exceptions import InvalidPlantError, NonFiniteStateError, PlantInputError
 from passive_arm.model import NO_FRICTION, Arm
 
 Array = NDArray[np.float64]
@@ -86,6 +87,27 @@ def describe_friction(arm: Arm, urdf_friction: bool) -> list[str]:
     ]
 
 
+def finite(qdd: list[float], q: object, qd: object, tau: object) -> list[float]:
+    """``qdd`` if its three accelerations are finite, else :class:`NonFiniteStateError` naming
+    the state (a plant's check on its single-state result: one sum, no loop)."""
+    if math.isfinite(qdd[0] + qdd[1] + qdd[2]):
+        return qdd
+    raise NonFiniteStateError(q, qd, tau)
+
+
+def checked_batch(q: object, qd: object, tau: object) -> tuple[Array, Array, Array]:
+    """``q``, ``qd`` (B, 3) and ``tau`` (B, 2) as float arrays, else :class:`PlantInputError`.
+    Rows may be non-finite: they give non-finite rows, which a batch flags as diverged runs."""
+    try:
+        arrays = [np.asarray(v, dtype=float) for v in (q, qd, tau)]
+    except (TypeError, ValueError):
+        raise PlantInputError(q, qd, tau, batch=True) from None
+    q_, qd_, tau_ = arrays
+    if q_.ndim != 2 or q_.shape[1] != 3 or qd_.shape != q_.shape or tau_.shape != (len(q_), 2):
+        raise PlantInputError(q, qd, tau, batch=True)
+    return q_, qd_, tau_
+
+
 class Plant(ABC):
     """Joint accelerations of a planar arm with a passive third joint under actuated torques."""
 
@@ -101,11 +123,16 @@ class Plant(ABC):
     ) -> list[float]:
         """Joint accelerations (3) [rad/s^2 or m/s^2] at one state (q, qd) (3 each) under the
         actuated torques ``tau`` (2), as plain floats (the single-run loops call it at every
-        integrator stage)."""
+        integrator stage). Raises :class:`~passive_arm.exceptions.PlantInputError` for values of
+        the wrong shape and :class:`~passive_arm.exceptions.NonFiniteStateError` where the
+        accelerations are not finite."""
 
     @abstractmethod
     def accelerations_batch(self, q: Array, qd: Array, tau: Array) -> Array:
-        """Joint accelerations (B, 3) at B states (B, 3) under actuated torques (B, 2)."""
+        """Joint accelerations (B, 3) at B states (B, 3) under actuated torques (B, 2); a run
+        whose values are not finite gets a non-finite row (the batch flags it as diverged and goes
+        on with the others). Raises :class:`~passive_arm.exceptions.PlantInputError` for arrays
+        of other shapes."""
 
     def actuate(self, tau: Array) -> Array:
         """The actuated torques (2,) that reach the joints when ``tau`` is commanded."""

@@ -12,13 +12,28 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from contextlib import suppress
 from typing import Any
 
 import numpy as np
 
-from passive_arm.exceptions import InvalidPlantError, MissingExtraError, shown
+from passive_arm.exceptions import (
+    InvalidPlantError,
+    MissingExtraError,
+    NonFiniteStateError,
+    PlantInputError,
+    shown,
+)
 from passive_arm.model import Arm
-from passive_arm.plants.base import Array, Plant, describe_friction, flag_option, friction_law
+from passive_arm.plants.base import (
+    Array,
+    Plant,
+    checked_batch,
+    describe_friction,
+    finite,
+    flag_option,
+    friction_law,
+)
 from passive_arm.plants.mjcf import mjcf
 
 try:
@@ -79,18 +94,27 @@ class MuJoCoPlant(Plant):
         if self._data is None:
             self._compile()
         model, data = self._model, self._data
-        data.qpos[:] = q
-        data.qvel[:] = qd
-        data.qfrc_applied[:] = (tau[0], tau[1], 0.0)
-        if self._friction is not None:
-            data.qfrc_applied += self._friction.torques(np.asarray(qd, dtype=float))
+        try:
+            tau1, tau2 = tau
+            data.qpos[:] = q
+            data.qvel[:] = qd
+            data.qfrc_applied[:] = (tau1, tau2, 0.0)
+            if self._friction is not None:
+                data.qfrc_applied += self._friction.torques(np.asarray(qd, dtype=float))
+        except (TypeError, ValueError):
+            raise PlantInputError(q, qd, tau) from None
+        if not math.isfinite(float(np.sum(data.qpos) + np.sum(data.qvel) + tau1 + tau2)):
+            raise NonFiniteStateError(q, qd, tau)  # MuJoCo would reset the state and go on
         mujoco.mj_forward(model, data)
-        qdd: list[float] = data.qacc.tolist()
-        return qdd
+        return finite(data.qacc.tolist(), q, qd, tau)
 
     def accelerations_batch(self, q: Array, qd: Array, tau: Array) -> Array:
-        rows = zip(q.tolist(), qd.tolist(), tau.tolist(), strict=True)
-        return np.array([self.accelerations(*row) for row in rows], dtype=float).reshape(-1, 3)
+        q, qd, tau = checked_batch(q, qd, tau)
+        out = np.full(q.shape, np.nan)  # a run whose values are not finite keeps its NaN row
+        for k, row in enumerate(zip(q.tolist(), qd.tolist(), tau.tolist(), strict=True)):
+            with suppress(NonFiniteStateError):
+                out[k] = self.accelerations(*row)
+        return out
 
     def _compile(self) -> None:
         try:

@@ -22,9 +22,17 @@ import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from passive_arm.dynamics import default_threads
-from passive_arm.exceptions import InvalidPlantError
+from passive_arm.exceptions import InvalidPlantError, PlantInputError
 from passive_arm.model import Arm
-from passive_arm.plants.base import Array, Plant, describe_friction, flag_option, friction_law
+from passive_arm.plants.base import (
+    Array,
+    Plant,
+    checked_batch,
+    describe_friction,
+    finite,
+    flag_option,
+    friction_law,
+)
 
 
 class PinocchioPlant(Plant):
@@ -89,18 +97,24 @@ class PinocchioPlant(Plant):
             )
         if self._data is None:
             self._data = self._arm.model.createData()
-        q1, q2, q3 = q
-        applied = self._applied  # the caller's torques written into one buffer: no new array
-        applied[0], applied[1] = tau
-        velocity = np.array(qd)
-        if self._friction is not None:
-            applied[2] = 0.0
-            applied += self._friction.torques(velocity)
-        config = self._arm.configuration_of(q1, q2, q3)
-        qdd: list[float] = pin.aba(self._arm.model, self._data, config, velocity, applied).tolist()
-        return qdd
+        try:
+            q1, q2, q3 = q
+            applied = self._applied  # the caller's torques written into one buffer: no new array
+            applied[0], applied[1] = tau
+            velocity = np.array(qd, dtype=float)
+            if self._friction is not None:
+                applied[2] = 0.0
+                applied += self._friction.torques(velocity)
+            config = self._arm.configuration_of(q1, q2, q3)
+            qdd: list[float] = pin.aba(
+                self._arm.model, self._data, config, velocity, applied
+            ).tolist()
+        except (TypeError, ValueError):  # wrong lengths or not numbers; Pinocchio's size check
+            raise PlantInputError(q, qd, tau) from None
+        return finite(qdd, q, qd, tau)
 
     def accelerations_batch(self, q: Array, qd: Array, tau: Array) -> Array:
+        q, qd, tau = checked_batch(q, qd, tau)
         applied = np.empty((q.shape[0], 3))
         applied[:, :2] = tau
         applied[:, 2] = 0.0
