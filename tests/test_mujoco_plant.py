@@ -164,9 +164,9 @@ def test_make_plant_builds_the_mujoco_engine(rrr: Arm) -> None:
 @pytest.mark.parametrize(
     ("options", "message"),
     [
-        ({"mass_scale": 0.0}, "mass_scale must be a finite positive number, got 0.0"),
-        ({"K_scale": float("nan")}, "K_scale must be a finite positive number, got nan"),
-        ({"passive_friction": -0.1}, "passive_friction must be a finite zero or positive number"),
+        ({"mass_scale": 0.0}, "mass_scale must be positive, got 0"),
+        ({"K_scale": float("nan")}, "K_scale must be a finite number, got nan"),
+        ({"passive_friction": -0.1}, "passive_friction must be zero or positive, got -0.1"),
         ({"mass_scale": np.array([1.0, 1.1])}, "mass_scale must be one number for MuJoCo's plant"),
         ({"K_scale": 0.1}, "would need a negative inertia I3"),
     ],

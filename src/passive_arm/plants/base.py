@@ -28,7 +28,12 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from passive_arm.exceptions import InvalidPlantError, NonFiniteStateError, PlantInputError
+from passive_arm.exceptions import (
+    InvalidPlantError,
+    NonFiniteStateError,
+    PlantInputError,
+    shown,
+)
 from passive_arm.model import NO_FRICTION, Arm
 
 Array = NDArray[np.float64]
@@ -66,6 +71,40 @@ def friction_law(arm: Arm, passive_friction: ArrayLike, urdf_friction: bool) -> 
     if not (np.any(damping) or np.any(friction)):
         return None
     return FrictionLaw(damping, friction)
+
+
+def plant_option(
+    name: str, value: object, positive: bool, scalar_only: str | None = None
+) -> Array | float:
+    """A plant's model-error option checked: a finite number, or (unless ``scalar_only`` names a
+    plant that takes plain numbers only) an array with one per run; positive, or zero or positive.
+    Raises :class:`~passive_arm.exceptions.InvalidPlantError` saying which."""
+    per_run = "" if scalar_only else " or one per run"
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidPlantError(
+            f"{name} must be a finite number{per_run}, got {shown(value)}"
+        ) from None
+    if scalar_only and array.ndim != 0:
+        raise InvalidPlantError(
+            f"{name} must be one number for {scalar_only}, got {shown(value)}; for one value "
+            "per run use PinocchioPlant"
+        )
+    if array.ndim > 1 or not np.all(np.isfinite(array)):
+        raise InvalidPlantError(f"{name} must be a finite number{per_run}, got {shown(value)}")
+    if np.any(array <= 0.0 if positive else array < 0.0):
+        bound = "positive" if positive else "zero or positive"
+        raise InvalidPlantError(f"{name} must be {bound}, got {show_option(array)}")
+    return float(array) if array.ndim == 0 else array.copy()
+
+
+def show_option(value: ArrayLike) -> str:
+    """An option for a message: a number, or the range of the per-run values."""
+    array = np.asarray(value, dtype=float)
+    if array.ndim == 0:
+        return f"{float(array):g}"
+    return f"[{float(array.min()):g} .. {float(array.max()):g}] over {array.size} runs"
 
 
 def flag_option(name: str, value: object) -> bool:

@@ -22,7 +22,6 @@ from passive_arm.exceptions import (
     MissingExtraError,
     NonFiniteStateError,
     PlantInputError,
-    shown,
 )
 from passive_arm.model import Arm
 from passive_arm.plants.base import (
@@ -33,6 +32,7 @@ from passive_arm.plants.base import (
     finite,
     flag_option,
     friction_law,
+    plant_option,
 )
 from passive_arm.plants.mjcf import mjcf
 
@@ -61,9 +61,11 @@ class MuJoCoPlant(Plant):
         urdf_friction: bool = True,
     ) -> None:
         self.nominal = arm
-        self.mass_scale = _scalar("mass_scale", mass_scale, positive=True)
-        self.K_scale = _scalar("K_scale", K_scale, positive=True)
-        self.passive_friction = _scalar("passive_friction", passive_friction, positive=False)
+        self.mass_scale = float(plant_option("mass_scale", mass_scale, True, "MuJoCo's plant"))
+        self.K_scale = float(plant_option("K_scale", K_scale, True, "MuJoCo's plant"))
+        self.passive_friction = float(
+            plant_option("passive_friction", passive_friction, False, "MuJoCo's plant")
+        )
         self.urdf_friction = flag_option("urdf_friction", urdf_friction)
         self._friction = friction_law(arm, self.passive_friction, self.urdf_friction)
         self._arm = arm.perturbed(self.mass_scale, self.K_scale)  # InvalidScaleError if unphysical
@@ -130,16 +132,3 @@ class MuJoCoPlant(Plant):
     def __getstate__(self) -> dict[str, Any]:
         """Pickled without MuJoCo's model and data (compiled anew where the plant is unpickled)."""
         return {**self.__dict__, "_model": None, "_data": None}
-
-
-def _scalar(name: str, value: float, positive: bool) -> float:
-    if np.ndim(value) != 0:
-        raise InvalidPlantError(
-            f"{name} must be one number for MuJoCo's plant, got {shown(value)}; for one value "
-            "per run use PinocchioPlant"
-        )
-    number = float(value)
-    if not math.isfinite(number) or (number <= 0.0 if positive else number < 0.0):
-        bound = "positive" if positive else "zero or positive"
-        raise InvalidPlantError(f"{name} must be a finite {bound} number, got {shown(value)}")
-    return number

@@ -32,6 +32,8 @@ from passive_arm.plants.base import (
     finite,
     flag_option,
     friction_law,
+    plant_option,
+    show_option,
 )
 
 
@@ -48,9 +50,9 @@ class PinocchioPlant(Plant):
         urdf_friction: bool = True,
     ) -> None:
         self.nominal = arm
-        self.mass_scale = _option("mass_scale", mass_scale, positive=True)
-        self.K_scale = _option("K_scale", K_scale, positive=True)
-        self.passive_friction = _option("passive_friction", passive_friction, positive=False)
+        self.mass_scale = plant_option("mass_scale", mass_scale, positive=True)
+        self.K_scale = plant_option("K_scale", K_scale, positive=True)
+        self.passive_friction = plant_option("passive_friction", passive_friction, positive=False)
         self.threads = threads
         self.per_run = any(
             np.ndim(v) for v in (self.mass_scale, self.K_scale, self.passive_friction)
@@ -83,7 +85,7 @@ class PinocchioPlant(Plant):
             ("passive friction [N m s/rad] ", self.passive_friction, 0.0),
         ):
             if np.any(np.asarray(value) != neutral):
-                parts.append(f"{name}{_show(value)}")
+                parts.append(f"{name}{show_option(value)}")
         parts += describe_friction(self.nominal, self.urdf_friction)
         return "Pinocchio ABA" + (f" ({', '.join(parts)})" if parts else "")
 
@@ -145,23 +147,3 @@ class PinocchioPlant(Plant):
     def __getstate__(self) -> dict[str, Any]:
         """Pickled without Pinocchio's work buffers (made anew where the plant is unpickled)."""
         return {**self.__dict__, "_data": None, "_pool": None}
-
-
-def _option(name: str, value: ArrayLike, positive: bool) -> Array | float:
-    array = np.asarray(value, dtype=float)
-    if array.ndim > 1 or not np.all(np.isfinite(array)):
-        raise InvalidPlantError(
-            f"{name} must be a finite number or one per run, got {array.tolist()}"
-        )
-    bad = array <= 0.0 if positive else array < 0.0
-    if np.any(bad):
-        bound = "positive" if positive else "zero or positive"
-        raise InvalidPlantError(f"{name} must be {bound}, got {_show(value)}")
-    return float(array) if array.ndim == 0 else array.copy()
-
-
-def _show(value: ArrayLike) -> str:
-    array = np.asarray(value, dtype=float)
-    if array.ndim == 0:
-        return f"{float(array):g}"
-    return f"[{float(array.min()):g} .. {float(array.max()):g}] over {array.size} runs"
