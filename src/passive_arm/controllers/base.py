@@ -16,13 +16,14 @@ import math
 import numbers
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any, ClassVar, Literal
+from typing import Any, ClassVar, Literal, TypeVar
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm.events import Event, EventKind, Mode
 from passive_arm.exceptions import (
+    ControllerStateError,
     InvalidControllerSettingError,
     InvalidControlTimeError,
     InvalidGuardError,
@@ -93,9 +94,19 @@ def compensator_step(
     return xi_next, eta + alpha1 * h
 
 
+_State = TypeVar("_State")
+
 MIN_PLAN_PERIODS = 10
 """Fewest control periods a plan must last for any controller. With fewer, the held torques are a
 coarse staircase of the plan's (see the TVLQR controller's discretization)."""
+
+
+def require_reset(state: _State | None) -> _State:
+    """The controller's state set by its reset, refused (the controller was never reset with the
+    measured state) where it is None."""
+    if state is None:
+        raise ControllerStateError("call reset(q, qd) with the measured state before update")
+    return state
 
 
 def measured_state(t: float, q: ArrayLike, qd: ArrayLike) -> tuple[float, list[float], list[float]]:

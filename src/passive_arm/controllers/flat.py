@@ -30,10 +30,10 @@ from passive_arm.controllers.base import (
     compensator_step,
     measured_joints,
     measured_state,
+    require_reset,
 )
 from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import (
-    ControllerStateError,
     InitialStateError,
     InvalidGainsError,
     InvalidGuardError,
@@ -330,12 +330,11 @@ class FlatController(Controller):
         """The law at time t for the measured state and the current compensator, with the mode
         changes it causes (end of plan, singularity) and their events; the compensator is not
         advanced."""
-        if self._state is None:
-            raise ControllerStateError("call reset(q, qd) with the measured state before update")
+        xi, eta = require_reset(self._state)
         if self._mode == Mode.TRACK and t >= self.plan.duration - 1e-12:
             self._mode = Mode.HOLD
             self._event(t, EventKind.END_OF_PLAN, "plan finished: holding the arm at rest")
-        out = self.law(t, q, qd, self._state[0], self._state[1], self._mode)
+        out = self.law(t, q, qd, xi, eta, self._mode)
         if self._mode == Mode.TRACK and out.mode == Mode.HOLD:
             self._mode = Mode.HOLD
             crossed = out.gamma * self.plan.sign <= 0.0

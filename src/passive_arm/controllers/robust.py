@@ -41,6 +41,7 @@ from passive_arm.controllers.base import (
     compensator_step,
     measured_joints,
     measured_state,
+    require_reset,
 )
 from passive_arm.controllers.estimators import (
     BaseObserver,
@@ -58,7 +59,6 @@ from passive_arm.controllers.replanning import (
 )
 from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import (
-    ControllerStateError,
     InvalidControllerSettingError,
     PlanTooShortError,
 )
@@ -214,8 +214,7 @@ class RobustController(Controller):
 
     def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
         t, q_f, qd_f = measured_state(t, q, qd)
-        if self._state is None:
-            raise ControllerStateError("call reset(q, qd) with the measured state before update")
+        state = require_reset(self._state)
         if not self._ended and t >= self.plan.duration - 1e-12:
             self._mode, self._ended = Mode.HOLD, True
             self._event(t, EventKind.END_OF_PLAN, "plan finished: holding the arm at rest")
@@ -224,12 +223,12 @@ class RobustController(Controller):
         dx, dy = self._observe(m, q_f, qd_f, c, s)
         model = self._arm
         if self._mode == Mode.TRACK and self._replan_due(t):
-            self._replan(t, m, self._state)
+            self._replan(t, m, state)
         if not self._ended:
             self._guard(t, m)
         if self._arm is not model:  # a re-plan adopted the estimated K
             m = measure(self._arm, q_f, qd_f, self._data)
-        xi, eta = self._state
+        xi, eta = self._state or state  # a re-plan sets the compensator anew
         if self._mode == Mode.HOLD:
             ax, ay = self.guard.hold_acceleration(m.xd, m.yd)
         else:

@@ -21,11 +21,11 @@ from passive_arm.controllers.base import (
     Controller,
     measured_joints,
     measured_state,
+    require_reset,
 )
 from passive_arm.dynamics import LinearModel, inverse_dynamics, linearized_dynamics
 from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import (
-    ControllerStateError,
     InvalidWeightsError,
     NonFiniteInputError,
 )
@@ -235,8 +235,7 @@ class TVLQRController(Controller):
         """tau = tau_k - K_k e, with e the joint-state error at the knot k nearest to t [s] (the
         goal at rest from T on) and revolute joints' position errors wrapped to [-pi, pi) [rad]."""
         t, q_floats, qd_floats = measured_state(t, q, qd)
-        if not self._started:
-            raise ControllerStateError("call reset(q, qd) with the measured state before update")
+        require_reset(self._started or None)
         if not math.isfinite(t):
             raise NonFiniteInputError("the time t", t)
         if self._mode == Mode.TRACK and t >= self.plan.duration - 1e-12:
