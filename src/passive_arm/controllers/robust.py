@@ -350,6 +350,15 @@ class RobustController(Controller):
             self._mode = Mode.HOLD
             self._event(
                 t, EventKind.REPLAN,
-                f"gamma = {gamma:.3g} m/s^2 reached the singularity and no plan from here "
+                f"gamma = {gamma:.3g} m/s^2 {_singular(gamma, sign)} and no plan from here "
                 f"exists: braking the base, re-planning every {RETRY_PERIODS} periods",
             )  # fmt: skip
+
+
+def _singular(gamma: float, sign: float) -> str:
+    """How gamma met the singularity, for an event: within the threshold, or across it."""
+    return (
+        "crossed the singularity (the plan's gamma is of the other sign)"
+        if gamma * sign < 0
+        else "reached the singularity"
+    )
