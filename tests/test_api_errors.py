@@ -13,13 +13,21 @@ from passive_arm import (
     REST_TO_REST,
     TRACKING_START,
     LinkState,
+    MeasurementNoise,
     PassiveArmError,
+    TorqueLimits,
     exceptions,
+    forward_dynamics,
+    inverse_dynamics,
+    linearizing_torques,
     load_arm,
+    make_plant,
     plan_motion,
     track,
 )
 from passive_arm.cli import main
+from passive_arm.dynamics import linearized_dynamics
+from passive_arm.linearization import base_jacobian
 from passive_arm.model import Arm
 
 START, GOAL = REST_TO_REST.start, REST_TO_REST.goal
@@ -121,3 +129,183 @@ def test_the_cli_reports_a_bad_path_in_one_line(capsys: pytest.CaptureFixture[st
     assert main(["plan", "--urdf", str(Path("a" * 5000 + ".urdf"))]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "does not exist or is not a file" in err
+
+
+def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Exception], str]]:
+    """Bad input by the error class it must raise (and the built-in that class derives from)."""
+    plant = make_plant(arm)
+    zeros = [0.0, 0.0, 0.0]
+    return {
+        # plants: the arm, the noise pair, its seed, the wrapped plant
+        "a plant of no arm": (
+            lambda: make_plant(None),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"arm must be an Arm, got None \(NoneType\); load one with passive_arm.load_arm",
+        ),
+        "noise of one number": (
+            lambda: make_plant(arm, noise=(1e-3,)),  # type: ignore[arg-type]
+            exceptions.InvalidPlantOptionError,
+            r"the plant's noise must be a pair \(std on positions \[rad or m\], on velocities "
+            r"\[rad/s or m/s\]\), got \(0.001,\)",
+        ),
+        "noise of three numbers": (
+            lambda: make_plant(arm, noise=(1e-3, 1e-3, 1e-3)),  # type: ignore[arg-type]
+            exceptions.InvalidPlantOptionError,
+            "noise must be a pair",
+        ),
+        "noise as a number": (
+            lambda: make_plant(arm, noise=1e-3),  # type: ignore[arg-type]
+            exceptions.InvalidPlantOptionError,
+            "noise must be a pair .* got 0.001",
+        ),
+        "noise of text": (
+            lambda: make_plant(arm, noise=("a", 1e-3)),  # type: ignore[arg-type]
+            exceptions.InvalidNumberError,
+            r"the position noise must be a real number \[rad or m\], got 'a' \(str\)",
+        ),
+        "a fractional seed": (
+            lambda: make_plant(arm, noise=(1e-3, 1e-3), seed=1.5),  # type: ignore[arg-type]
+            exceptions.InvalidPlantOptionError,
+            r"the plant's seed must be a whole number >= 0 \(numpy's generator seed\), got 1.5",
+        ),
+        "a seed of text": (
+            lambda: make_plant(arm, noise=(1e-3, 1e-3), seed="a"),  # type: ignore[arg-type]
+            exceptions.InvalidPlantOptionError,
+            "seed must be a whole number >= 0 .* got 'a'",
+        ),
+        "a bool seed": (
+            lambda: make_plant(arm, noise=(1e-3, 1e-3), seed=True),
+            exceptions.InvalidPlantOptionError,
+            "seed must be a whole number >= 0 .* got True",
+        ),
+        "a negative seed": (
+            lambda: make_plant(arm, noise=(1e-3, 1e-3), seed=-1),
+            exceptions.InvalidPlantOptionError,
+            "seed must be a whole number >= 0 .* got -1",
+        ),
+        "torque limits around a string": (
+            lambda: TorqueLimits("plant", (1.0, 1.0)),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"plant must be a Plant, got 'plant' \(str\); make one with passive_arm.make_plant",
+        ),
+        "torque limits around an arm": (
+            lambda: TorqueLimits(arm, (1.0, 1.0)),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            "plant must be a Plant, got an object of type Arm",
+        ),
+        "torque limits of text": (
+            lambda: TorqueLimits(plant, "ab"),  # type: ignore[arg-type]
+            exceptions.InvalidPlantError,
+            r"torque limits must be two positive numbers \[N m or N\], got 'ab'",
+        ),
+        "noise around nothing": (
+            lambda: MeasurementNoise(None, 1e-3, 1e-3),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            "plant must be a Plant, got None",
+        ),
+        "a noise std of None": (
+            lambda: MeasurementNoise(plant, 1e-3, None),  # type: ignore[arg-type]
+            exceptions.InvalidNumberError,
+            r"the velocity noise must be a real number \[rad/s or m/s\], got None",
+        ),
+        # joint arrays: the argument, the expected shape and the one received
+        "linearizing torques for two joints": (
+            lambda: linearizing_torques(arm, [0.0, 0.0], zeros, [0.0, 0.0]),
+            exceptions.InvalidShapeError,
+            r"q must be an array of shape \(3,\), got shape \(2,\); give one value per joint "
+            r"\(q1, q2 actuated, q3 passive\)",
+        ),
+        "linearizing torques for four velocities": (
+            lambda: linearizing_torques(arm, zeros, [0.0] * 4, [0.0, 0.0]),
+            exceptions.InvalidShapeError,
+            r"qd must be an array of shape \(3,\), got shape \(4,\)",
+        ),
+        "linearizing torques for a 3D acceleration": (
+            lambda: linearizing_torques(arm, zeros, zeros, zeros),
+            exceptions.InvalidShapeError,
+            r"a must be an array of shape \(2,\), got shape \(3,\); give the link-3 base "
+            r"acceleration \(ax, ay\) \[m/s\^2\]",
+        ),
+        "linearizing torques for a row of joints": (
+            lambda: linearizing_torques(arm, [zeros], zeros, [0.0, 0.0]),
+            exceptions.InvalidShapeError,
+            r"q must be an array of shape \(3,\), got shape \(1, 3\)",
+        ),
+        "linearizing torques for text": (
+            lambda: linearizing_torques(arm, ["1", "2", "3"], zeros, [0.0, 0.0]),
+            exceptions.InvalidShapeError,
+            r"q must be an array of shape \(3,\), got \['1', '2', '3'\] \(list\), not numbers",
+        ),
+        "linearizing torques of no arm": (
+            lambda: linearizing_torques("rrr", zeros, zeros, [0.0, 0.0]),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"arm must be an Arm, got 'rrr' \(str\)",
+        ),
+        "a base Jacobian at four joints": (
+            lambda: base_jacobian(arm, [0.0] * 4, zeros),
+            exceptions.InvalidShapeError,
+            r"q must be an array of shape \(3,\), got shape \(4,\)",
+        ),
+        "forward dynamics with two torques": (
+            lambda: forward_dynamics(arm, zeros, zeros, [0.0, 0.0]),
+            exceptions.InvalidShapeError,
+            r"tau must be an array of shape \(3,\), got shape \(2,\); give one torque per joint "
+            r"\(tau1, tau2 actuated, tau3 passive\)",
+        ),
+        "inverse dynamics with fewer velocities than positions": (
+            lambda: inverse_dynamics(arm, np.zeros((5, 3)), np.zeros((4, 3)), np.zeros((5, 3))),
+            exceptions.InvalidShapeError,
+            r"qd must be an array of shape \(5, 3\) \(one row per sample of q\), "
+            r"got shape \(4, 3\)",
+        ),
+        "inverse dynamics of two joints": (
+            lambda: inverse_dynamics(arm, np.zeros((5, 2)), np.zeros((5, 3)), np.zeros((5, 3))),
+            exceptions.InvalidShapeError,
+            r"q must be an array of shape \(N, 3\) or \(3,\), got shape \(5, 2\)",
+        ),
+        "linearized dynamics with actuated torques only": (
+            lambda: linearized_dynamics(arm, np.zeros((5, 3)), np.zeros((5, 3)), np.zeros((5, 2))),
+            exceptions.InvalidShapeError,
+            r"tau must be an array of shape \(5, 3\) \(one row per sample of q\), "
+            r"got shape \(5, 2\)",
+        ),
+    }
+
+
+TYPED_CASES = (
+    "a plant of no arm", "noise of one number", "noise of three numbers", "noise as a number",
+    "noise of text", "a fractional seed", "a seed of text", "a bool seed", "a negative seed",
+    "torque limits around a string", "torque limits around an arm", "torque limits of text",
+    "noise around nothing", "a noise std of None",
+    "linearizing torques for two joints", "linearizing torques for four velocities",
+    "linearizing torques for a 3D acceleration", "linearizing torques for a row of joints",
+    "linearizing torques for text", "linearizing torques of no arm",
+    "a base Jacobian at four joints", "forward dynamics with two torques",
+    "inverse dynamics with fewer velocities than positions", "inverse dynamics of two joints",
+    "linearized dynamics with actuated torques only",
+)  # fmt: skip
+
+
+@pytest.mark.parametrize("case", TYPED_CASES)
+def test_bad_input_raises_its_own_error_class(case: str, rrr: Arm) -> None:
+    call, error, message = _typed_bad_inputs(rrr)[case]
+    with pytest.raises(error, match=message) as caught:
+        call()
+    assert isinstance(caught.value, PassiveArmError)
+    assert "np.float64" not in str(caught.value)
+
+
+def test_the_typed_cases_are_all_tested(rrr: Arm) -> None:
+    assert set(TYPED_CASES) == set(_typed_bad_inputs(rrr))
+
+
+def test_the_shape_checks_keep_good_input(rrr: Arm) -> None:
+    """Tuples, numpy arrays and integer lists still pass, with the same numbers."""
+    q, qd = (0.1, 0.2, 0.3), np.array([0.01, -0.02, 0.03])
+    as_lists = linearizing_torques(rrr, list(q), qd.tolist(), [0.5, -0.5])
+    as_arrays = linearizing_torques(rrr, np.array(q), qd, np.array([0.5, -0.5]))
+    assert np.array_equal(as_lists.tau, as_arrays.tau)
+    one = inverse_dynamics(rrr, q, qd, [0, 0, 0])
+    assert one.shape == (1, 3) and np.allclose(one[0], inverse_dynamics(rrr, [q], [qd], [[0] * 3]))
+    seeded = make_plant(rrr, noise=np.array([1e-3, 1e-3]), seed=np.int64(3))
+    assert isinstance(seeded, MeasurementNoise) and seeded.seed == 3

@@ -1,5 +1,5 @@
-"""Checked conversions of user input: real numbers and link states, refused with the package's
-errors instead of a TypeError from deep inside numpy."""
+"""Checked conversions of user input: real numbers, whole numbers, arrays of a shape, link states
+and callbacks, refused with the package's errors instead of a TypeError from deep inside numpy."""
 
 from __future__ import annotations
 
@@ -7,9 +7,20 @@ import numbers
 from collections.abc import Sequence
 
 import numpy as np
+from numpy.typing import NDArray
 
-from passive_arm.exceptions import InvalidNumberError, InvalidStateError
+from passive_arm.exceptions import (
+    InvalidCountError,
+    InvalidNumberError,
+    InvalidShapeError,
+    InvalidStateError,
+    InvalidTypeError,
+)
 from passive_arm.flat import LinkState
+from passive_arm.model import Arm
+
+JOINTS = "one value per joint (q1, q2 actuated, q3 passive)"
+"""What an array (3,) of joint values holds, for the messages."""
 
 
 def real(what: str, value: object, unit: str = "") -> float:
@@ -49,3 +60,71 @@ def _is_vector(value: object) -> bool:
     if isinstance(value, np.ndarray):
         return value.ndim == 1
     return isinstance(value, Sequence) and not isinstance(value, (str, bytes))
+
+
+def whole(value: object, minimum: int) -> int | None:
+    """``value`` as an int if it is an integer (numpy's included, a bool not) of at least
+    ``minimum``, else None."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        return None
+    number = int(value)
+    return number if number >= minimum else None
+
+
+def whole_number(what: str, value: object, minimum: int = 1, maximum: int | None = None) -> int:
+    """``value`` as an int if it is a whole number in [minimum, maximum], else
+    :class:`InvalidCountError`."""
+    number = whole(value, minimum)
+    if number is None or (maximum is not None and number > maximum):
+        raise InvalidCountError(what, value, minimum, maximum)
+    return number
+
+
+def vector(what: str, value: object, size: int, meaning: str = JOINTS) -> NDArray[np.float64]:
+    """``value`` as a float array (size,), else :class:`InvalidShapeError` naming ``what``."""
+    array = _floats(what, value, f"({size},)", meaning)
+    if array.shape != (size,):
+        raise InvalidShapeError(what, value, f"({size},)", array.shape, meaning)
+    return array
+
+
+def sample_rows(
+    what: str, value: object, size: int, count: int | None = None, meaning: str = JOINTS
+) -> NDArray[np.float64]:
+    """``value`` as a float array (N, size), one sample (size,) giving N = 1; ``count`` is the N
+    that the positions q fixed (None: any). Else :class:`InvalidShapeError`."""
+    if count is None:
+        expected = f"(N, {size}) or ({size},)"
+    else:
+        expected = f"({count}, {size}) (one row per sample of q)"
+    given = _floats(what, value, expected, meaning)
+    array = given[None] if given.ndim == 1 else given
+    if array.ndim != 2 or array.shape[1] != size or (count is not None and len(array) != count):
+        raise InvalidShapeError(what, value, expected, given.shape, meaning)
+    return array
+
+
+def _floats(what: str, value: object, expected: str, meaning: str) -> NDArray[np.float64]:
+    try:
+        array = np.asarray(value)
+    except ValueError:  # a ragged nesting
+        raise InvalidShapeError(what, value, expected, None, meaning) from None
+    if array.dtype.kind not in "iuf":
+        raise InvalidShapeError(what, value, expected, None, meaning)
+    return array.astype(float)
+
+
+def callback(what: str, value: object, calls: str) -> None:
+    """Refuse a ``value`` that is neither None nor callable (``calls``: what it is called with)."""
+    if value is not None and not callable(value):
+        raise InvalidTypeError(
+            what, value, f"None or a function called with {calls}", "pass a function or None"
+        )
+
+
+def arm_of(value: object) -> Arm:
+    """``value`` if it is an :class:`~passive_arm.model.Arm`, else :class:`InvalidTypeError`."""
+    if not isinstance(value, Arm):
+        remedy = "load one with passive_arm.load_arm('rrr') or the path of a URDF"
+        raise InvalidTypeError("arm", value, "an Arm", remedy)
+    return value

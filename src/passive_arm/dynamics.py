@@ -14,10 +14,13 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from passive_arm._numbers import arm_of, sample_rows, vector
 from passive_arm.model import Arm
 
 Array = NDArray[np.float64]
 
+
+TORQUES = "one torque per joint (tau1, tau2 actuated, tau3 passive) [N m or N]"
 
 PARALLEL_SAMPLES = 5000
 """From this many samples on, batched calls use two threads where the machine has them."""
@@ -36,9 +39,10 @@ def inverse_dynamics(
     The third column is the torque the passive joint would need: zero along a feasible motion.
     ``threads`` defaults to two for long trajectories (the result does not depend on it).
     """
-    config = arm.configuration(np.atleast_2d(np.asarray(q, dtype=float)))
-    velocity = np.atleast_2d(np.asarray(qd, dtype=float))
-    acceleration = np.atleast_2d(np.asarray(qdd, dtype=float))
+    positions = sample_rows("q", q, 3)
+    velocity = sample_rows("qd", qd, 3, len(positions))
+    acceleration = sample_rows("qdd", qdd, 3, len(positions))
+    config = arm_of(arm).configuration(positions)
     threads = default_threads(config.shape[0]) if threads is None else threads
     tau = pin.rneaInParallel(
         threads,
@@ -51,16 +55,12 @@ def inverse_dynamics(
 
 
 def forward_dynamics(arm: Arm, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -> Array:
-    """Joint accelerations (3,) [rad/s^2 or m/s^2] for one state and torque vector, by ABA."""
-    return np.asarray(
-        pin.aba(
-            arm.model,
-            arm.model.createData(),
-            arm.configuration(q),
-            np.asarray(qd, dtype=float),
-            np.asarray(tau, dtype=float),
-        )
-    ).copy()
+    """Joint accelerations (3,) [rad/s^2 or m/s^2] for one state (q, qd) (3,) and the joint
+    torques ``tau`` (3,) [N m or N] (the passive one 0 for the real arm), by ABA."""
+    config = arm_of(arm).configuration(vector("q", q, 3))
+    velocity = vector("qd", qd, 3)
+    torque = vector("tau", tau, 3, TORQUES)
+    return np.asarray(pin.aba(arm.model, arm.model.createData(), config, velocity, torque)).copy()
 
 
 class LinearModel(NamedTuple):
@@ -79,9 +79,10 @@ def linearized_dynamics(arm: Arm, q: ArrayLike, qd: ArrayLike, tau: ArrayLike) -
     B = [[0], [M^-1[:, :2]]], the passive joint taking no torque (D2). M^-1 is symmetrized from
     its upper triangle, the part Pinocchio is sure to fill.
     """
-    config = arm.configuration(np.atleast_2d(np.asarray(q, dtype=float)))
-    velocity = np.atleast_2d(np.asarray(qd, dtype=float))
-    torque = np.atleast_2d(np.asarray(tau, dtype=float))
+    positions = sample_rows("q", q, 3)
+    velocity = sample_rows("qd", qd, 3, len(positions))
+    torque = sample_rows("tau", tau, 3, len(positions), TORQUES)
+    config = arm_of(arm).configuration(positions)
     model, data = arm.model, arm.model.createData()
     n = config.shape[0]
     A = np.zeros((n, 6, 6))

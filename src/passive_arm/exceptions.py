@@ -593,3 +593,72 @@ class InvalidControlTimeError(PassiveArmError, ValueError):
             f"the control time t must be a finite number of seconds >= 0 (the time since the "
             f"plan's start, as at reset), got {value!r}"
         )
+
+
+class InvalidTypeError(PassiveArmError, TypeError):
+    """An argument that is not the kind of object the function works with (an arm, a plant, a
+    progress callback)."""
+
+    def __init__(self, name: str, value: object, expected: str, remedy: str) -> None:
+        self.name = name
+        self.value = value
+        self.expected = expected
+        kind = type(value).__name__
+        got = f"{shown(value)} ({kind})" if len(repr(value)) <= 60 else f"an object of type {kind}"
+        super().__init__(f"{name} must be {expected}, got {got}; {remedy}")
+
+
+class InvalidShapeError(PassiveArmError, ValueError):
+    """An array argument (joint positions, velocities, torques, an acceleration) that is not
+    numbers of the expected shape; ``shape`` is the one received (None if not numbers)."""
+
+    def __init__(
+        self, name: str, value: object, expected: str, shape: tuple[int, ...] | None, meaning: str
+    ) -> None:
+        self.name = name
+        self.value = value
+        self.expected = expected
+        self.shape = shape
+        got = (
+            f"{shown(value)} ({type(value).__name__}), not numbers"
+            if shape is None
+            else f"shape {shape}"
+        )
+        super().__init__(f"{name} must be an array of shape {expected}, got {got}; give {meaning}")
+
+
+class InvalidCountError(PassiveArmError, ValueError):
+    """A count (of runs, of trials, of successes) or a seed that is not a whole number in its
+    range."""
+
+    def __init__(self, name: str, value: object, minimum: int, maximum: int | None = None) -> None:
+        self.name = name
+        self.value = value
+        self.minimum = minimum
+        self.maximum = maximum
+        bounds = f">= {minimum}" if maximum is None else f"in [{minimum}, {maximum}]"
+        super().__init__(
+            f"{name} must be a whole number {bounds}, got {shown(value)} ({type(value).__name__})"
+        )
+
+
+class InvalidPlantOptionError(InvalidPlantError):
+    """A plant option (noise, torque limits, seed) of the right name whose value cannot be used."""
+
+    def __init__(self, name: str, value: object, expected: str) -> None:
+        self.name = name
+        self.value = value
+        self.expected = expected
+        super().__init__(f"the plant's {name} must be {expected}, got {shown(value)}")
+
+
+class UnsupportedFormatError(PassiveArmError, ValueError):
+    """A figure file whose suffix names a format matplotlib cannot write."""
+
+    def __init__(self, path: Path, formats: Sequence[str]) -> None:
+        self.path = path
+        self.formats = tuple(formats)
+        super().__init__(
+            f"cannot write a figure to '{path}': matplotlib writes no '{path.suffix}' files; "
+            f"end the name with one of {', '.join('.' + f for f in self.formats)}"
+        )

@@ -16,6 +16,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from passive_arm._numbers import arm_of, vector
 from passive_arm.kinematics import solve_jacobian
 from passive_arm.model import Arm
 
@@ -93,11 +94,23 @@ class Measurement(NamedTuple):
 
 def measure(arm: Arm, q: ArrayLike, qd: ArrayLike, data: pin.Data | None = None) -> Measurement:
     """Frame kinematics, base Jacobian, M(q) and h(q, qd) of ``arm`` at one state, from one
-    ``computeAllTerms`` pass (``data``: the caller's own Pinocchio data, made if not given)."""
+    ``computeAllTerms`` pass (``data``: the caller's own Pinocchio data, made if not given).
+
+    ``q`` and ``qd`` (3,) each; anything else raises
+    :class:`~passive_arm.exceptions.InvalidShapeError`. The controllers call
+    it at every step with lists or arrays of three: only other inputs pay for the full check.
+    """
+    if not (_is_three(q) and _is_three(qd)):
+        q, qd = vector("q", q, 3), vector("qd", qd, 3)
     model = arm.model
     data = data if data is not None else model.createData()
-    velocity = np.array(qd, dtype=float)
-    pin.computeAllTerms(model, data, arm.configuration(q), velocity)
+    try:
+        velocity = np.array(qd, dtype=float)
+        pin.computeAllTerms(model, data, arm.configuration(q), velocity)
+    except (TypeError, ValueError):  # three entries that are not numbers
+        vector("q", q, 3)
+        vector("qd", qd, 3)
+        raise
     joint_id, plane = arm.passive_joint_id, arm.plane
     placement = plane.frame.actInv(data.oMi[joint_id])  # the passive joint in plane coordinates
     x, y, _ = placement.translation.tolist()
@@ -115,6 +128,13 @@ def measure(arm: Arm, q: ArrayLike, qd: ArrayLike, data: pin.Data | None = None)
         w1 * qd1 + w2 * qd2 + w3 * qd3,
         j11, j12, j13, j21, j22, j23, bx, by, m11, m12, m13, m22, m23, m33, h1, h2, h3,
     )  # fmt: skip
+
+
+def _is_three(value: object) -> bool:
+    """The shapes the simulation loops pass: a list or an array of three."""
+    if type(value) is list:
+        return len(value) == 3
+    return isinstance(value, np.ndarray) and value.shape == (3,)
 
 
 def partial_linearization(m: Measurement, ax: float, ay: float) -> tuple[float, ...]:
@@ -136,17 +156,17 @@ def partial_linearization(m: Measurement, ax: float, ay: float) -> tuple[float, 
 
 def base_jacobian(arm: Arm, q: ArrayLike, qd: ArrayLike) -> tuple[Array, Array]:
     """Base Jacobian (2, 3) and bias acceleration Jdot qd (2,) of the link-3 base, by Pinocchio."""
-    m = measure(arm, q, qd)
+    m = measure(arm_of(arm), q, qd)
     return m.J, m.bias
 
 
 def torques_for_acceleration(m: Measurement, a: ArrayLike) -> LinearizingTorques:
     """Actuated torques (2,) giving base acceleration ``a`` (2,) [m/s^2] with tau3 = 0."""
-    ax, ay = np.asarray(a, dtype=float).tolist()
+    ax, ay = vector("a", a, 2, "the link-3 base acceleration (ax, ay) [m/s^2]").tolist()
     tau1, tau2, *qdd = partial_linearization(m, ax, ay)
     return LinearizingTorques(tau=np.array([tau1, tau2]), qdd=np.array(qdd))
 
 
 def linearizing_torques(arm: Arm, q: ArrayLike, qd: ArrayLike, a: ArrayLike) -> LinearizingTorques:
     """Actuated torques (2,) [N m or N] giving the base acceleration ``a`` [m/s^2], tau3 = 0."""
-    return torques_for_acceleration(measure(arm, q, qd), a)
+    return torques_for_acceleration(measure(arm_of(arm), q, qd), a)

@@ -10,11 +10,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Literal
 
+from passive_arm._numbers import arm_of
 from passive_arm.exceptions import InvalidPlantError
 from passive_arm.model import Arm
 from passive_arm.plants.base import Plant, PlantWrapper
 from passive_arm.plants.pinocchio import PinocchioPlant
-from passive_arm.plants.wrappers import MeasurementNoise, TorqueLimits
+from passive_arm.plants.wrappers import MeasurementNoise, TorqueLimits, check_seed, noise_pair
 
 if TYPE_CHECKING:
     from passive_arm.plants.mujoco import MuJoCoPlant
@@ -35,6 +36,7 @@ def make_plant(
 ) -> Plant:
     """A plant for ``arm``: the ``engine`` with the model errors, then the optional torque limits
     (2,) [N m or N] and measurement noise (std on positions, on velocities) with its ``seed``."""
+    arm, noise, seed = arm_of(arm), noise_pair(noise), check_seed(seed)
     plant: Plant
     if engine == "pinocchio":
         plant = PinocchioPlant(arm, mass_scale, K_scale, passive_friction)
