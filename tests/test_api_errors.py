@@ -26,9 +26,13 @@ from passive_arm import (
     track,
 )
 from passive_arm.cli import main
+from passive_arm.demo import run_demo
 from passive_arm.dynamics import linearized_dynamics
+from passive_arm.export import stream_plan_csv
 from passive_arm.linearization import base_jacobian
 from passive_arm.model import Arm
+from passive_arm.robustness import monte_carlo, run_robustness
+from passive_arm.sweeps import robustness_cases, run_robustness_sweep
 
 START, GOAL = REST_TO_REST.start, REST_TO_REST.goal
 
@@ -134,6 +138,7 @@ def test_the_cli_reports_a_bad_path_in_one_line(capsys: pytest.CaptureFixture[st
 def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Exception], str]]:
     """Bad input by the error class it must raise (and the built-in that class derives from)."""
     plant = make_plant(arm)
+    plan = REST_TO_REST.plan(arm)
     zeros = [0.0, 0.0, 0.0]
     return {
         # plants: the arm, the noise pair, its seed, the wrapped plant
@@ -269,6 +274,43 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
             r"tau must be an array of shape \(5, 3\) \(one row per sample of q\), "
             r"got shape \(5, 2\)",
         ),
+        # progress callbacks: refused before any work, by one check
+        "track with progress=1": (
+            lambda: track(plan, progress=1),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"progress must be None or a function called with the fraction done \(a float from 0 "
+            r"to 1\), got 1 \(int\); pass a function or None",
+        ),
+        "track with progress=True": (
+            lambda: track(plan, progress=True),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"progress must be None or a function .* got True \(bool\)",
+        ),
+        "a plan CSV with a text progress": (
+            lambda: stream_plan_csv(plan, 11, "-", progress="bar"),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"progress must be None or a function called with the fraction done .* got 'bar'",
+        ),
+        "robustness scenarios with progress=1": (
+            lambda: run_robustness(plan, TRACKING_START, progress=1),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"progress must be None or a function called with a line of text per run, got 1",
+        ),
+        "monte carlo with progress=1": (
+            lambda: monte_carlo(plan, TRACKING_START, runs=1, progress=1),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"progress must be None or a function called with the fraction done",
+        ),
+        "a sweep with progress=1": (
+            lambda: run_robustness_sweep(plan, robustness_cases(1), progress=1),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"progress must be None or a function called with \(cases done, cases in all\), got 1",
+        ),
+        "the demo with progress=1": (
+            lambda: run_demo("unused-folder", progress=1),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"progress must be None or a function called with a line of text per step, got 1",
+        ),
     }
 
 
@@ -283,6 +325,9 @@ TYPED_CASES = (
     "a base Jacobian at four joints", "forward dynamics with two torques",
     "inverse dynamics with fewer velocities than positions", "inverse dynamics of two joints",
     "linearized dynamics with actuated torques only",
+    "track with progress=1", "track with progress=True", "a plan CSV with a text progress",
+    "robustness scenarios with progress=1", "monte carlo with progress=1",
+    "a sweep with progress=1", "the demo with progress=1",
 )  # fmt: skip
 
 

@@ -114,6 +114,10 @@ def _floats(what: str, value: object, expected: str, meaning: str) -> NDArray[np
     return array.astype(float)
 
 
+FRACTION = "the fraction done (a float from 0 to 1)"
+"""What a progress callback of a simulation or a writer is called with, for the messages."""
+
+
 def callback(what: str, value: object, calls: str) -> None:
     """Refuse a ``value`` that is neither None nor callable (``calls``: what it is called with)."""
     if value is not None and not callable(value):

@@ -7,6 +7,7 @@ import contextlib
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
+from passive_arm._numbers import callback
 from passive_arm.exceptions import (
     InvalidSweepError,
     MissingExtraError,
@@ -42,6 +43,7 @@ def run_chunks(
         raise InvalidSweepError("the chunk size", chunk_size, "a positive whole number")
     if not cases:
         raise InvalidSweepError("the cases", "none", "at least one case")
+    callback("progress", progress, "(cases done, cases in all)")
     if sum(x is not None for x in (client, workers, scheduler)) > 1:
         raise InvalidSweepError(
             "the place to run", "more than one", "one of client, workers or scheduler"

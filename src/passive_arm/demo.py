@@ -14,6 +14,7 @@ from pathlib import Path
 from matplotlib.figure import Figure
 
 from passive_arm import plots
+from passive_arm._numbers import callback
 from passive_arm.export import staged_folder, write_plan_csv
 from passive_arm.model import load_arm
 from passive_arm.simulation import TrackingResult
@@ -67,6 +68,7 @@ def _staged(
     write: Callable[[Path, Callable[[str], None]], DemoResult],
 ) -> DemoResult:
     """``write`` into a staged folder of ``out``, then the files moved into ``out``."""
+    callback("progress", progress, "a line of text per step")
     folder = Path(out)
     say = progress or (lambda _message: None)
     with staged_folder(folder) as stage:

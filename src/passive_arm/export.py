@@ -18,6 +18,7 @@ from typing import IO, Any
 
 import numpy as np
 
+from passive_arm._numbers import FRACTION, callback
 from passive_arm.exceptions import OutputPathError
 from passive_arm.trajectory import Plan, PlanSample, check_samples
 
@@ -149,6 +150,7 @@ def stream_plan_csv(
     """Write ``samples`` equally spaced samples of ``plan`` as CSV, :data:`CSV_BLOCK` at a time
     (bounded memory), atomically; ``progress`` gets the fraction done after each block."""
     samples = check_samples(samples)
+    callback("progress", progress, FRACTION)
     step = plan.duration / (samples - 1)
 
     def write(handle: IO[str]) -> None:

@@ -17,6 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from passive_arm import plants
+from passive_arm._numbers import FRACTION, callback
 from passive_arm.events import Event, EventKind
 from passive_arm.exceptions import UnknownChoiceError
 from passive_arm.flat import LinkState
@@ -123,7 +124,8 @@ def run_robustness(
     """Track ``plan`` from ``initial`` with each of ``controllers`` (kinds of
     :data:`~passive_arm.controllers.CONTROLLERS`) on every scenario of
     :func:`robustness_scenarios` (or those named in ``scenarios``), sampled at
-    ``control_period`` [s], RK4 at ``dt`` [s]."""
+    ``control_period`` [s], RK4 at ``dt`` [s]; ``progress`` gets a line before each run."""
+    callback("progress", progress, "a line of text per run")
     peaks = np.abs(plan.torques(plan.times(2001))[:, :2]).max(axis=0)
     chosen = robustness_scenarios(plan.arm, peaks, engine)
     if scenarios is not None:
@@ -256,6 +258,7 @@ def monte_carlo(
 
     A run succeeds when it ends within ``tolerance`` [m] of the goal CP at T without a stop.
     """
+    callback("progress", progress, FRACTION)
     if not (isinstance(runs, int) and runs > 0):
         raise UnknownChoiceError("number of runs (a positive count)", runs, ("1, 2, ...",))
     rows = []

@@ -26,6 +26,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm import kinematics
+from passive_arm._numbers import FRACTION, callback
 from passive_arm.controllers.base import Controller
 from passive_arm.controllers.flat import FlatController
 from passive_arm.events import Event, EventKind, Mode
@@ -226,6 +227,7 @@ class _Run:
         steps: int,
         progress: Callable[[float], None] | None,
     ) -> None:
+        callback("progress", progress, FRACTION)
         plant.reset()
         self.plant, self.steps, self.progress = plant, steps, progress
         self.x: list[float] = [*np.asarray(q0, float).tolist(), *np.asarray(qd0, float).tolist()]

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from passive_arm import kinematics
-from passive_arm._numbers import link_state, real
+from passive_arm._numbers import FRACTION, callback, link_state, real
 from passive_arm.angles import preferred_turn
 from passive_arm.controllers import FlatController, make_controller
 from passive_arm.exceptions import InitialStateError
@@ -62,6 +62,7 @@ def track(
     ``compensator_integrator``). ``t_end`` defaults to T, after which the arm is held; ``plant``
     to Pinocchio's ABA of the plan's arm.
     """
+    callback("progress", progress, FRACTION)
     initial = plan.start if initial is None else link_state("initial state", initial)
     dt = real("dt", dt, "s")
     t_end = plan.duration if t_end is None else real("t_end", t_end, "s")
