@@ -7,7 +7,7 @@ import math
 
 import pytest
 
-from passive_arm import REST_TO_REST, TRACKING_START, UnknownChoiceError
+from passive_arm import REST_TO_REST, TRACKING_START, InvalidCountError
 from passive_arm.robustness import monte_carlo, random_plant_errors, wilson_interval
 
 
@@ -21,8 +21,17 @@ def test_wilson_interval_contains_the_rate_and_shrinks() -> None:
     # the width shrinks like 1 / sqrt(n): 100 times the runs, about a tenth of the width
     ratio = (wide[1] - wide[0]) / (narrow[1] - narrow[0])
     assert 0.5 * math.sqrt(100) < ratio < 2 * math.sqrt(100)
-    with pytest.raises(UnknownChoiceError):
+    with pytest.raises(
+        InvalidCountError, match=r"the number of trials must be a whole number >= 1, got 0 \(int\)"
+    ):
         wilson_interval(0, 0)
+    with pytest.raises(
+        InvalidCountError,
+        match=r"the number of successes must be a whole number in \[0, 10\], got 11",
+    ):
+        wilson_interval(11, 10)
+    with pytest.raises(InvalidCountError, match=r"the number of successes .* got 2.5 \(float\)"):
+        wilson_interval(2.5, 10)  # type: ignore[arg-type]
 
 
 def test_each_run_draws_its_own_plant() -> None:
@@ -42,8 +51,13 @@ def test_the_exact_plant_always_succeeds(rrr) -> None:  # type: ignore[no-untype
     assert result.successes == 2 and result.rate == 1.0
     assert all(not r.stopped and r.final_error < 2e-3 for r in result.runs)
     assert "2/2 runs within 1 cm" in result.summary()
-    with pytest.raises(UnknownChoiceError, match="number of runs"):
+    with pytest.raises(
+        InvalidCountError, match=r"the number of runs must be a whole number >= 1, got 0"
+    ) as caught:
         monte_carlo(plan, TRACKING_START, runs=0)
+    assert isinstance(caught.value, ValueError) and caught.value.value == 0
+    with pytest.raises(InvalidCountError, match=r"the number of runs .* got True \(bool\)"):
+        monte_carlo(plan, TRACKING_START, runs=True)
 
 
 def test_robust_beats_flat_on_every_perturbed_scenario(rrr) -> None:  # type: ignore[no-untyped-def]

@@ -17,7 +17,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from passive_arm import plants
-from passive_arm._numbers import FRACTION, callback
+from passive_arm._numbers import FRACTION, callback, whole_number
 from passive_arm.events import Event, EventKind
 from passive_arm.exceptions import UnknownChoiceError
 from passive_arm.flat import LinkState
@@ -209,9 +209,10 @@ class MonteCarloResult:
 
 
 def wilson_interval(successes: int, trials: int, z: float = 1.959964) -> tuple[float, float]:
-    """Wilson score interval for a binomial proportion (z = 1.96: 95 %)."""
-    if trials <= 0:
-        raise UnknownChoiceError("number of runs (a positive count)", trials, ("1, 2, ...",))
+    """Wilson score interval for a binomial proportion (z = 1.96: 95 %) of ``successes`` in
+    ``trials``."""
+    trials = whole_number("the number of trials", trials)
+    successes = whole_number("the number of successes", successes, 0, trials)
     p = successes / trials
     denominator = 1.0 + z * z / trials
     centre = (p + z * z / (2 * trials)) / denominator
@@ -259,8 +260,7 @@ def monte_carlo(
     A run succeeds when it ends within ``tolerance`` [m] of the goal CP at T without a stop.
     """
     callback("progress", progress, FRACTION)
-    if not (isinstance(runs, int) and runs > 0):
-        raise UnknownChoiceError("number of runs (a positive count)", runs, ("1, 2, ...",))
+    runs = whole_number("the number of runs", runs)
     rows = []
     for k, (mass, K_scale, friction, noise_seed) in enumerate(
         random_plant_errors(seed, runs, mass_error, K_error, friction_max)
