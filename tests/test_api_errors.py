@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from matplotlib.figure import Figure
 
 from passive_arm import (
     REST_TO_REST,
@@ -31,6 +32,7 @@ from passive_arm.dynamics import linearized_dynamics
 from passive_arm.export import stream_plan_csv
 from passive_arm.linearization import base_jacobian
 from passive_arm.model import Arm
+from passive_arm.plots import save_figure
 from passive_arm.robustness import monte_carlo, run_robustness
 from passive_arm.sweeps import robustness_cases, run_robustness_sweep
 
@@ -274,6 +276,12 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
             r"tau must be an array of shape \(5, 3\) \(one row per sample of q\), "
             r"got shape \(5, 2\)",
         ),
+        "a figure in a format matplotlib lacks": (
+            lambda: save_figure(Figure(), "figure.CSV"),
+            exceptions.UnsupportedFormatError,
+            r"cannot write a figure to 'figure.CSV': matplotlib writes no '.CSV' files; end the "
+            r"name with one of .*\.pdf, .*\.png, .*\.svg",
+        ),
         # progress callbacks: refused before any work, by one check
         "track with progress=1": (
             lambda: track(plan, progress=1),  # type: ignore[arg-type]
@@ -327,7 +335,7 @@ TYPED_CASES = (
     "linearized dynamics with actuated torques only",
     "track with progress=1", "track with progress=True", "a plan CSV with a text progress",
     "robustness scenarios with progress=1", "monte carlo with progress=1",
-    "a sweep with progress=1", "the demo with progress=1",
+    "a sweep with progress=1", "the demo with progress=1", "a figure in a format matplotlib lacks",
 )  # fmt: skip
 
 

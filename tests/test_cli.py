@@ -286,3 +286,44 @@ def test_ctrl_c_exits_130_with_one_line(
     assert main(["plan"]) == 130
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "interrupted" in err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message"),
+    [
+        (
+            ["sweep", "robustness", "--plot", "{tmp}/curves.csv"],
+            "cannot write a figure to '{tmp}/curves.csv': matplotlib writes no '.csv' files; end "
+            "the name with one of ",
+        ),
+        (["sweep", "workspace", "--plot", "{tmp}/map.html"], "matplotlib writes no '.html' files"),
+        (["sweep", "workspace", "--plot", "/nonexistent/dir/map.png"], "folder '/nonexistent/dir'"),
+        (
+            ["sweep", "robustness", "--plot", "{tmp}/x.png", "--out", "{tmp}/x.png"],
+            "--out and --plot name the same file; give two names",
+        ),
+        (["sweep", "robustness", "--out", "/nonexistent/dir/x.csv"], "does not exist"),
+        (
+            ["track", "--out", "/nonexistent/dir/run.csv"],
+            "folder '/nonexistent/dir' does not exist",
+        ),
+        (["track", "--html", "/nonexistent/dir/run.html"], "folder '/nonexistent/dir' does not"),
+        (["plan", "--html", "/nonexistent/dir/plan.html"], "folder '/nonexistent/dir' does not"),
+    ],
+)
+def test_bad_output_paths_fail_before_any_work(
+    argv, message, tmp_path, capsys, monkeypatch
+) -> None:  # type: ignore[no-untyped-def]
+    def no_work(*args: object, **kwargs: object) -> None:
+        raise AssertionError("work started before the output paths were checked")
+
+    monkeypatch.setattr("passive_arm.cli.load_arm", no_work)
+    monkeypatch.setattr("passive_arm._cli_sweep.load_arm", no_work)
+    argv = [a.replace("{tmp}", str(tmp_path)) for a in argv]
+    if argv[0] == "sweep" and "--out" not in argv:
+        argv += ["--out", str(tmp_path / "x.csv")]
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message.replace("{tmp}", str(tmp_path)) in err, err
+    assert "matplotlib writes no" not in err or all(f in err for f in (".pdf", ".png", ".svg"))
+    assert not any(tmp_path.iterdir())  # nothing written

@@ -13,7 +13,8 @@ from typing import Any
 import numpy as np
 
 from passive_arm import kinematics, sweeps
-from passive_arm.exceptions import InvalidSweepError
+from passive_arm.exceptions import InvalidSweepError, OutputPathError
+from passive_arm.export import check_output_path
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
 from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI
@@ -25,7 +26,16 @@ EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report Ctrl-C
 
 
 def run_sweep(args: argparse.Namespace) -> int:
-    """Run the sweep of ``args``; Ctrl-C cancels the cases left and returns 130."""
+    """Run the sweep of ``args``; Ctrl-C cancels the cases left and returns 130. The output
+    paths are checked first: a bad one fails before the sweep, not after it."""
+    check_output_path(args.out)
+    if args.plot is not None:
+        from passive_arm.plots import figure_format
+
+        check_output_path(args.plot)
+        figure_format(args.plot)
+        if args.plot.resolve() == args.out.resolve():
+            raise OutputPathError(args.out, "--out and --plot name the same file; give two names")
     try:
         if args.sweep == "robustness":
             _robustness(args)
@@ -83,9 +93,10 @@ def _robustness(args: argparse.Namespace) -> None:
         for line in summary.lines():
             print(f"  {line}")
     if args.plot is not None:
+        from passive_arm.plots import save_figure
         from passive_arm.sweep_plots import success_curves
 
-        success_curves(table, args.tolerance).savefig(args.plot, dpi=110)
+        save_figure(success_curves(table, args.tolerance), args.plot)
         print(f"wrote the success curves to {args.plot}")
 
 
@@ -131,9 +142,10 @@ def _workspace(args: argparse.Namespace) -> None:
         gammas = [row.min_gamma for row in feasible]
         print(f"  min |gamma| from {min(gammas):.3g} to {max(gammas):.3g} m/s^2")
     if args.plot is not None:
+        from passive_arm.plots import save_figure
         from passive_arm.sweep_plots import workspace_map
 
-        workspace_map(table, args.value).savefig(args.plot, dpi=110)
+        save_figure(workspace_map(table, args.value), args.plot)
         print(f"wrote the map to {args.plot}")
 
 

@@ -18,7 +18,7 @@ from passive_arm.exceptions import (
     PassiveArmError,
     TimingOptionsError,
 )
-from passive_arm.export import CSV_BLOCK, STDOUT, stream_plan_csv
+from passive_arm.export import CSV_BLOCK, STDOUT, check_output_path, stream_plan_csv
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
 from passive_arm.optimize import optimize_compensator
@@ -113,12 +113,16 @@ def _run_plan(args: argparse.Namespace) -> None:
 
 
 def _check_outputs(args: argparse.Namespace) -> None:
-    """``--out`` and ``--html`` are different files; only the CSV may go to standard output."""
+    """``--out`` and ``--html`` are different files in folders that exist, checked before the
+    plan and the run; only the CSV may go to standard output."""
     out, html = args.out, args.html
     if html is not None and str(html) == STDOUT:
         raise OutputPathError(html, "the scene cannot go to standard output; give a file name")
     if out is not None and html is not None and Path(out).resolve() == Path(html).resolve():
         raise OutputPathError(out, "--out and --html name the same file; give two names")
+    for path in (out, html):
+        if path is not None and str(path) != STDOUT:
+            check_output_path(path)
 
 
 def _say(args: argparse.Namespace) -> Callable[[str], None]:

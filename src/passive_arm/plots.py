@@ -14,6 +14,7 @@ from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from passive_arm import kinematics
+from passive_arm.exceptions import UnsupportedFormatError
 from passive_arm.export import atomic_write
 from passive_arm.model import Arm
 from passive_arm.simulation import TrackingResult
@@ -197,9 +198,23 @@ def arm_motion(sample: PlanSample, arm: Arm, title: str, poses: int = 12) -> Fig
     return fig
 
 
+def figure_format(path: str | Path) -> str:
+    """The format of a figure file from the suffix of ``path`` (PNG without one), refused with
+    :class:`~passive_arm.exceptions.UnsupportedFormatError` if matplotlib cannot write it: checked
+    before the work whose result it is to hold."""
+    from matplotlib.backend_bases import FigureCanvasBase
+
+    suffix = Path(path).suffix.lstrip(".").lower()
+    formats = FigureCanvasBase.get_supported_filetypes()
+    if suffix and suffix not in formats:
+        raise UnsupportedFormatError(Path(path), sorted(formats))
+    return suffix or "png"
+
+
 def save_figure(fig: Figure, path: str | Path, dpi: int = 110) -> Path:
     """Write ``fig`` to ``path`` (format from the suffix, PNG by default), atomically."""
     target = Path(path)
+    file_format = figure_format(target)
     with atomic_write(target, binary=True) as handle:
-        fig.savefig(handle, format=target.suffix.lstrip(".") or "png", dpi=dpi)
+        fig.savefig(handle, format=file_format, dpi=dpi)
     return target
