@@ -327,3 +327,24 @@ def test_bad_output_paths_fail_before_any_work(
     assert err.count("\n") == 1 and message.replace("{tmp}", str(tmp_path)) in err, err
     assert "matplotlib writes no" not in err or all(f in err for f in (".pdf", ".png", ".svg"))
     assert not any(tmp_path.iterdir())  # nothing written
+
+
+@pytest.mark.parametrize(
+    "argv", [["plan", "--out", "-", "--samples", "100000"], ["track", "--out", "-"]]
+)
+def test_a_reader_that_stops_early_ends_the_command_quietly(argv: list[str]) -> None:
+    """``passive-arm plan --out - | head -1``: the CSV is far larger than the pipe's buffer, so
+    the command writes into a closed pipe; it stops with status 141 (128 + SIGPIPE) and says
+    nothing, instead of a BrokenPipeError traceback."""
+    command = [sys.executable, "-m", "passive_arm.cli", *argv]
+    with subprocess.Popen(
+        command, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    ) as child:
+        assert child.stdout is not None and child.stderr is not None
+        first = child.stdout.readline()
+        child.stdout.close()
+        err = child.stderr.read()
+        status = child.wait(timeout=60)
+    assert first.startswith("t,")
+    assert status == cli.EXIT_BROKEN_PIPE == 141, err
+    assert "Traceback" not in err and "BrokenPipeError" not in err and "Exception" not in err

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import warnings
 from collections.abc import Callable, Sequence
@@ -33,6 +34,7 @@ from passive_arm.viewer import ArmViewer, Motion, plan_motion_of, tracking_motio
 
 EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, as shells report a writer whose reader went away
 
 
 def _state(position: Sequence[float], velocity: Sequence[float]) -> LinkState:
@@ -238,7 +240,21 @@ def _progress_bar(label: str) -> Callable[[float], None]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``passive-arm`` command; returns the exit status: 0, 1 for a run that
-    failed (diverged), 2 for bad input, 130 when interrupted (Ctrl-C)."""
+    failed (diverged), 2 for bad input, 130 when interrupted (Ctrl-C), 141 when standard output
+    was closed by its reader (``passive-arm plan --out - | head``)."""
+    try:
+        status = _main(argv)
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
+    except BrokenPipeError:
+        # the Python docs' pattern (signal module, "Note on SIGPIPE"): stdout to devnull, so that
+        # the flush at exit does not fail again
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
+    return status
+
+
+def _main(argv: Sequence[str] | None) -> int:
     try:
         argv = list(sys.argv[1:] if argv is None else argv)
         args = build_parser().parse_args(argv)
