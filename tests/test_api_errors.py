@@ -22,19 +22,27 @@ from passive_arm import (
     inverse_dynamics,
     linearizing_torques,
     load_arm,
+    make_controller,
     make_plant,
     plan_motion,
+    shortest_duration,
     track,
+    write_plan_csv,
 )
 from passive_arm.cli import main
 from passive_arm.demo import run_demo
 from passive_arm.dynamics import linearized_dynamics
-from passive_arm.export import stream_plan_csv
+from passive_arm.export import stream_plan_csv, write_csv
 from passive_arm.linearization import base_jacobian
 from passive_arm.model import Arm
 from passive_arm.plots import save_figure
-from passive_arm.robustness import monte_carlo, run_robustness
-from passive_arm.sweeps import robustness_cases, run_robustness_sweep
+from passive_arm.robustness import monte_carlo, robustness_scenarios, run_robustness
+from passive_arm.sweeps import (
+    robustness_cases,
+    run_robustness_sweep,
+    run_workspace_sweep,
+    workspace_grid,
+)
 
 START, GOAL = REST_TO_REST.start, REST_TO_REST.goal
 
@@ -282,6 +290,123 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
             r"cannot write a figure to 'figure.CSV': matplotlib writes no '.CSV' files; end the "
             r"name with one of .*\.pdf, .*\.png, .*\.svg",
         ),
+        # controllers, robustness and sweeps: refused before any run
+        "flat poles of text": (
+            lambda: make_controller(plan, "flat", poles="ab"),
+            exceptions.InvalidGainsError,
+            "give one or four finite poles, got 'ab'",
+        ),
+        "a flat xi0 of text": (
+            lambda: make_controller(plan, "flat", xi0="a"),
+            exceptions.InvalidNumberError,
+            r"xi0 must be a real number \[m/s\^2\], got 'a' \(str\)",
+        ),
+        "a flat eta0 of None": (
+            lambda: make_controller(plan, "flat", eta0=None),
+            exceptions.InvalidNumberError,
+            r"eta0 must be a real number \[m/s\^3\], got None",
+        ),
+        "track of no plan": (
+            lambda: track(None),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"plan must be a Plan, got None \(NoneType\); make one with passive_arm.plan_motion",
+        ),
+        "robustness of a timed plan": (
+            lambda: run_robustness(
+                shortest_duration(arm, START, GOAL, (300.0, 100.0), 3.0),  # type: ignore[arg-type]
+                TRACKING_START,
+            ),
+            exceptions.InvalidTypeError,
+            "plan must be a Plan, got an object of type TimedPlan; pass its .plan",
+        ),
+        "robustness of one controller name": (
+            lambda: run_robustness(plan, TRACKING_START, controllers="flat"),
+            exceptions.InvalidTypeError,
+            r"controllers must be a sequence of names, got 'flat' \(str\); "
+            r"pass \('flat',\) for one",
+        ),
+        "robustness of one scenario name": (
+            lambda: run_robustness(plan, TRACKING_START, scenarios="exact"),
+            exceptions.InvalidTypeError,
+            r"scenarios must be a sequence of names, got 'exact' \(str\)",
+        ),
+        "scenario peaks of three torques": (
+            lambda: robustness_scenarios(arm, [1.0, 2.0, 3.0]),
+            exceptions.InvalidShapeError,
+            r"peak_torques must be an array of shape \(2,\), got shape \(3,\)",
+        ),
+        "monte carlo of a mass error above 1": (
+            lambda: monte_carlo(plan, TRACKING_START, runs=1, mass_error=2.0),
+            exceptions.InvalidSweepError,
+            r"the mass error must be in \[0, 1\) \(a relative error\), got 2.0",
+        ),
+        "monte carlo of a seed of text": (
+            lambda: monte_carlo(plan, TRACKING_START, runs=1, seed="a"),  # type: ignore[arg-type]
+            exceptions.InvalidCountError,
+            r"the seed must be a whole number >= 0, got 'a' \(str\)",
+        ),
+        "monte carlo of a negative tolerance": (
+            lambda: monte_carlo(plan, TRACKING_START, runs=1, tolerance=-1.0),
+            exceptions.InvalidSweepError,
+            "the tolerance must be a positive number of metres, got -1.0",
+        ),
+        "robustness cases of one controller name": (
+            lambda: robustness_cases(2, controllers="flat"),
+            exceptions.InvalidTypeError,
+            "controllers must be a sequence of names",
+        ),
+        "a robustness sweep of no cases": (
+            lambda: run_robustness_sweep(plan, "abc"),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"cases must be a sequence of RobustnessCase, got 'abc' \(str\); make them with",
+        ),
+        "a robustness sweep of one-number noise": (
+            lambda: run_robustness_sweep(plan, robustness_cases(1), noise=(1e-3,)),  # type: ignore[arg-type]
+            exceptions.InvalidPlantOptionError,
+            "the plant's noise must be a pair",
+        ),
+        "a workspace sweep of no arm": (
+            lambda: run_workspace_sweep(None, workspace_grid(START, [1.5], [2.0])),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            "arm must be an Arm, got None",
+        ),
+        "a workspace grid from two numbers": (
+            lambda: workspace_grid((1.0, 2.0), [1.5], [2.0]),  # type: ignore[arg-type]
+            exceptions.InvalidStateError,
+            r"start must be a LinkState, .* got \(1.0, 2.0\)",
+        ),
+        "a workspace grid of text": (
+            lambda: workspace_grid(START, "ab", [2.0]),
+            exceptions.InvalidNumberError,
+            r"x must be a real number \[m\], got 'ab' \(str\)",
+        ),
+        "a workspace grid of a negative duration": (
+            lambda: workspace_grid(START, [1.5], [2.0], duration=-1.0),
+            exceptions.InvalidDurationError,
+            "duration T must be positive, got -1.0 s",
+        ),
+        # export: paths and tables
+        "a CSV to no path": (
+            lambda: stream_plan_csv(plan, 11, None),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"path must be a str or a pathlib.Path, got None \(NoneType\); give a file name",
+        ),
+        "a CSV of a table that does not match its columns": (
+            lambda: write_csv("unused.csv", ("a", "b"), np.zeros(3)),
+            exceptions.InvalidShapeError,
+            r"table must be an array of shape \(N, 2\), got shape \(3,\); give one row per "
+            r"sample and one column per name of \('a', 'b'\)",
+        ),
+        "a plan CSV of a plan, not a sample": (
+            lambda: write_plan_csv(plan, "unused.csv"),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            "sample must be a PlanSample, got an object of type Plan; sample the plan",
+        ),
+        "the demo into no folder": (
+            lambda: run_demo(None, progress=None),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            "path must be a str or a pathlib.Path, got None",
+        ),
         # progress callbacks: refused before any work, by one check
         "track with progress=1": (
             lambda: track(plan, progress=1),  # type: ignore[arg-type]
@@ -336,6 +461,16 @@ TYPED_CASES = (
     "track with progress=1", "track with progress=True", "a plan CSV with a text progress",
     "robustness scenarios with progress=1", "monte carlo with progress=1",
     "a sweep with progress=1", "the demo with progress=1", "a figure in a format matplotlib lacks",
+    "flat poles of text", "a flat xi0 of text", "a flat eta0 of None", "track of no plan",
+    "robustness of a timed plan", "robustness of one controller name",
+    "robustness of one scenario name", "scenario peaks of three torques",
+    "monte carlo of a mass error above 1", "monte carlo of a seed of text",
+    "monte carlo of a negative tolerance", "robustness cases of one controller name",
+    "a robustness sweep of no cases", "a robustness sweep of one-number noise",
+    "a workspace sweep of no arm", "a workspace grid from two numbers",
+    "a workspace grid of text", "a workspace grid of a negative duration", "a CSV to no path",
+    "a CSV of a table that does not match its columns", "a plan CSV of a plan, not a sample",
+    "the demo into no folder",
 )  # fmt: skip
 
 

@@ -114,6 +114,19 @@ def _floats(what: str, value: object, expected: str, meaning: str) -> NDArray[np
     return array.astype(float)
 
 
+def names(what: str, value: object, example: str) -> tuple[str, ...]:
+    """``value`` as a tuple of names, refusing one bare string (whose letters would be taken for
+    names) and anything that is not a sequence of strings."""
+    if (
+        isinstance(value, str)
+        or not isinstance(value, (Sequence, set, frozenset))
+        or not all(isinstance(v, str) for v in value)
+    ):
+        remedy = f"pass ({value!r},) for one" if isinstance(value, str) else f"e.g. {example}"
+        raise InvalidTypeError(what, value, "a sequence of names", remedy)
+    return tuple(value)
+
+
 FRACTION = "the fraction done (a float from 0 to 1)"
 """What a progress callback of a simulation or a writer is called with, for the messages."""
 

@@ -15,7 +15,7 @@ from matplotlib.figure import Figure
 
 from passive_arm import plots
 from passive_arm._numbers import callback
-from passive_arm.export import staged_folder, write_plan_csv
+from passive_arm.export import path_of, staged_folder, write_plan_csv
 from passive_arm.model import load_arm
 from passive_arm.simulation import TrackingResult
 from passive_arm.summary import PlanSummary, summarize
@@ -69,7 +69,7 @@ def _staged(
 ) -> DemoResult:
     """``write`` into a staged folder of ``out``, then the files moved into ``out``."""
     callback("progress", progress, "a line of text per step")
-    folder = Path(out)
+    folder = path_of(out)
     say = progress or (lambda _message: None)
     with staged_folder(folder) as stage:
         result = write(stage, lambda line: say(line.replace(str(stage), str(folder))))

@@ -19,7 +19,7 @@ from typing import IO, Any
 import numpy as np
 
 from passive_arm._numbers import FRACTION, callback
-from passive_arm.exceptions import OutputPathError
+from passive_arm.exceptions import InvalidShapeError, InvalidTypeError, OutputPathError
 from passive_arm.trajectory import Plan, PlanSample, check_samples
 
 PLAN_COLUMNS: tuple[str, ...] = (
@@ -70,7 +70,7 @@ def staged_folder(folder: str | Path) -> Iterator[Path]:
     """A temporary folder inside ``folder`` (created if needed) whose files are renamed into
     ``folder`` when the block ends without error; on any error it is removed and ``folder``'s
     files are left as they were."""
-    target = Path(folder)
+    target = path_of(folder)
     try:
         target.mkdir(parents=True, exist_ok=True)
         stage = Path(tempfile.mkdtemp(dir=target, prefix=".partial-"))
@@ -90,13 +90,20 @@ def staged_folder(folder: str | Path) -> Iterator[Path]:
 
 
 def check_output_path(path: str | Path) -> Path:
-    """``path`` as a Path, refused if it is a folder or its folder does not exist."""
-    target = Path(path)
+    """``path`` as a Path, refused if it is not a path, is a folder or its folder does not exist."""
+    target = path_of(path)
     if target.is_dir():
         raise OutputPathError(target, "it is a folder")
     if not target.parent.is_dir():
         raise OutputPathError(target, f"folder '{target.parent}' does not exist")
     return target
+
+
+def path_of(path: object) -> Path:
+    """``path`` as a Path if it is a str or a path, else :class:`InvalidTypeError`."""
+    if not isinstance(path, (str, os.PathLike)):
+        raise InvalidTypeError("path", path, "a str or a pathlib.Path", "give a file name")
+    return Path(path)
 
 
 def _default_mode() -> int:
@@ -126,6 +133,10 @@ def _write_rows(handle: IO[str], table: np.ndarray) -> None:
 def write_csv(path: str | Path, columns: tuple[str, ...], table: np.ndarray) -> Path:
     """Write ``table`` with a header line to ``path`` (full double precision), atomically;
     ``"-"`` writes to standard output."""
+    table = np.asarray(table, dtype=float)
+    if table.ndim != 2 or table.shape[1] != len(columns):
+        meaning = f"one row per sample and one column per name of {columns}"
+        raise InvalidShapeError("table", table, f"(N, {len(columns)})", table.shape, meaning)
     if str(path) == STDOUT:
         sys.stdout.write(",".join(columns) + "\n")
         _write_rows(sys.stdout, table)
@@ -138,6 +149,8 @@ def write_csv(path: str | Path, columns: tuple[str, ...], table: np.ndarray) -> 
 
 def write_plan_csv(sample: PlanSample, path: str | Path) -> Path:
     """Write a sampled plan as CSV with the columns of :data:`PLAN_COLUMNS`."""
+    if not isinstance(sample, PlanSample):
+        raise InvalidTypeError("sample", sample, "a PlanSample", "sample the plan: plan.sample(t)")
     return write_csv(path, PLAN_COLUMNS, plan_table(sample))
 
 
@@ -151,6 +164,8 @@ def stream_plan_csv(
     (bounded memory), atomically; ``progress`` gets the fraction done after each block."""
     samples = check_samples(samples)
     callback("progress", progress, FRACTION)
+    if str(path) != STDOUT:
+        check_output_path(path)
     step = plan.duration / (samples - 1)
 
     def write(handle: IO[str]) -> None:

@@ -17,14 +17,15 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from passive_arm import plants
-from passive_arm._numbers import FRACTION, callback, whole_number
+from passive_arm._numbers import FRACTION, callback, names, real, vector, whole_number
 from passive_arm.events import Event, EventKind
-from passive_arm.exceptions import UnknownChoiceError
+from passive_arm.exceptions import InvalidSweepError, UnknownChoiceError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
 from passive_arm.plants import Engine, Plant
+from passive_arm.plants.wrappers import noise_pair
 from passive_arm.tracking import track
-from passive_arm.trajectory import Plan
+from passive_arm.trajectory import Plan, plan_of
 
 
 @dataclass(frozen=True)
@@ -44,7 +45,8 @@ def robustness_scenarios(
 
     The torque-limit scenario clips the actuated torques at 80 % of those peaks.
     """
-    limits = 0.8 * np.abs(np.asarray(peak_torques, dtype=float))
+    peaks = vector("peak_torques", peak_torques, 2, "the peaks of |tau1|, |tau2| [N m or N]")
+    limits = 0.8 * np.abs(peaks)
     make = functools.partial(plants.make_plant, arm, engine=engine)
     noise = (1e-5, 1e-4)
     return (
@@ -125,18 +127,20 @@ def run_robustness(
     :data:`~passive_arm.controllers.CONTROLLERS`) on every scenario of
     :func:`robustness_scenarios` (or those named in ``scenarios``), sampled at
     ``control_period`` [s], RK4 at ``dt`` [s]; ``progress`` gets a line before each run."""
+    plan, kinds = plan_of(plan), names("controllers", controllers, "('flat', 'robust')")
     callback("progress", progress, "a line of text per run")
     peaks = np.abs(plan.torques(plan.times(2001))[:, :2]).max(axis=0)
     chosen = robustness_scenarios(plan.arm, peaks, engine)
     if scenarios is not None:
-        names = [s.name for s in chosen]
-        unknown = [n for n in scenarios if n not in names]
+        wanted = names("scenarios", scenarios, "('exact', 'noise')")
+        known = [s.name for s in chosen]
+        unknown = [n for n in wanted if n not in known]
         if unknown:
-            raise UnknownChoiceError("scenario", unknown[0], names)
-        chosen = tuple(s for s in chosen if s.name in scenarios)
+            raise UnknownChoiceError("scenario", unknown[0], known)
+        chosen = tuple(s for s in chosen if s.name in wanted)
     rows = []
     for scenario in chosen:
-        for kind in controllers:
+        for kind in kinds:
             if progress is not None:
                 progress(f"scenario '{scenario.name}' ({scenario.description}), {kind}")
             result = track(
@@ -208,6 +212,14 @@ class MonteCarloResult:
         )
 
 
+def check_tolerance(tolerance: object) -> float:
+    """The distance [m] to the goal CP at T within which a run succeeds: a positive number."""
+    value = real("the tolerance", tolerance, "m")
+    if not (math.isfinite(value) and value > 0.0):
+        raise InvalidSweepError("the tolerance", tolerance, "a positive number of metres")
+    return value
+
+
 def wilson_interval(successes: int, trials: int, z: float = 1.959964) -> tuple[float, float]:
     """Wilson score interval for a binomial proportion (z = 1.96: 95 %) of ``successes`` in
     ``trials``."""
@@ -229,6 +241,13 @@ def random_plant_errors(
     [1 - mass_error, 1 + mass_error], [1 - K_error, 1 + K_error] and [0, friction_max]; run i
     has its own generator (spawned from ``seed``), so it does not depend on how many runs there
     are or where they run."""
+    runs = whole_number("the number of runs", runs)
+    whole_number("the seed", seed, 0)
+    for name, value in (("the mass error", mass_error), ("the K error", K_error)):
+        if not (math.isfinite(real(name, value)) and 0.0 <= value < 1.0):
+            raise InvalidSweepError(name, value, "in [0, 1) (a relative error)")
+    if not (math.isfinite(real("friction_max", friction_max)) and friction_max >= 0.0):
+        raise InvalidSweepError("friction_max", friction_max, "a finite number >= 0")
     out = []
     for child in np.random.SeedSequence(seed).spawn(runs):
         rng = np.random.default_rng(child)
@@ -259,8 +278,11 @@ def monte_carlo(
 
     A run succeeds when it ends within ``tolerance`` [m] of the goal CP at T without a stop.
     """
+    plan = plan_of(plan)
     callback("progress", progress, FRACTION)
     runs = whole_number("the number of runs", runs)
+    tolerance = check_tolerance(tolerance)
+    noise = noise_pair(noise)
     rows = []
     for k, (mass, K_scale, friction, noise_seed) in enumerate(
         random_plant_errors(seed, runs, mass_error, K_error, friction_max)

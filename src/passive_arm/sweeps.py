@@ -26,19 +26,27 @@ from typing import Any, Generic, TypeVar
 import numpy as np
 from numpy.typing import ArrayLike
 
+from passive_arm._numbers import arm_of, link_state, names, real, vector, whole_number
 from passive_arm._sweep_runner import Progress, run_chunks
 from passive_arm.batch import simulate_batch
 from passive_arm.controllers import CONTROLLERS
 from passive_arm.events import EventKind
-from passive_arm.exceptions import InvalidSweepError, OutputPathError, UnknownControllerError
+from passive_arm.exceptions import (
+    InvalidDurationError,
+    InvalidSweepError,
+    InvalidTypeError,
+    OutputPathError,
+    UnknownControllerError,
+)
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
 from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, plan_motion
 from passive_arm.plants import make_plant
-from passive_arm.robustness import random_plant_errors, wilson_interval
+from passive_arm.plants.wrappers import noise_pair
+from passive_arm.robustness import check_tolerance, random_plant_errors, wilson_interval
 from passive_arm.timing import shortest_duration
 from passive_arm.tracking import initial_joints, track
-from passive_arm.trajectory import Plan
+from passive_arm.trajectory import Plan, plan_of
 
 DEFAULT_CHUNK_SIZE = 100
 """Cases per chunk: a batch's cost per step has a fixed part, so larger chunks run more cases per
@@ -184,17 +192,14 @@ def robustness_cases(
     ``controllers``: case ``run * len(controllers) + k`` is run ``run`` with controller k."""
     if isinstance(runs, bool) or not isinstance(runs, int) or runs <= 0:
         raise InvalidSweepError("the number of runs", runs, "a positive whole number")
-    for name, value in (("the mass error", mass_error), ("the K error", K_error)):
-        if not (math.isfinite(value) and 0.0 <= value < 1.0):
-            raise InvalidSweepError(name, value, "in [0, 1) (a relative error)")
-    for name, value in (("friction_max", friction_max), ("the initial error", initial_error)):
-        if not (math.isfinite(value) and value >= 0.0):
-            raise InvalidSweepError(name, value, "a finite number >= 0")
+    errors = random_plant_errors(seed, runs, mass_error, K_error, friction_max)  # checks these
+    if not (math.isfinite(real("the initial error", initial_error)) and initial_error >= 0.0):
+        raise InvalidSweepError("the initial error", initial_error, "a finite number >= 0")
+    controllers = names("controllers", controllers, "('flat', 'robust')")
     for kind in controllers:
         if kind not in CONTROLLERS:
             raise UnknownControllerError(kind, tuple(CONTROLLERS))
     cases: list[RobustnessCase] = []
-    errors = random_plant_errors(seed, runs, mass_error, K_error, friction_max)
     for run, (mass, k_scale, friction, noise_seed) in enumerate(errors):
         angle = np.random.default_rng([seed, run, 1]).uniform(0.0, 2.0 * math.pi)
         offset = (initial_error * math.cos(angle), initial_error * math.sin(angle))
@@ -217,9 +222,22 @@ def workspace_grid(
 ) -> tuple[WorkspaceCase, ...]:
     """Rest-to-rest cases from ``start`` to goals at rest on the grid ``x`` by ``y`` [m] (x
     varying fastest), the link at ``goal_theta`` [rad] (default: the start's)."""
-    theta = start.theta if goal_theta is None else goal_theta
-    goals = [LinkState(float(gx), float(gy), theta) for gy in np.ravel(y) for gx in np.ravel(x)]
+    start = link_state("start", start)
+    theta = start.theta if goal_theta is None else real("goal_theta", goal_theta, "rad")
+    xs, ys = (_positions(name, v) for name, v in (("x", x), ("y", y)))
+    duration = real("duration", duration, "s")
+    if not duration > 0.0:
+        raise InvalidDurationError(duration)
+    goals = [LinkState(gx, gy, theta) for gy in ys for gx in xs]
     return tuple(WorkspaceCase(k, start, goal, duration, xi, eta) for k, goal in enumerate(goals))
+
+
+def _positions(name: str, value: ArrayLike) -> list[float]:
+    """The grid's coordinates [m]: one number or an array of them (flattened)."""
+    if np.ndim(value) == 0:
+        return [real(name, value, "m")]
+    values: list[float] = vector(name, np.ravel(value), np.size(value), "grid [m]").tolist()
+    return values
 
 
 @dataclass(frozen=True)
@@ -256,7 +274,9 @@ def run_robustness_sweep(
 ) -> SweepTable[RobustnessRow]:
     """Track ``plan`` for every case; ``where`` is ``client=``, ``workers=``, ``scheduler=``
     and ``timeout=`` of :func:`~passive_arm._sweep_runner.run_chunks` (default: in-process)."""
-    setup = RobustnessSetup(plan, noise if noise is not None and any(noise) else None,
+    noise = noise_pair(noise)
+    _check_cases(cases, RobustnessCase, "robustness_cases(runs)")
+    setup = RobustnessSetup(plan_of(plan), noise if noise is not None and any(noise) else None,
                             control_period, dt)  # fmt: skip
     rows = run_chunks(robustness_chunk, setup, cases, chunk_size, progress, **where)
     return SweepTable(tuple(sorted(rows, key=lambda row: row.index)))
@@ -274,7 +294,8 @@ def run_workspace_sweep(
     """Plan every case on ``arm``; with limits, also the shortest duration within them
     (:func:`~passive_arm.timing.shortest_duration`). ``where`` as for
     :func:`run_robustness_sweep`."""
-    setup = WorkspaceSetup(arm, torque_limit, velocity_limit)
+    _check_cases(cases, WorkspaceCase, "workspace_grid(start, x, y)")
+    setup = WorkspaceSetup(arm_of(arm), torque_limit, velocity_limit)
     rows = run_chunks(workspace_chunk, setup, cases, chunk_size, progress, **where)
     return SweepTable(tuple(sorted(rows, key=lambda row: row.index)))
 
@@ -439,10 +460,20 @@ class ControllerSummary:
         return out
 
 
+def _check_cases(cases: object, kind: type, maker: str) -> None:
+    """Refuse cases that are not a sequence of ``kind`` (what a case's run would only find out
+    in each chunk, as one error row per case)."""
+    if not isinstance(cases, Sequence) or not all(isinstance(c, kind) for c in cases):
+        raise InvalidTypeError(
+            "cases", cases, f"a sequence of {kind.__name__}", f"make them with {maker}"
+        )
+
+
 def summarize_robustness(
     table: SweepTable[RobustnessRow], tolerance: float = 0.01, worst: int = 3
 ) -> tuple[ControllerSummary, ...]:
     """One :class:`ControllerSummary` per controller of ``table``, in order of appearance."""
+    tolerance = check_tolerance(tolerance)
     kinds = list(dict.fromkeys(row.controller for row in table.rows))
     out = []
     for kind in kinds:
@@ -471,6 +502,8 @@ def success_by_error_size(
     """The success rate of ``controller`` against the size of the model error
     (:attr:`RobustnessRow.error_size`) in ``bins`` equal bins: (centres, rates, low, high) with
     the Wilson 95 % interval; empty bins are left out."""
+    tolerance = check_tolerance(tolerance)
+    bins = whole_number("the number of bins", bins)
     rows = [row for row in table.rows if row.controller == controller]
     sizes = np.array([row.error_size for row in rows])
     edges = np.linspace(0.0, max(float(sizes.max(initial=0.0)), 1e-12), bins + 1)

@@ -21,7 +21,7 @@ from passive_arm.flat import LinkState
 from passive_arm.integrators import Integrator
 from passive_arm.plants import Plant
 from passive_arm.simulation import TrackingResult, check_steps, simulate, simulate_continuous
-from passive_arm.trajectory import Plan
+from passive_arm.trajectory import Plan, plan_of
 
 
 def initial_joints(plan: Plan, initial: LinkState) -> tuple[np.ndarray, np.ndarray]:
@@ -62,6 +62,7 @@ def track(
     ``compensator_integrator``). ``t_end`` defaults to T, after which the arm is held; ``plant``
     to Pinocchio's ABA of the plan's arm.
     """
+    plan = plan_of(plan)
     callback("progress", progress, FRACTION)
     initial = plan.start if initial is None else link_state("initial state", initial)
     dt = real("dt", dt, "s")

@@ -21,7 +21,12 @@ from numpy.typing import ArrayLike, NDArray
 from passive_arm import kinematics, polynomial
 from passive_arm.angles import preferred_turn, whole_turns
 from passive_arm.dynamics import default_threads, inverse_dynamics
-from passive_arm.exceptions import InvalidNumberError, InvalidSamplesError, InvalidTimesError
+from passive_arm.exceptions import (
+    InvalidNumberError,
+    InvalidSamplesError,
+    InvalidTimesError,
+    InvalidTypeError,
+)
 from passive_arm.flat import LinkMotion, LinkState, link_from_flat
 from passive_arm.model import Arm
 
@@ -247,6 +252,19 @@ def raw_motion(
     link = link_from_flat(flags, arm.K, sign, arm.gravity)
     ik = kinematics.solve_positions(arm, np.column_stack([link.x, link.y]))
     return RawMotion(flags, link, ik)
+
+
+def plan_of(value: object) -> Plan:
+    """``value`` if it is a :class:`Plan`, else :class:`InvalidTypeError` (before any work)."""
+    if not isinstance(value, Plan):
+        inner = isinstance(getattr(value, "plan", None), Plan)
+        remedy = (
+            "pass its .plan"
+            if inner
+            else "make one with passive_arm.plan_motion(arm, start, goal, T)"
+        )
+        raise InvalidTypeError("plan", value, "a Plan", remedy)
+    return value
 
 
 def check_samples(samples: int) -> int:

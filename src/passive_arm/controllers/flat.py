@@ -22,6 +22,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm import kinematics
+from passive_arm._numbers import real
 from passive_arm.controllers.base import (
     DEFAULT_GUARD,
     CompensatorIntegrator,
@@ -103,7 +104,10 @@ class Gains:
     @classmethod
     def from_poles(cls, poles: Sequence[float]) -> Gains:
         """Gains placing the error dynamics' four real poles (all < 0) [1/s]."""
-        p = np.asarray(poles, dtype=float).reshape(-1)
+        try:
+            p = np.asarray(poles, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            raise InvalidGainsError(f"give one or four finite poles, got {shown(poles)}") from None
         if p.size == 1:
             p = np.repeat(p, 4)
         if p.size != 4 or not np.all(np.isfinite(p)):
@@ -285,8 +289,8 @@ class FlatController(Controller):
             raise InvalidGuardError("guard (a Guard)", guard)
         gains = gains or Gains.from_poles(DEFAULT_POLES if poles is None else poles)
         self.law = FlatTrackingController(plan.arm, plan, gains, plan.sign, guard)
-        self.xi0 = plan.xi[0] if xi0 is None else float(xi0)
-        self.eta0 = float(eta0)
+        self.xi0 = plan.xi[0] if xi0 is None else real("xi0", xi0, "m/s^2")
+        self.eta0 = real("eta0", eta0, "m/s^3")
         if not (math.isfinite(self.xi0) and math.isfinite(self.eta0)):
             raise InitialStateError(
                 f"the initial compensator state must be finite numbers, got {[self.xi0, eta0]}"
