@@ -36,8 +36,8 @@ def make_plant(
 ) -> Plant:
     """A plant for ``arm``: the ``engine`` with the model errors, then the optional torque limits
     (2,) [N m or N] and measurement noise (std on positions, on velocities) with its ``seed``."""
-    arm, noise, seed = arm_of(arm), noise_pair(noise), check_seed(seed)
     plant: Plant
+    arm, noise, seed = arm_of(arm), noise_pair(noise), check_seed(seed)
     if engine == "pinocchio":
         plant = PinocchioPlant(arm, mass_scale, K_scale, passive_friction)
     elif engine == "mujoco":
