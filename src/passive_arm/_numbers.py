@@ -111,7 +111,7 @@ def _floats(what: str, value: object, expected: str, meaning: str) -> NDArray[np
         raise InvalidShapeError(what, value, expected, None, meaning) from None
     if array.dtype.kind not in "iuf":
         raise InvalidShapeError(what, value, expected, None, meaning)
-    return array.astype(float)
+    return array.astype(float, copy=False)
 
 
 def names(what: str, value: object, example: str) -> tuple[str, ...]:

@@ -100,7 +100,9 @@ def measure(arm: Arm, q: ArrayLike, qd: ArrayLike, data: pin.Data | None = None)
     :class:`~passive_arm.exceptions.InvalidShapeError`. The controllers call
     it at every step with lists or arrays of three: only other inputs pay for the full check.
     """
-    if not (_is_three(q) and _is_three(qd)):
+    if not (isinstance(q, list) and isinstance(qd, list) and len(q) == len(qd) == 3) and not (
+        _is_three(q) and _is_three(qd)
+    ):
         q, qd = vector("q", q, 3), vector("qd", qd, 3)
     model = arm.model
     data = data if data is not None else model.createData()
