@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
 import sys
 import warnings
 from collections.abc import Callable, Sequence
@@ -18,7 +19,7 @@ from passive_arm.exceptions import (
     PassiveArmError,
     TimingOptionsError,
 )
-from passive_arm.export import CSV_BLOCK, STDOUT, stream_plan_csv
+from passive_arm.export import CSV_BLOCK, STDOUT, check_output_path, stream_plan_csv
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
 from passive_arm.optimize import optimize_compensator
@@ -33,6 +34,7 @@ from passive_arm.viewer import ArmViewer, Motion, plan_motion_of, tracking_motio
 
 EXIT_FAILED = 1
 EXIT_INTERRUPTED = 130
+EXIT_BROKEN_PIPE = 141  # 128 + SIGPIPE, as shells report a writer whose reader went away
 
 
 def _state(position: Sequence[float], velocity: Sequence[float]) -> LinkState:
@@ -130,12 +132,16 @@ def _run_plan(args: argparse.Namespace) -> None:
 
 
 def _check_outputs(args: argparse.Namespace) -> None:
-    """``--out`` and ``--html`` are different files; only the CSV may go to standard output."""
+    """``--out`` and ``--html`` are different files in folders that exist, checked before the
+    plan and the run; only the CSV may go to standard output."""
     out, html = args.out, args.html
     if html is not None and str(html) == STDOUT:
         raise OutputPathError(html, "the scene cannot go to standard output; give a file name")
     if out is not None and html is not None and Path(out).resolve() == Path(html).resolve():
         raise OutputPathError(out, "--out and --html name the same file; give two names")
+    for path in (out, html):
+        if path is not None and str(path) != STDOUT:
+            check_output_path(path)
 
 
 def _say(args: argparse.Namespace) -> Callable[[str], None]:
@@ -252,7 +258,21 @@ def _progress_bar(label: str) -> Callable[[float], None]:
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``passive-arm`` command; returns the exit status: 0, 1 for a run that
-    failed (diverged), 2 for bad input, 130 when interrupted (Ctrl-C)."""
+    failed (diverged), 2 for bad input, 130 when interrupted (Ctrl-C), 141 when standard output
+    was closed by its reader (``passive-arm plan --out - | head``)."""
+    try:
+        status = _main(argv)
+        sys.stdout.flush()  # a closed pipe shows here, not in the interpreter's exit
+    except BrokenPipeError:
+        # the Python docs' pattern (signal module, "Note on SIGPIPE"): stdout to devnull, so that
+        # the flush at exit does not fail again
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return EXIT_BROKEN_PIPE
+    return status
+
+
+def _main(argv: Sequence[str] | None) -> int:
     try:
         argv = list(sys.argv[1:] if argv is None else argv)
         args = build_parser().parse_args(argv)

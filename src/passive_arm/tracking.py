@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from passive_arm import kinematics
-from passive_arm._numbers import link_state, real
+from passive_arm._numbers import FRACTION, callback, link_state, real
 from passive_arm.angles import preferred_turn
 from passive_arm.controllers import FlatController, make_controller
 from passive_arm.exceptions import InitialStateError
@@ -21,7 +21,7 @@ from passive_arm.flat import LinkState
 from passive_arm.integrators import Integrator
 from passive_arm.plants import Plant
 from passive_arm.simulation import TrackingResult, check_steps, simulate, simulate_continuous
-from passive_arm.trajectory import Plan
+from passive_arm.trajectory import Plan, plan_of
 
 
 def initial_joints(plan: Plan, initial: LinkState) -> tuple[np.ndarray, np.ndarray]:
@@ -62,6 +62,8 @@ def track(
     ``compensator_integrator``). ``t_end`` defaults to T, after which the arm is held; ``plant``
     to Pinocchio's ABA of the plan's arm.
     """
+    plan = plan_of(plan)
+    callback("progress", progress, FRACTION)
     initial = plan.start if initial is None else link_state("initial state", initial)
     dt = real("dt", dt, "s")
     t_end = plan.duration if t_end is None else real("t_end", t_end, "s")

@@ -10,11 +10,12 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Literal
 
+from passive_arm._numbers import arm_of
 from passive_arm.exceptions import InvalidPlantError
 from passive_arm.model import Arm
 from passive_arm.plants.base import Plant, PlantWrapper
 from passive_arm.plants.pinocchio import PinocchioPlant
-from passive_arm.plants.wrappers import MeasurementNoise, TorqueLimits
+from passive_arm.plants.wrappers import MeasurementNoise, TorqueLimits, check_seed, noise_pair
 
 if TYPE_CHECKING:
     from passive_arm.plants.mujoco import MuJoCoPlant
@@ -38,6 +39,7 @@ def make_plant(
     friction (unless ``urdf_friction`` is False), then the optional torque limits (2,) [N m or N]
     and measurement noise (std on positions, on velocities) with its ``seed``."""
     plant: Plant
+    arm, noise, seed = arm_of(arm), noise_pair(noise), check_seed(seed)
     if engine == "pinocchio":
         plant = PinocchioPlant(
             arm, mass_scale, K_scale, passive_friction, urdf_friction=urdf_friction
