@@ -16,6 +16,7 @@ from passive_arm import (
     LinkState,
     MeasurementNoise,
     PassiveArmError,
+    PinocchioPlant,
     TorqueLimits,
     exceptions,
     forward_dynamics,
@@ -26,6 +27,7 @@ from passive_arm import (
     make_plant,
     plan_motion,
     shortest_duration,
+    simulate_open_loop,
     track,
     write_plan_csv,
 )
@@ -444,6 +446,37 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
             exceptions.InvalidTypeError,
             r"progress must be None or a function called with a line of text per step, got 1",
         ),
+        # the second pass: plants, open loop, times, guards, workspace limits
+        "a Pinocchio plant of no arm": (
+            lambda: PinocchioPlant(None),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"arm must be an Arm, got None \(NoneType\); load one with passive_arm.load_arm",
+        ),
+        "a mass scale of text": (
+            lambda: make_plant(arm, mass_scale="a"),  # type: ignore[arg-type]
+            exceptions.InvalidPlantError,
+            "mass_scale must be a finite number or one per run, got 'a'",
+        ),
+        "an open loop of no torque function": (
+            lambda: simulate_open_loop(arm, [0.0] * 3, [0.0] * 3, 5, 1.0),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"torques must be a function of \(t, q, qd\), got 5 \(int\)",
+        ),
+        "plan samples at a grid of times": (
+            lambda: plan.sample(np.zeros((2, 2))),
+            exceptions.InvalidShapeError,
+            r"times t must be an array of shape \(N,\), got shape \(2, 2\)",
+        ),
+        "a flat guard of a number": (
+            lambda: make_controller(plan, "flat", guard=1),  # type: ignore[arg-type]
+            exceptions.InvalidTypeError,
+            r"guard must be a Guard, got 1 \(int\); give Guard\(gamma_threshold=",
+        ),
+        "a workspace sweep with a negative torque limit": (
+            lambda: run_workspace_sweep(arm, workspace_grid(START, [1.0], [1.0]), (-1.0, 1.0)),
+            exceptions.TimingOptionsError,
+            r"limits must be positive numbers \(1 or 2\), got \(-1.0, 1.0\)",
+        ),
     }
 
 
@@ -470,7 +503,9 @@ TYPED_CASES = (
     "a workspace sweep of no arm", "a workspace grid from two numbers",
     "a workspace grid of text", "a workspace grid of a negative duration", "a CSV to no path",
     "a CSV of a table that does not match its columns", "a plan CSV of a plan, not a sample",
-    "the demo into no folder",
+    "the demo into no folder", "a Pinocchio plant of no arm", "a mass scale of text",
+    "an open loop of no torque function", "plan samples at a grid of times",
+    "a flat guard of a number", "a workspace sweep with a negative torque limit",
 )  # fmt: skip
 
 

@@ -304,6 +304,11 @@ def test_ctrl_c_exits_130_with_one_line(
         ),
         (["sweep", "robustness", "--out", "/nonexistent/dir/x.csv"], "does not exist"),
         (
+            ["sweep", "workspace", "--out", "-"],
+            "cannot write '-': a sweep prints its summary on standard output; give the table a "
+            "file name",
+        ),
+        (
             ["track", "--out", "/nonexistent/dir/run.csv"],
             "folder '/nonexistent/dir' does not exist",
         ),

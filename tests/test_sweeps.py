@@ -20,6 +20,7 @@ import pytest
 from passive_arm import REST_TO_REST, load_arm, make_plant, plan_motion, track
 from passive_arm.cli import main
 from passive_arm.exceptions import (
+    InvalidPairError,
     InvalidSweepError,
     MissingExtraError,
     SchedulerUnreachableError,
@@ -218,7 +219,7 @@ def test_workspace_rows_are_the_planner_answers() -> None:
     assert by_goal[(-2.5, 1.0)].refusal in ("WorkspaceError", "SingularityError")
     feasible = by_goal[(1.5, 2.0)]
     assert feasible.feasible and feasible.refusal == ""
-    direct = plan_motion(arm, start, cases[3].goal, 10.0)
+    direct = plan_motion(arm, start, cases[3].task.goal, 10.0)
     assert feasible.min_gamma == pytest.approx(abs(direct.min_gamma[1]), rel=1e-12)
 
 
@@ -265,3 +266,19 @@ def test_dask_missing_is_a_missing_extra(plan, cases, monkeypatch) -> None:  # t
     with pytest.raises(MissingExtraError, match=r'pip install "passive-arm\[sweeps\]"'):
         run_robustness_sweep(plan, cases[:1], workers=1)
     assert run_robustness_sweep(plan, cases[:1]).rows  # in-process needs no Dask
+
+
+@pytest.mark.filterwarnings("ignore::passive_arm.exceptions.URDFDynamicsWarning")
+def test_a_workspace_grid_takes_the_gravity_default_xi_per_goal() -> None:
+    """On a preset with gravity, a grid without xi plans the hanging link's rest-to-rest motion
+    (xi = -e.g, planner.default_xi); the paper's -0.1 lets the link fall out of reach."""
+    arm = load_arm("ur5")
+    task = preset_task(arm)
+    x, y = [task.goal.x], [task.goal.y]
+    default = workspace_grid(task.start, x, y, duration=task.duration)
+    paper = workspace_grid(task.start, x, y, duration=task.duration, xi=(-0.1, -0.1))
+    assert default[0].task.xi is None
+    rows = [run_workspace_sweep(arm, cases).rows[0] for cases in (default, paper)]
+    assert rows[0].feasible and rows[1].refusal == "WorkspaceError"
+    with pytest.raises(InvalidPairError, match=r"xi must be a pair \(start, goal\), got 'ab'"):
+        workspace_grid(task.start, x, y, xi="ab")  # type: ignore[arg-type]

@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any, NoReturn
 
 from passive_arm.controllers import CONTROLLERS
+from passive_arm.planner import DEFAULT_XI
 from passive_arm.plants import ENGINES
 from passive_arm.presets import ROBOT_NAMES
 from passive_arm.tasks import REST_TO_REST
@@ -335,8 +336,8 @@ def _add_compensator_arguments(parser: argparse.ArgumentParser) -> None:
         "demo task's)",
     )
     for name, values, unit, default, note in (
-        ("xi", REST_TO_REST.xi, "m/s^2", None, "; with gravity in the plane -e.g at each end, "
-         "which holds a hanging link at rest"),
+        ("xi", DEFAULT_XI, "m/s^2", None, "; with gravity in the plane -e.g at each end, with "
+         "which a hanging link's CP starts and ends without acceleration"),
         ("eta", REST_TO_REST.eta, "m/s^3", list(REST_TO_REST.eta), ""),
     ):  # fmt: skip
         parser.add_argument(

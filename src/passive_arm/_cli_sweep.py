@@ -14,10 +14,10 @@ import numpy as np
 
 from passive_arm import kinematics, sweeps
 from passive_arm.exceptions import InvalidSweepError, OutputPathError
-from passive_arm.export import check_output_path
+from passive_arm.export import STDOUT, check_output_path
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
-from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI
+from passive_arm.planner import DEFAULT_ETA
 from passive_arm.sweeps import DEFAULT_CHUNK_SIZE
 from passive_arm.tasks import default_task
 
@@ -27,6 +27,12 @@ EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report Ctrl-C
 def run_sweep(args: argparse.Namespace) -> int:
     """Run the sweep of ``args``; Ctrl-C cancels the cases left and returns 130. The output
     paths are checked first: a bad one fails before the sweep, not after it."""
+    if str(args.out) == STDOUT:
+        raise OutputPathError(
+            args.out,
+            "a sweep prints its summary on standard output",
+            "give the table a file name",
+        )
     check_output_path(args.out)
     if args.plot is not None:
         from passive_arm.plots import figure_format
@@ -34,7 +40,7 @@ def run_sweep(args: argparse.Namespace) -> int:
         check_output_path(args.plot)
         figure_format(args.plot)
         if args.plot.resolve() == args.out.resolve():
-            raise OutputPathError(args.out, "--out and --plot name the same file; give two names")
+            raise OutputPathError(args.out, "--out and --plot name the same file", "give two names")
     try:
         if args.sweep == "robustness":
             _robustness(args)
@@ -118,8 +124,8 @@ def _workspace(args: argparse.Namespace) -> None:
         y,
         None if args.goal_theta is None else math.radians(args.goal_theta),
         task.duration if args.duration is None else args.duration,
-        _pair(args.xi, task.xi if args.start is None else DEFAULT_XI),
-        _pair(args.eta, task.eta if args.start is None else DEFAULT_ETA),
+        _given(args.xi) or (task.xi if args.start is None else None),
+        _given(args.eta) or (task.eta if args.start is None else DEFAULT_ETA),
     )
     torque = None if args.torque_limit is None else (args.torque_limit[0], args.torque_limit[1])
     table = sweeps.run_workspace_sweep(arm, cases, torque, args.velocity_limit, **_where(args))
@@ -144,8 +150,9 @@ def _workspace(args: argparse.Namespace) -> None:
         print(f"wrote the map to {args.plot}")
 
 
-def _pair(given: list[float] | None, default: tuple[float, float]) -> tuple[float, float]:
-    return default if given is None else (given[0], given[1])
+def _given(values: list[float] | None) -> tuple[float, float] | None:
+    """A pair given on the command line, None where the option was not given."""
+    return None if values is None else (values[0], values[1])
 
 
 def _reach_box(arm: Arm, samples: int = 41) -> tuple[tuple[float, float], tuple[float, float]]:

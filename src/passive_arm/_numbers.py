@@ -12,9 +12,11 @@ from numpy.typing import NDArray
 from passive_arm.exceptions import (
     InvalidCountError,
     InvalidNumberError,
+    InvalidPairError,
     InvalidShapeError,
     InvalidStateError,
     InvalidTypeError,
+    NonFiniteInputError,
 )
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
@@ -56,10 +58,20 @@ def link_state(what: str, value: object) -> LinkState:
 _FIELDS = ("x", "y", "theta", "xd", "yd", "thetad")
 
 
-def _is_vector(value: object) -> bool:
-    if isinstance(value, np.ndarray):
-        return value.ndim == 1
-    return isinstance(value, Sequence) and not isinstance(value, (str, bytes))
+def pair(name: str, values: object) -> tuple[float, float]:
+    """Two finite numbers (a compensator's values at start and goal), else
+    :class:`InvalidPairError` or :class:`NonFiniteInputError`."""
+    if isinstance(values, (str, bytes)):
+        raise InvalidPairError(name, values)
+    try:
+        array = np.asarray(values, dtype=float).reshape(-1)
+    except (TypeError, ValueError):
+        raise InvalidPairError(name, values) from None
+    if array.shape != (2,):
+        raise InvalidPairError(name, array.tolist())
+    if not np.all(np.isfinite(array)):
+        raise NonFiniteInputError(name, array.tolist())
+    return float(array[0]), float(array[1])
 
 
 def whole(value: object, minimum: int) -> int | None:

@@ -136,9 +136,9 @@ def _check_outputs(args: argparse.Namespace) -> None:
     plan and the run; only the CSV may go to standard output."""
     out, html = args.out, args.html
     if html is not None and str(html) == STDOUT:
-        raise OutputPathError(html, "the scene cannot go to standard output; give a file name")
+        raise OutputPathError(html, "the scene cannot go to standard output", "give a file name")
     if out is not None and html is not None and Path(out).resolve() == Path(html).resolve():
-        raise OutputPathError(out, "--out and --html name the same file; give two names")
+        raise OutputPathError(out, "--out and --html name the same file", "give two names")
     for path in (out, html):
         if path is not None and str(path) != STDOUT:
             check_output_path(path)

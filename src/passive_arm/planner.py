@@ -16,14 +16,13 @@ import numpy as np
 from numpy.polynomial import Polynomial
 
 from passive_arm import kinematics, polynomial
-from passive_arm._numbers import link_state, real
+from passive_arm._numbers import link_state, pair, real
 from passive_arm.angles import continuous_angles, preferred_turn, wrap_angle
 from passive_arm.exceptions import (
     ArmSingularityError,
     CompensatorSignError,
     InvalidBranchError,
     InvalidDurationError,
-    InvalidPairError,
     NonFiniteInputError,
     OverLimitError,
     OverLimitWarning,
@@ -79,8 +78,8 @@ def plan_motion(
     start, goal = link_state("start", start), link_state("goal", goal)
     duration = real("duration", duration, "s")
     gamma_threshold = real("gamma_threshold", gamma_threshold, "m/s^2")
-    xi_s, xi_g = default_xi(arm, start, goal) if xi is None else _pair("xi", xi)
-    eta_s, eta_g = _pair("eta", eta)
+    xi_s, xi_g = default_xi(arm, start, goal) if xi is None else pair("xi", xi)
+    eta_s, eta_g = pair("eta", eta)
     _check_request(start, goal, duration, branch)
     sign = _gamma_sign(arm, start, goal, xi_s, xi_g)
     branch = kinematics.solve_point(arm, start.x, start.y, branch, "start").branch
@@ -180,19 +179,6 @@ def _gamma_sign(arm: Arm, start: LinkState, goal: LinkState, xi_s: float, xi_g: 
     if gamma_s == 0.0 or gamma_g == 0.0 or (gamma_s > 0.0) != (gamma_g > 0.0):
         raise CompensatorSignError(gamma_s, gamma_g)
     return 1.0 if gamma_s > 0.0 else -1.0
-
-
-def _pair(name: str, values: Sequence[float]) -> tuple[float, float]:
-    if isinstance(values, (str, bytes)):
-        raise InvalidPairError(name, values)
-    try:
-        array = np.asarray(values, dtype=float).reshape(-1)
-    except (TypeError, ValueError):
-        raise InvalidPairError(name, values) from None
-    if array.shape != (2,):
-        raise InvalidPairError(name, array.tolist())
-    _check_finite(name, array)
-    return float(array[0]), float(array[1])
 
 
 def _check_finite(what: str, values: np.ndarray) -> None:

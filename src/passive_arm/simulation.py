@@ -30,7 +30,7 @@ from passive_arm._numbers import FRACTION, callback
 from passive_arm.controllers.base import Controller
 from passive_arm.controllers.flat import FlatController
 from passive_arm.events import Event, EventKind, Mode
-from passive_arm.exceptions import InvalidTimeStepError, NonFiniteStateError
+from passive_arm.exceptions import InvalidTimeStepError, InvalidTypeError, NonFiniteStateError
 from passive_arm.export import write_csv
 from passive_arm.integrators import Integrator, advance, check_integrator
 from passive_arm.model import Arm
@@ -213,7 +213,11 @@ def simulate_open_loop(
     plant."""
     check_steps(dt, t_end)
     check_integrator(integrator)
-    engine = plant if isinstance(plant, Plant) else PinocchioPlant(plant)
+    if not callable(torques):
+        raise InvalidTypeError(
+            "torques", torques, "a function of (t, q, qd)", "give one returning the 2 torques"
+        )
+    engine = plant if isinstance(plant, Plant) else PinocchioPlant(plant)  # which checks an Arm
 
     def rates(t: float, state: list[float]) -> list[float]:
         q, qd = state[:3], state[3:6]

@@ -26,7 +26,7 @@ from typing import Any, Generic, TypeVar
 import numpy as np
 from numpy.typing import ArrayLike
 
-from passive_arm._numbers import arm_of, link_state, names, real, vector, whole_number
+from passive_arm._numbers import arm_of, link_state, names, pair, real, vector, whole_number
 from passive_arm._sweep_runner import Progress, run_chunks
 from passive_arm.batch import simulate_batch
 from passive_arm.controllers import CONTROLLERS
@@ -40,11 +40,12 @@ from passive_arm.exceptions import (
 )
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
-from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, plan_motion
+from passive_arm.planner import DEFAULT_ETA
 from passive_arm.plants import make_plant
 from passive_arm.plants.wrappers import noise_pair
 from passive_arm.robustness import check_tolerance, random_plant_errors, wilson_interval
-from passive_arm.timing import shortest_duration
+from passive_arm.tasks import MotionTask
+from passive_arm.timing import check_timing_limits, shortest_duration
 from passive_arm.tracking import initial_joints, track
 from passive_arm.trajectory import Plan, plan_of
 
@@ -108,14 +109,10 @@ class RobustnessRow:
 
 @dataclass(frozen=True)
 class WorkspaceCase:
-    """One planning request of a workspace map: the two link states, T [s], xi and eta."""
+    """One planning request of a workspace map: its index in the grid and its task."""
 
     index: int
-    start: LinkState
-    goal: LinkState
-    duration: float
-    xi: tuple[float, float] = DEFAULT_XI
-    eta: tuple[float, float] = DEFAULT_ETA
+    task: MotionTask
 
 
 @dataclass(frozen=True)
@@ -217,19 +214,26 @@ def workspace_grid(
     y: ArrayLike,
     goal_theta: float | None = None,
     duration: float = 10.0,
-    xi: tuple[float, float] = DEFAULT_XI,
+    xi: tuple[float, float] | None = None,
     eta: tuple[float, float] = DEFAULT_ETA,
 ) -> tuple[WorkspaceCase, ...]:
     """Rest-to-rest cases from ``start`` to goals at rest on the grid ``x`` by ``y`` [m] (x
-    varying fastest), the link at ``goal_theta`` [rad] (default: the start's)."""
+    varying fastest), the link at ``goal_theta`` [rad] (default: the start's), in ``duration``
+    [s] with the compensator values ``xi`` (default: :func:`~passive_arm.planner.default_xi` per
+    goal) and ``eta``."""
     start = link_state("start", start)
     theta = start.theta if goal_theta is None else real("goal_theta", goal_theta, "rad")
     xs, ys = (_positions(name, v) for name, v in (("x", x), ("y", y)))
     duration = real("duration", duration, "s")
     if not duration > 0.0:
         raise InvalidDurationError(duration)
+    xi_pair = None if xi is None else pair("xi", xi)
+    eta_pair = pair("eta", eta)
     goals = [LinkState(gx, gy, theta) for gy in ys for gx in xs]
-    return tuple(WorkspaceCase(k, start, goal, duration, xi, eta) for k, goal in enumerate(goals))
+    return tuple(
+        WorkspaceCase(k, MotionTask(f"goal {k}", start, goal, duration, xi_pair, eta_pair))
+        for k, goal in enumerate(goals)
+    )
 
 
 def _positions(name: str, value: ArrayLike) -> list[float]:
@@ -295,6 +299,7 @@ def run_workspace_sweep(
     (:func:`~passive_arm.timing.shortest_duration`). ``where`` as for
     :func:`run_robustness_sweep`."""
     _check_cases(cases, WorkspaceCase, "workspace_grid(start, x, y)")
+    check_timing_limits(torque_limit, velocity_limit)
     setup = WorkspaceSetup(arm_of(arm), torque_limit, velocity_limit)
     rows = run_chunks(workspace_chunk, setup, cases, chunk_size, progress, **where)
     return SweepTable(tuple(sorted(rows, key=lambda row: row.index)))
@@ -406,10 +411,11 @@ def workspace_chunk(setup: WorkspaceSetup, cases: Sequence[WorkspaceCase]) -> li
 
 
 def _workspace_row(setup: WorkspaceSetup, case: WorkspaceCase) -> WorkspaceRow:
-    ends = (case.start.x, case.start.y, case.start.theta, case.goal.x, case.goal.y)
-    head = (case.index, *ends, case.goal.theta, case.duration)
+    task = case.task
+    ends = (task.start.x, task.start.y, task.start.theta, task.goal.x, task.goal.y)
+    head = (case.index, *ends, task.goal.theta, task.duration)
     try:
-        plan = plan_motion(setup.arm, case.start, case.goal, case.duration, case.xi, case.eta)
+        plan = task.plan(setup.arm)
         tau = plan.sample(plan.times(setup.samples)).tau
     except Exception as error:  # the refusal is the answer for this case
         nan = math.nan
@@ -419,8 +425,8 @@ def _workspace_row(setup: WorkspaceSetup, case: WorkspaceCase) -> WorkspaceRow:
     if setup.torque_limit is not None or setup.velocity_limit is not None:
         try:
             shortest = shortest_duration(
-                setup.arm, case.start, case.goal, setup.torque_limit, setup.velocity_limit,
-                case.xi, case.eta,
+                setup.arm, task.start, task.goal, setup.torque_limit, setup.velocity_limit,
+                task.xi, task.eta,
             ).plan.duration  # fmt: skip
         except Exception:  # no duration within the limits: NaN
             shortest = math.nan

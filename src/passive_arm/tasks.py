@@ -17,13 +17,14 @@ from passive_arm.trajectory import Plan
 
 @dataclass(frozen=True)
 class MotionTask:
-    """A state-to-state planning request (Section 4): what :func:`plan_motion` needs but the arm."""
+    """A state-to-state planning request (Section 4): what :func:`plan_motion` needs but the arm;
+    ``xi=None`` takes :func:`~passive_arm.planner.default_xi` for the arm it is planned on."""
 
     name: str
     start: LinkState
     goal: LinkState
     duration: float
-    xi: tuple[float, float] = DEFAULT_XI
+    xi: tuple[float, float] | None = DEFAULT_XI
     eta: tuple[float, float] = DEFAULT_ETA
 
     def plan(self, arm: Arm, branch: int | None = None) -> Plan:

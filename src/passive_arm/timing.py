@@ -46,6 +46,23 @@ def check_limits(
     return ok, torque, velocity
 
 
+def check_timing_limits(torque_limit: object, velocity_limit: object) -> None:
+    """Refuse limits that are not positive finite numbers: the torque limit one or two (tau1,
+    tau2) [N m or N], the velocity limit one or three [rad/s or m/s] (TimingOptionsError)."""
+    for limit, sizes in ((torque_limit, (1, 2)), (velocity_limit, (1, 3))):
+        if limit is None:
+            continue
+        try:
+            values = np.asarray(limit, dtype=float).reshape(-1)
+        except (TypeError, ValueError):
+            values = np.array([np.nan])
+        if values.size not in sizes or not np.all(np.isfinite(values) & (values > 0.0)):
+            raise TimingOptionsError(
+                f"limits must be positive numbers ({' or '.join(map(str, sizes))}), got "
+                f"{shown(limit)}"
+            )
+
+
 def shortest_duration(
     arm: Arm,
     start: LinkState,
@@ -69,9 +86,7 @@ def shortest_duration(
     if torque_limit is None and velocity_limit is None:
         raise TimingOptionsError("give a torque limit, a velocity limit or both")
     xi = default_xi(arm, start, goal) if xi is None else xi
-    for limit in (torque_limit, velocity_limit):
-        if limit is not None and not np.all(np.asarray(limit, float) > 0.0):
-            raise TimingOptionsError(f"limits must be positive numbers, got {shown(limit)}")
+    check_timing_limits(torque_limit, velocity_limit)
     count = {"n": 0}
 
     def feasible(duration: float) -> TimedPlan | None:

@@ -24,6 +24,7 @@ from passive_arm.dynamics import default_threads, inverse_dynamics
 from passive_arm.exceptions import (
     InvalidNumberError,
     InvalidSamplesError,
+    InvalidShapeError,
     InvalidTimesError,
     InvalidTypeError,
 )
@@ -279,9 +280,14 @@ def check_samples(samples: int) -> int:
 def _check_times(t: ArrayLike, duration: float) -> Array:
     """Times t as an array (N,), refused unless finite and in [0, T] (up to rounding)."""
     try:
-        times = np.asarray(t, dtype=float).reshape(-1)
+        array = np.asarray(t, dtype=float)
     except (TypeError, ValueError):
         raise InvalidNumberError("each time", t, "s") from None
+    if array.ndim > 1:
+        raise InvalidShapeError(
+            "times t", t, "(N,)", array.shape, "one time or a list of times [s]"
+        )
+    times = array.reshape(-1)
     if not np.all(np.isfinite(times)):
         raise InvalidTimesError(duration, float(times.min()), float(times.max()))
     tolerance = 1e-9 * max(duration, 1.0)

@@ -10,6 +10,7 @@ import numpy as np
 from passive_arm.baselines.arai import arai_plan
 from passive_arm.model import Arm
 from passive_arm.optimize import optimize_compensator
+from passive_arm.planner import default_xi
 from passive_arm.tasks import MotionTask
 
 
@@ -91,7 +92,8 @@ def compare(arm: Arm, task: MotionTask, samples: int = 3001) -> list[Comparison]
     try:
         from passive_arm.baselines.flatsys import flatsys_plan
 
-        flat = flatsys_plan(arm, task.start, task.goal, task.duration, task.xi, task.eta)
+        xi = task.xi or default_xi(arm, task.start, task.goal)
+        flat = flatsys_plan(arm, task.start, task.goal, task.duration, xi, task.eta)
         rows.append(_row(flat.name, task, flat.link.t, flat.tau, 0, flat.planning_time))
     except ImportError:
         pass

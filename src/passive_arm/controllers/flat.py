@@ -37,8 +37,8 @@ from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import (
     InitialStateError,
     InvalidGainsError,
-    InvalidGuardError,
     InvalidModeError,
+    InvalidTypeError,
     NonFiniteInputError,
     UnknownChoiceError,
     shown,
@@ -286,7 +286,9 @@ class FlatController(Controller):
         if gains is not None and not isinstance(gains, Gains):
             raise InvalidGainsError(f"gains must be a Gains (Gains.from_poles), got {gains!r}")
         if not isinstance(guard, Guard):
-            raise InvalidGuardError("guard (a Guard)", guard)
+            raise InvalidTypeError(
+                "guard", guard, "a Guard", "give Guard(gamma_threshold=..., hold_damping=...)"
+            )
         gains = gains or Gains.from_poles(DEFAULT_POLES if poles is None else poles)
         self.law = FlatTrackingController(plan.arm, plan, gains, plan.sign, guard)
         self.xi0 = plan.xi[0] if xi0 is None else real("xi0", xi0, "m/s^2")

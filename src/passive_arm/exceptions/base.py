@@ -67,10 +67,10 @@ class InvalidPairError(PassiveArmError, ValueError):
 class OutputPathError(PassiveArmError, OSError):
     """An output file or folder cannot be written."""
 
-    def __init__(self, path: Path, reason: str) -> None:
+    def __init__(self, path: Path, reason: str, remedy: str = "choose a writable location") -> None:
         self.path = path
         self.reason = reason
-        super().__init__(f"cannot write '{path}': {reason}; choose a writable location")
+        super().__init__(f"cannot write '{path}': {reason}; {remedy}")
 
 
 class IgnoredOptionError(PassiveArmError, ValueError):

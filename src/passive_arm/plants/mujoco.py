@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from passive_arm._numbers import arm_of
 from passive_arm.exceptions import (
     InvalidPlantError,
     MissingExtraError,
@@ -60,7 +61,7 @@ class MuJoCoPlant(Plant):
         passive_friction: float = 0.0,
         urdf_friction: bool = True,
     ) -> None:
-        self.nominal = arm
+        arm = self.nominal = arm_of(arm)
         self.mass_scale = float(plant_option("mass_scale", mass_scale, True, "MuJoCo's plant"))
         self.K_scale = float(plant_option("K_scale", K_scale, True, "MuJoCo's plant"))
         self.passive_friction = float(

@@ -21,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
+from passive_arm._numbers import arm_of
 from passive_arm.dynamics import default_threads
 from passive_arm.exceptions import InvalidPlantError, PlantInputError
 from passive_arm.model import Arm
@@ -49,7 +50,7 @@ class PinocchioPlant(Plant):
         threads: int | None = None,
         urdf_friction: bool = True,
     ) -> None:
-        self.nominal = arm
+        arm = self.nominal = arm_of(arm)
         self.mass_scale = plant_option("mass_scale", mass_scale, positive=True)
         self.K_scale = plant_option("K_scale", K_scale, positive=True)
         self.passive_friction = plant_option("passive_friction", passive_friction, positive=False)
