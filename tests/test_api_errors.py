@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import importlib
 import inspect
+import pkgutil
 from collections.abc import Callable
 from pathlib import Path
 
@@ -132,7 +134,16 @@ def test_sequences_are_accepted_as_link_states(rrr: Arm) -> None:
 
 
 def test_every_error_is_a_passive_arm_error_and_a_builtin() -> None:
-    for _, error in inspect.getmembers(exceptions, inspect.isclass):
+    """Every class defined in the exceptions package's modules, each exported from it."""
+    modules = [importlib.import_module(f"passive_arm.exceptions.{m.name}")
+               for m in pkgutil.iter_modules(exceptions.__path__)]  # fmt: skip
+    defined = {
+        cls for module in modules for _, cls in inspect.getmembers(module, inspect.isclass)
+        if cls.__module__ == module.__name__
+    }  # fmt: skip
+    assert len(defined) > 60
+    for error in defined:
+        assert getattr(exceptions, error.__name__) is error, error
         if issubclass(error, Warning):
             continue
         if issubclass(error, Exception) and error is not PassiveArmError:

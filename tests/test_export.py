@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import errno
 from pathlib import Path
 
@@ -14,6 +15,7 @@ from passive_arm.cli import main
 from passive_arm.exceptions import InvalidSamplesError, OutputPathError, PassiveArmError
 from passive_arm.export import atomic_write, stream_plan_csv, write_plan_csv
 from passive_arm.model import Arm
+from passive_arm.sweeps import SweepTable, WorkspaceRow
 from passive_arm.trajectory import MAX_SAMPLES
 
 OLD = "the previous file\n"
@@ -159,3 +161,23 @@ def test_a_staged_folder_moves_its_files_in_at_the_end(tmp_path: Path) -> None:
         (stage / "a.csv").write_text("t\n")
         assert not (tmp_path / "new" / "folder" / "a.csv").exists()
     assert _only(tmp_path / "new" / "folder") == ["a.csv"]
+
+
+def test_a_sweep_table_is_written_whole_or_not_at_all(tmp_path: Path) -> None:
+    """A sweep's CSV goes through the same temporary file: interrupted after its header, the
+    old table stays as it was and no partial file is left."""
+    target = tmp_path / "map.csv"
+    target.write_text("old table\n")
+    row = WorkspaceRow(0, 0.5, 1.0, 0.0, 1.5, 2.0, 0.0, 10.0, True, "", "", 0.1, 1.0, 2.0, 0.0)
+
+    class Interrupting(float):
+        def __repr__(self) -> str:
+            raise KeyboardInterrupt
+
+    broken = dataclasses.replace(row, min_gamma=Interrupting(0.1))
+    with pytest.raises(KeyboardInterrupt):
+        SweepTable((row, broken)).write_csv(target)
+    assert target.read_text() == "old table\n"
+    assert [p.name for p in tmp_path.iterdir()] == ["map.csv"]
+    SweepTable((row,)).write_csv(target)
+    assert target.read_text().splitlines()[0].startswith("index,start_x,")

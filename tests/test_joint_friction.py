@@ -112,9 +112,10 @@ def test_per_run_friction_adds_to_the_declared_one_in_a_batch(damped: Arm) -> No
     rng = np.random.default_rng(5)
     q, qd, tau = rng.uniform(-1, 1, (5, 3)), rng.normal(size=(5, 3)), rng.normal(size=(5, 2))
     extra, mass = rng.uniform(0.0, 0.05, 5), rng.uniform(0.9, 1.1, 5)
-    batch = PinocchioPlant(damped, mass, 1.0, extra).accelerations_batch(q, qd, tau)
+    k_scale = rng.uniform(0.95, 1.05, 5)  # the Sherman-Morrison path (D8) with friction
+    batch = PinocchioPlant(damped, mass, k_scale, extra).accelerations_batch(q, qd, tau)
     for k in range(5):
-        one = PinocchioPlant(damped, float(mass[k]), 1.0, float(extra[k]))
+        one = PinocchioPlant(damped, float(mass[k]), float(k_scale[k]), float(extra[k]))
         single = one.accelerations(q[k].tolist(), qd[k].tolist(), tau[k].tolist())
         assert np.allclose(batch[k], single, rtol=1e-10, atol=1e-10)
 

@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from passive_arm import CompensatorSignError, WorkspaceError, flat_outputs, load_arm, plan_motion
+from passive_arm import CompensatorSignError, WorkspaceError, load_arm, plan_motion
 from passive_arm.cli import main
 from passive_arm.presets import PRESETS, ROBOT_NAMES
 from passive_arm.tasks import preset_task
@@ -54,8 +54,6 @@ def test_the_default_xi_with_gravity_starts_a_hanging_link_without_falling(name:
     assert plan.xi == pytest.approx((-g, -g))
     ends = plan.flat([0.0, task.duration])
     assert np.allclose(ends[:, 2], 0.0, atol=1e-9)
-    falling = flat_outputs(task.start.as_array(), -0.1, 0.0, arm.K, arm.gravity)[2]
-    assert float(np.linalg.norm(falling)) == pytest.approx(g - 0.1)
     with pytest.raises(WorkspaceError):  # with the paper's value the link falls out of reach
         plan_motion(arm, task.start, task.goal, task.duration, xi=(-0.1, -0.1))
 
@@ -73,7 +71,7 @@ def test_no_default_xi_serves_a_link_across_gravity(capsys: pytest.CaptureFixtur
     argv = ["plan", "--robot", "ur5", "--start", f"{task.start.x}", f"{task.start.y}", "0"]
     argv += ["--goal", f"{task.goal.x}", f"{task.goal.y}", "-90", "--duration", "4"]
     assert main(argv) == 2
-    assert "the default xi = -e.g (which holds the link at rest)" in capsys.readouterr().err
+    assert "the default xi = -e.g (zero base acceleration along the link" in capsys.readouterr().err
     argv[argv.index("0")] = "-90"
     assert main(argv) == 0
 

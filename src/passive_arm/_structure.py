@@ -132,13 +132,19 @@ def _locked_configuration(
             lower = float(model.lowerPositionLimit[joint.idx_q])
             upper = float(model.upperPositionLimit[joint.idx_q])
             if not lower <= value <= upper:
-                unit = "m" if "P" in joint.shortname() else "rad"
+                unit = joint_unit(model, name)
                 raise LockValueError(name, float(value), lower, upper, unit)
         if joint.nq == 2:
             reference[joint.idx_q : joint.idx_q + 2] = [np.cos(value), np.sin(value)]
         else:
             reference[joint.idx_q] = value
     return reference
+
+
+def joint_unit(model: pin.Model, name: str) -> str:
+    """The unit of the joint ``name``'s coordinate: "m" for a prismatic joint, else "rad"."""
+    kind = model.joints[model.getJointId(name)].shortname().removeprefix("JointModel")
+    return "m" if kind.startswith("P") else "rad"
 
 
 def zero_configuration(

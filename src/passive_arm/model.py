@@ -31,6 +31,7 @@ from passive_arm._structure import (
     check_actuation,
     check_mass_matrix,
     joint_limit,
+    joint_unit,
     passive_inertia,
     select_joints,
     twists,
@@ -329,12 +330,9 @@ def load_arm(
         (j1.damping, j2.damping, j3.damping), (j1.friction, j2.friction, j3.friction)
     )
 
-    def build(values: Mapping[str, float] | None) -> Arm:
-        reduced, config = model, reference
-        if values is not lock:
-            config = select_joints(model, description, joints[:2], joints[2], values)[2]
-        if locked:
-            reduced = pin.buildReducedModel(model, locked, config)
+    def build(config: NDArray[np.float64]) -> Arm:
+        """The arm with the locked joints at ``config`` (the full model's configuration)."""
+        reduced = pin.buildReducedModel(model, locked, config) if locked else model
         if not gravity:
             reduced.gravity = pin.Motion.Zero()
         return _build_arm(
@@ -342,10 +340,14 @@ def load_arm(
             description.missing_meshes, (tuple(locked), config) if locked else None, friction,
         )  # fmt: skip
 
+    def relocked(values: Mapping[str, float]) -> Arm:
+        """The arm with the locks ``values`` instead of the ones given."""
+        return build(select_joints(model, description, joints[:2], joints[2], values)[2])
+
     try:
-        return build(lock)
+        return build(reference)
     except NotPlanarError as error:
-        raise _blame_locks(model, dict(lock or {}), error, build) from None
+        raise _blame_locks(model, dict(lock or {}), error, relocked) from None
 
 
 def _blame_locks(
@@ -365,10 +367,7 @@ def _blame_locks(
             build({name: v for name, v in lock.items() if name not in culprits})
         except NotPlanarError:
             continue
-        units = {
-            name: "m" if "P" in model.joints[model.getJointId(name)].shortname() else "rad"
-            for name in culprits
-        }
+        units = {name: joint_unit(model, name) for name in culprits}
         return LockBreaksPlaneError(culprits, units, error)
     return error
 

@@ -147,17 +147,14 @@ def default_xi(
         0.0 - float(np.array([math.cos(s.theta), math.sin(s.theta)]) @ arm.gravity)
         for s in (start, goal)
     )
-    gamma_s = float(gamma(xi_s, start.thetad, arm.K))
-    gamma_g = float(gamma(xi_g, goal.thetad, arm.K))
-    if abs(gamma_s) < GAMMA_THRESHOLD or abs(gamma_g) < GAMMA_THRESHOLD or gamma_s * gamma_g < 0:
-        raise CompensatorSignError(
-            gamma_s,
-            gamma_g,
-            hint=f"and with gravity in the plane the default xi = -e.g (which holds the link at "
-            f"rest) is {xi_s:.4g} at the start and {xi_g:.4g} at the goal [m/s^2]; pass xi "
-            "(--xi XI_S XI_G) nonzero with one sign, e.g. the value of the end where the link "
-            "hangs or stands for both, or split the motion in two phases",
-        )
+    hint = (
+        f"and with gravity in the plane the default xi = -e.g (zero base acceleration along the "
+        f"link, with which a hanging or standing link's CP does not accelerate) is {xi_s:.4g} at "
+        f"the start and {xi_g:.4g} at the goal [m/s^2]; pass xi (--xi XI_S XI_G) of one sign, "
+        "e.g. the value of the end where the link hangs or stands for both, or split the motion "
+        "in two phases"
+    )
+    _gamma_sign(arm, start, goal, xi_s, xi_g, GAMMA_THRESHOLD, hint)
     return xi_s, xi_g
 
 
@@ -172,12 +169,21 @@ def _check_request(start: LinkState, goal: LinkState, duration: float, branch: i
         raise InvalidBranchError(branch)
 
 
-def _gamma_sign(arm: Arm, start: LinkState, goal: LinkState, xi_s: float, xi_g: float) -> float:
-    """The sign of gamma = xi - K thetad^2 (eq. (8)), which must be the same at both ends."""
+def _gamma_sign(
+    arm: Arm,
+    start: LinkState,
+    goal: LinkState,
+    xi_s: float,
+    xi_g: float,
+    minimum: float = 0.0,
+    hint: str | None = None,
+) -> float:
+    """The sign of gamma = xi - K thetad^2 (eq. (8)), which must be the same at both ends, with
+    |gamma| above ``minimum`` [m/s^2] (else :class:`CompensatorSignError` with ``hint``)."""
     gamma_s = float(gamma(xi_s, start.thetad, arm.K))
     gamma_g = float(gamma(xi_g, goal.thetad, arm.K))
-    if gamma_s == 0.0 or gamma_g == 0.0 or (gamma_s > 0.0) != (gamma_g > 0.0):
-        raise CompensatorSignError(gamma_s, gamma_g)
+    if min(abs(gamma_s), abs(gamma_g)) <= minimum or (gamma_s > 0.0) != (gamma_g > 0.0):
+        raise CompensatorSignError(gamma_s, gamma_g, minimum, hint)
     return 1.0 if gamma_s > 0.0 else -1.0
 
 

@@ -10,7 +10,7 @@ import numpy as np
 
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm
-from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, plan_motion
+from passive_arm.planner import DEFAULT_ETA, DEFAULT_XI, default_xi, plan_motion
 from passive_arm.presets import PRESETS
 from passive_arm.trajectory import Plan
 
@@ -24,7 +24,7 @@ class MotionTask:
     start: LinkState
     goal: LinkState
     duration: float
-    xi: tuple[float, float] | None = DEFAULT_XI
+    xi: tuple[float, float] | None = None
     eta: tuple[float, float] = DEFAULT_ETA
 
     def plan(self, arm: Arm, branch: int | None = None) -> Plan:
@@ -37,6 +37,7 @@ REST_TO_REST = MotionTask(
     start=LinkState(x=0.5, y=1.0, theta=0.0),
     goal=LinkState(x=1.5, y=2.0, theta=math.radians(45.0)),
     duration=10.0,
+    xi=DEFAULT_XI,
 )
 """Figs. 1-5 of the paper: (0.5 m, 1 m, 0 deg) to (1.5 m, 2 m, 45 deg) at rest, T = 10 s."""
 
@@ -45,6 +46,7 @@ MOTION_TO_REST = MotionTask(
     start=LinkState(x=1.0, y=1.0, theta=0.0, xd=-0.1, yd=-0.1, thetad=math.radians(30.0)),
     goal=LinkState(x=1.0, y=1.0, theta=math.radians(90.0)),
     duration=10.0,
+    xi=DEFAULT_XI,
 )
 """Figs. 6-9 of the paper: from (1 m, 1 m, 0 deg) moving at (-0.1, -0.1) m/s, 30 deg/s, to rest."""
 
@@ -57,18 +59,18 @@ TRACKING_START = LinkState(x=0.5, y=0.9, theta=math.radians(15.0))
 def preset_task(arm: Arm, name: str | None = None) -> MotionTask:
     """The demo task of the preset ``name`` (default: ``arm.name``) of
     :data:`~passive_arm.presets.PRESETS`, for ``arm`` loaded with gravity: its passive link hangs
-    at rest at both ends (theta = -90 deg, xi = -e . g, the base not accelerating)."""
+    at rest at both ends (theta = -90 deg; xi from :func:`~passive_arm.planner.default_xi`,
+    -e.g: the base not accelerating along the link)."""
     preset = PRESETS[arm.name if name is None else name]
     down = -math.pi / 2
-    xi = -float(np.array([math.cos(down), math.sin(down)]) @ arm.gravity)
-    start = arm.link_pose(np.array([*preset.demo_start, 0.0]))[0]
-    goal = arm.link_pose(np.array([*preset.demo_goal, 0.0]))[0]
+    ends = (arm.link_pose(np.array([*q, 0.0]))[0] for q in (preset.demo_start, preset.demo_goal))
+    start, goal = (LinkState(float(p[0]), float(p[1]), down) for p in ends)
     return MotionTask(
         name=f"{preset.name}_rest_to_rest",
-        start=LinkState(float(start[0]), float(start[1]), down),
-        goal=LinkState(float(goal[0]), float(goal[1]), down),
+        start=start,
+        goal=goal,
         duration=preset.demo_duration,
-        xi=(xi, xi),
+        xi=default_xi(arm, start, goal),
     )
 
 

@@ -295,7 +295,7 @@ class FlatController(Controller):
         self.eta0 = real("eta0", eta0, "m/s^3")
         if not (math.isfinite(self.xi0) and math.isfinite(self.eta0)):
             raise InitialStateError(
-                f"the initial compensator state must be finite numbers, got {[self.xi0, eta0]}"
+                f"the initial compensator state must be finite numbers, got {[self.xi0, self.eta0]}"
             )
         if compensator_integrator not in ("rk4", "euler"):
             raise UnknownChoiceError(

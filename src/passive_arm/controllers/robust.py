@@ -228,7 +228,7 @@ class RobustController(Controller):
             self._guard(t, m)
         if self._arm is not model:  # a re-plan adopted the estimated K
             m = measure(self._arm, q_f, qd_f, self._data)
-        xi, eta = self._state or state  # a re-plan sets the compensator anew
+        xi, eta = require_reset(self._state)  # read again: a re-plan may have set it anew
         if self._mode == Mode.HOLD:
             ax, ay = self.guard.hold_acceleration(m.xd, m.yd)
         else:
@@ -329,7 +329,7 @@ class RobustController(Controller):
         (event ``replan``). Where no plan exists, track on while the guard allows it, else brake
         the base (mode hold, compensator frozen), retrying every :data:`RETRY_PERIODS` periods:
         the controller never gives up before T."""
-        xi = self._state[0] if self._state is not None else 0.0
+        xi = require_reset(self._state)[0]
         sign, K = self.plan.sign, self._arm.K
         gamma = xi - K * m.thetad * m.thetad
         tracking = self._mode == Mode.TRACK

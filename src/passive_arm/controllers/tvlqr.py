@@ -221,21 +221,20 @@ class TVLQRController(Controller):
         self.gains = _read_only(riccati_gains(model, self.weights))
         """Gains K_k (N, 2, 6) of tau = tau_k - K_k (x - x_k); the last one holds the goal."""
         self._angles = [i for i, kind in enumerate(plan.arm.joint_types) if kind == "R"]
-        self._started = False
+        self._start: tuple[list[float], list[float]] | None = None
 
     def reset(self, q: ArrayLike, qd: ArrayLike) -> None:
         """Start a run from the measured joints (3,) each (checked; the controller keeps no state
         but its mode and events)."""
-        measured_joints(q, qd)
+        self._start = measured_joints(q, qd)
         self.events.clear()
         self._mode = Mode.TRACK
-        self._started = True
 
     def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
         """tau = tau_k - K_k e, with e the joint-state error at the knot k nearest to t [s] (the
         goal at rest from T on) and revolute joints' position errors wrapped to [-pi, pi) [rad]."""
         t, q_floats, qd_floats = measured_state(t, q, qd)
-        require_reset(self._started or None)
+        require_reset(self._start)
         if not math.isfinite(t):
             raise NonFiniteInputError("the time t", t)
         if self._mode == Mode.TRACK and t >= self.plan.duration - 1e-12:

@@ -14,32 +14,34 @@ class InvalidPlantError(PassiveArmError, ValueError):
 class PlantInputError(PassiveArmError, ValueError):
     """A plant was asked for accelerations at joint values of the wrong shape."""
 
-    def __init__(self, q: object, qd: object, tau: object, batch: bool = False) -> None:
+    def __init__(
+        self, q: object, qd: object, tau: object, batch: bool = False, runs: int | None = None
+    ) -> None:
         self.q, self.qd, self.tau = q, qd, tau
         shapes = ", ".join(
             f"{name} {_shape(v)}" for name, v in (("q", q), ("qd", qd), ("tau", tau))
         )
-        expected = (
-            "q and qd (B, 3) and tau (B, 2) for B runs"
-            if batch
-            else "q and qd (3 numbers each) and tau (2, the actuated joints)"
-        )
+        if runs is not None:
+            expected = f"q and qd ({runs}, 3) and tau ({runs}, 2), one row per run of its errors"
+        elif batch:
+            expected = "q and qd (B, 3) and tau (B, 2) for B runs"
+        else:
+            expected = "q and qd (3 numbers each) and tau (2, the actuated joints)"
         super().__init__(
             f"a plant's accelerations take {expected} [rad or m, rad/s or m/s, N m or N]; got "
             f"{shapes}"
         )
 
 
-class NonFiniteStateError(PlantInputError):
+class NonFiniteStateError(PassiveArmError, ArithmeticError):
     """A plant's accelerations at one state are NaN or infinite, from non-finite or absurd joint
     values or torques (a simulation reports this as a ``diverged`` event)."""
 
     def __init__(self, q: object, qd: object, tau: object) -> None:
         self.q, self.qd, self.tau = q, qd, tau
-        ValueError.__init__(
-            self,
+        super().__init__(
             f"a plant's accelerations are not finite at q = {shown(q)}, qd = {shown(qd)}, "
-            f"tau = {shown(tau)}; pass finite joint values and torques of a physical size",
+            f"tau = {shown(tau)}; pass finite joint values and torques of a physical size"
         )
 
 
@@ -48,10 +50,14 @@ def _shape(value: object) -> str:
     its type."""
     shape = getattr(value, "shape", None)
     if shape is not None:
-        return str(tuple(shape))
+        kind = getattr(getattr(value, "dtype", None), "kind", "f")
+        return str(tuple(shape)) + ("" if kind in "biuf" else " not numbers")
     if isinstance(value, (list, tuple)):
         rows = {len(v) for v in value if isinstance(v, (list, tuple))}
-        return f"({len(value)}, {rows.pop()})" if len(rows) == 1 else f"({len(value)},)"
+        shown_shape = f"({len(value)}, {rows.pop()})" if len(rows) == 1 else f"({len(value)},)"
+        flat = [x for v in value for x in (v if isinstance(v, (list, tuple)) else [v])]
+        numbers = all(isinstance(x, (int, float)) or hasattr(x, "__float__") for x in flat)
+        return shown_shape + ("" if numbers else " not numbers")
     return f"a {type(value).__name__}"
 
 
@@ -217,7 +223,7 @@ class InvalidControlTimeError(PassiveArmError, ValueError):
 
 
 class InvalidPlantOptionError(InvalidPlantError):
-    """A plant option (noise, torque limits, seed) of the right name whose value cannot be used."""
+    """A plant option (the noise pair, the seed) of the right name whose value cannot be used."""
 
     def __init__(self, name: str, value: object, expected: str) -> None:
         self.name = name

@@ -66,16 +66,20 @@ class CompensatorSignError(PassiveArmError, ValueError):
     otherwise the plan has to cross the singularity gamma = 0.
     """
 
-    def __init__(self, gamma_start: float, gamma_goal: float, hint: str | None = None) -> None:
+    def __init__(
+        self, gamma_start: float, gamma_goal: float, minimum: float = 0.0, hint: str | None = None
+    ) -> None:
         self.gamma_start = gamma_start
         self.gamma_goal = gamma_goal
+        self.minimum = minimum
         remedy = hint or (
             "so choose xi_s and xi_g nonzero with one sign (e.g. --xi -0.1 -0.1), or split the "
             "motion in two phases with xi changing sign in between"
         )
+        size = f"at least {minimum:g} m/s^2 in size" if minimum > 0.0 else "nonzero"
         super().__init__(
             f"gamma = xi - K*thetadot^2 is {gamma_start:.6g} m/s^2 at the start and "
-            f"{gamma_goal:.6g} m/s^2 at the goal; both must be nonzero and of the same sign, "
+            f"{gamma_goal:.6g} m/s^2 at the goal; both must be {size} and of the same sign, "
             f"{remedy}"
         )
 

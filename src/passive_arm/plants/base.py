@@ -47,16 +47,18 @@ class FrictionLaw(NamedTuple):
     """Friction torques on the three joints, -b qd - f tanh(qd / COULOMB_SPEED) (D12).
 
     ``damping`` b is (3,) or, with one passive friction per run, (B, 3) [N m s/rad or N s/m];
-    ``friction`` f is (3,) [N m or N].
+    ``friction`` f is (3,) [N m or N], None where every joint has none.
     """
 
     damping: Array
-    friction: Array
+    friction: Array | None
 
     def torques(self, qd: Array) -> Array:
         """The friction torques (3,) or (B, 3) at the joint velocities ``qd`` of that shape."""
-        dry = self.friction * np.tanh(qd / COULOMB_SPEED) if np.any(self.friction) else 0.0
-        return np.asarray(-(self.damping * qd) - dry)
+        viscous = -(self.damping * qd)
+        if self.friction is None:
+            return np.asarray(viscous)
+        return np.asarray(viscous - self.friction * np.tanh(qd / COULOMB_SPEED))
 
 
 def friction_law(arm: Arm, passive_friction: ArrayLike, urdf_friction: bool) -> FrictionLaw | None:
@@ -70,7 +72,7 @@ def friction_law(arm: Arm, passive_friction: ArrayLike, urdf_friction: bool) -> 
     friction = np.asarray(declared.friction, dtype=float)
     if not (np.any(damping) or np.any(friction)):
         return None
-    return FrictionLaw(damping, friction)
+    return FrictionLaw(damping, friction if np.any(friction) else None)
 
 
 def plant_option(
@@ -91,7 +93,7 @@ def plant_option(
             f"{name} must be one number for {scalar_only}, got {shown(value)}; for one value "
             "per run use PinocchioPlant"
         )
-    if array.ndim > 1 or not np.all(np.isfinite(array)):
+    if array.ndim > 1 or array.size == 0 or not np.all(np.isfinite(array)):
         raise InvalidPlantError(f"{name} must be a finite number{per_run}, got {shown(value)}")
     if np.any(array <= 0.0 if positive else array < 0.0):
         bound = "positive" if positive else "zero or positive"
@@ -107,23 +109,54 @@ def show_option(value: ArrayLike) -> str:
     return f"[{float(array.min()):g} .. {float(array.max()):g}] over {array.size} runs"
 
 
+def run_count(options: dict[str, Array | float]) -> int | None:
+    """The number of runs of a plant's per-run options (None: all plain numbers), refused unless
+    every array among them has that one length."""
+    sizes = {name: np.size(v) for name, v in options.items() if np.ndim(v)}
+    if len(set(sizes.values())) > 1:
+        shown_sizes = ", ".join(f"{name} {size}" for name, size in sizes.items())
+        raise InvalidPlantError(
+            f"per-run options must have one value per run each, got {shown_sizes}; give arrays "
+            "of one length (or plain numbers for errors every run shares)"
+        )
+    return next(iter(sizes.values()), None)
+
+
 def flag_option(name: str, value: object) -> bool:
     """A plant's on/off option, refused unless it is a bool (a string such as "off" is true)."""
     if not isinstance(value, (bool, np.bool_)):
-        raise InvalidPlantError(f"{name} must be True or False, got {value!r}")
+        raise InvalidPlantError(f"{name} must be True or False, got {shown(value)}")
     return bool(value)
 
 
-def describe_friction(arm: Arm, urdf_friction: bool) -> list[str]:
-    """The words for the URDF's joint damping and friction that a plant applies (none if it
-    applies none)."""
-    declared = arm.joint_friction
-    if not (urdf_friction and declared.any):
-        return []
-    return [
-        f"URDF damping {[round(v, 6) for v in declared.damping]} and "
-        f"friction {[round(v, 6) for v in declared.friction]}"
+def describe_engine(
+    engine: str,
+    arm: Arm,
+    mass_scale: ArrayLike,
+    K_scale: ArrayLike,
+    passive_friction: ArrayLike,
+    urdf_friction: bool,
+) -> str:
+    """One line for a rigid-body plant: the ``engine``'s name and, in brackets, its model errors
+    away from the nominal ones and the URDF's damping and friction it applies to ``arm``."""
+    parts = [
+        f"{name}{show_option(value)}"
+        for name, value, neutral in (
+            ("mass x", mass_scale, 1.0),
+            ("K x", K_scale, 1.0),
+            ("passive friction [N m s/rad] ", passive_friction, 0.0),
+        )
+        if np.any(np.asarray(value) != neutral)
     ]
+    declared = arm.joint_friction
+    if urdf_friction and declared.any:
+        words = [
+            f"{name} {[round(v, 6) for v in values]}"
+            for name, values in (("damping", declared.damping), ("friction", declared.friction))
+            if any(values)
+        ]
+        parts.append("URDF " + " and ".join(words))
+    return engine + (f" ({', '.join(parts)})" if parts else "")
 
 
 def finite(qdd: list[float], q: object, qd: object, tau: object) -> list[float]:

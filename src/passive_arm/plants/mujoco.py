@@ -29,7 +29,7 @@ from passive_arm.plants.base import (
     Array,
     Plant,
     checked_batch,
-    describe_friction,
+    describe_engine,
     finite,
     flag_option,
     friction_law,
@@ -44,7 +44,7 @@ except ImportError as error:  # pragma: no cover - depends on the environment
 
 
 class MuJoCoPlant(Plant):
-    """Forward dynamics by MuJoCo, the passive joint driven by its viscous friction alone.
+    """Forward dynamics by MuJoCo, the passive joint driven by its friction alone.
 
     ``mass_scale`` scales every link's mass and inertia, ``K_scale`` the passive link's inertia
     about its joint so that K becomes ``K_scale`` K, as for the Pinocchio plant (the MJCF is
@@ -80,16 +80,10 @@ class MuJoCoPlant(Plant):
         return self._arm
 
     def describe(self) -> str:
-        parts = [
-            f"{name}{value:g}"
-            for name, value, neutral in (
-                ("mass x", self.mass_scale, 1.0),
-                ("K x", self.K_scale, 1.0),
-                ("passive friction [N m s/rad] ", self.passive_friction, 0.0),
-            )
-            if value != neutral
-        ] + describe_friction(self.nominal, self.urdf_friction)
-        return "MuJoCo" + (f" ({', '.join(parts)})" if parts else "")
+        return describe_engine(
+            "MuJoCo", self.nominal, self.mass_scale, self.K_scale, self.passive_friction,
+            self.urdf_friction,
+        )  # fmt: skip
 
     def accelerations(
         self, q: Sequence[float], qd: Sequence[float], tau: Sequence[float]
@@ -99,8 +93,8 @@ class MuJoCoPlant(Plant):
         model, data = self._model, self._data
         try:
             tau1, tau2 = tau
-            data.qpos[:] = q
-            data.qvel[:] = qd
+            data.qpos[:] = _three(q)
+            data.qvel[:] = _three(qd)
             data.qfrc_applied[:] = (tau1, tau2, 0.0)
             if self._friction is not None:
                 data.qfrc_applied += self._friction.torques(np.asarray(qd, dtype=float))
@@ -133,3 +127,9 @@ class MuJoCoPlant(Plant):
     def __getstate__(self) -> dict[str, Any]:
         """Pickled without MuJoCo's model and data (compiled anew where the plant is unpickled)."""
         return {**self.__dict__, "_model": None, "_data": None}
+
+
+def _three(values: Sequence[float]) -> tuple[float, float, float]:
+    """Three joint values as a tuple (ValueError otherwise: MuJoCo would broadcast one value)."""
+    a, b, c = values
+    return a, b, c

@@ -29,12 +29,12 @@ from passive_arm.plants.base import (
     Array,
     Plant,
     checked_batch,
-    describe_friction,
+    describe_engine,
     finite,
     flag_option,
     friction_law,
     plant_option,
-    show_option,
+    run_count,
 )
 
 
@@ -55,9 +55,11 @@ class PinocchioPlant(Plant):
         self.K_scale = plant_option("K_scale", K_scale, positive=True)
         self.passive_friction = plant_option("passive_friction", passive_friction, positive=False)
         self.threads = threads
-        self.per_run = any(
-            np.ndim(v) for v in (self.mass_scale, self.K_scale, self.passive_friction)
-        )
+        self.runs = run_count(
+            {"mass_scale": self.mass_scale, "K_scale": self.K_scale,
+             "passive_friction": self.passive_friction}
+        )  # fmt: skip
+        self.per_run = self.runs is not None
         if self.per_run:
             self._arm = arm
         else:
@@ -79,16 +81,10 @@ class PinocchioPlant(Plant):
         return self._arm
 
     def describe(self) -> str:
-        parts = []
-        for name, value, neutral in (
-            ("mass x", self.mass_scale, 1.0),
-            ("K x", self.K_scale, 1.0),
-            ("passive friction [N m s/rad] ", self.passive_friction, 0.0),
-        ):
-            if np.any(np.asarray(value) != neutral):
-                parts.append(f"{name}{show_option(value)}")
-        parts += describe_friction(self.nominal, self.urdf_friction)
-        return "Pinocchio ABA" + (f" ({', '.join(parts)})" if parts else "")
+        return describe_engine(
+            "Pinocchio ABA", self.nominal, self.mass_scale, self.K_scale, self.passive_friction,
+            self.urdf_friction,
+        )  # fmt: skip
 
     def accelerations(
         self, q: Sequence[float], qd: Sequence[float], tau: Sequence[float]
@@ -118,6 +114,8 @@ class PinocchioPlant(Plant):
 
     def accelerations_batch(self, q: Array, qd: Array, tau: Array) -> Array:
         q, qd, tau = checked_batch(q, qd, tau)
+        if self.runs is not None and len(q) != self.runs:
+            raise PlantInputError(q, qd, tau, batch=True, runs=self.runs)
         applied = np.empty((q.shape[0], 3))
         applied[:, :2] = tau
         applied[:, 2] = 0.0

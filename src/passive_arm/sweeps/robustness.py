@@ -1,58 +1,32 @@
-"""Sweeps: many cases of one question, run in chunks in-process or on a Dask cluster.
-
-Two questions: does a plan survive the model errors of the arm (Monte Carlo robustness over
-plants and initial errors), and from where to where can the arm move (a workspace map of plans).
-A sweep is a tuple of cases, plain frozen dataclasses that carry their own seed; the cases are
-split into chunks, each chunk runs where :func:`passive_arm._sweep_runner.run_chunks` sends it
-(in-process, a local cluster of processes or a running scheduler), and the rows come back as one
-:class:`SweepTable` sorted by case index: the same table whichever way it ran.
-
-A chunk of flat-controller cases on a noiseless plant runs as one vectorized batch
-(:func:`~passive_arm.batch.simulate_batch`, whose per-run model errors are exact); other
-controllers and noisy plants run case by case through :func:`~passive_arm.tracking.track`.
-A case that fails becomes a row naming its error class; it never stops the sweep.
-"""
+"""Monte Carlo robustness sweeps: a plan tracked on many perturbed plants from perturbed starts,
+and the success rates by controller and by size of the model error."""
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any, Generic, TypeVar
+from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike
 
-from passive_arm._numbers import arm_of, link_state, names, pair, real, vector, whole_number
+from passive_arm._numbers import names, real, whole_number
 from passive_arm._sweep_runner import Progress, run_chunks
 from passive_arm.batch import simulate_batch
 from passive_arm.controllers import CONTROLLERS
 from passive_arm.events import EventKind
 from passive_arm.exceptions import (
-    InvalidDurationError,
     InvalidSweepError,
-    InvalidTypeError,
-    OutputPathError,
     UnknownControllerError,
 )
 from passive_arm.flat import LinkState
-from passive_arm.model import Arm
-from passive_arm.planner import DEFAULT_ETA
 from passive_arm.plants import make_plant
 from passive_arm.plants.wrappers import noise_pair
 from passive_arm.robustness import check_tolerance, random_plant_errors, wilson_interval
-from passive_arm.tasks import MotionTask
-from passive_arm.timing import check_timing_limits, shortest_duration
+from passive_arm.sweeps.table import DEFAULT_CHUNK_SIZE, SweepTable, check_cases
 from passive_arm.tracking import initial_joints, track
 from passive_arm.trajectory import Plan, plan_of
-
-DEFAULT_CHUNK_SIZE = 100
-"""Cases per chunk: a batch's cost per step has a fixed part, so larger chunks run more cases per
-second (benchmarks/README.md, "Sweeps": chunk 100 within about 10 % of chunk 250, Dask's round
-trip well under 1 % of a chunk), while 1000 cases still make ten chunks to share out."""
 
 STOPS = (EventKind.SINGULARITY, EventKind.DIVERGED)
 
@@ -107,74 +81,6 @@ class RobustnessRow:
         return max(abs(self.mass_scale - 1.0), abs(self.K_scale - 1.0))
 
 
-@dataclass(frozen=True)
-class WorkspaceCase:
-    """One planning request of a workspace map: its index in the grid and its task."""
-
-    index: int
-    task: MotionTask
-
-
-@dataclass(frozen=True)
-class WorkspaceRow:
-    """A workspace case's outcome: whether it plans, else the refusal's class name and message;
-    min |gamma| [m/s^2], the peak actuated torques [N m or N] and the shortest duration within
-    the sweep's limits [s] (NaN when not asked for or not found)."""
-
-    index: int
-    start_x: float
-    start_y: float
-    start_theta: float
-    goal_x: float
-    goal_y: float
-    goal_theta: float
-    duration: float
-    feasible: bool
-    refusal: str
-    message: str
-    min_gamma: float
-    peak_tau1: float
-    peak_tau2: float
-    shortest_duration: float
-
-
-Row = TypeVar("Row", RobustnessRow, WorkspaceRow)
-
-
-@dataclass(frozen=True)
-class SweepTable(Generic[Row]):
-    """The rows of a sweep, one per case, sorted by case index."""
-
-    rows: tuple[Row, ...]
-
-    @property
-    def columns(self) -> tuple[str, ...]:
-        return tuple(f.name for f in dataclasses.fields(self.rows[0])) if self.rows else ()
-
-    def column(self, name: str) -> np.ndarray:
-        """One column as an array (N,)."""
-        return np.array([getattr(row, name) for row in self.rows])
-
-    def write_csv(self, path: str | Path) -> Path:
-        """Write the table as CSV, floats in full double precision."""
-        path = Path(path)
-        if path.is_dir() or not path.parent.is_dir():
-            raise OutputPathError(path, "it is a folder or its folder does not exist")
-        try:
-            with path.open("w", newline="") as stream:
-                writer = csv.writer(stream)
-                writer.writerow(self.columns)
-                for row in self.rows:
-                    writer.writerow([_cell(v) for v in dataclasses.astuple(row)])
-        except OSError as error:
-            raise OutputPathError(path, error.strerror or str(error)) from None
-        return path
-
-
-def _cell(value: object) -> object:
-    return repr(value) if isinstance(value, float) else value
-
-
 def robustness_cases(
     runs: int,
     seed: int = 0,
@@ -208,42 +114,6 @@ def robustness_cases(
     return tuple(cases)
 
 
-def workspace_grid(
-    start: LinkState,
-    x: ArrayLike,
-    y: ArrayLike,
-    goal_theta: float | None = None,
-    duration: float = 10.0,
-    xi: tuple[float, float] | None = None,
-    eta: tuple[float, float] = DEFAULT_ETA,
-) -> tuple[WorkspaceCase, ...]:
-    """Rest-to-rest cases from ``start`` to goals at rest on the grid ``x`` by ``y`` [m] (x
-    varying fastest), the link at ``goal_theta`` [rad] (default: the start's), in ``duration``
-    [s] with the compensator values ``xi`` (default: :func:`~passive_arm.planner.default_xi` per
-    goal) and ``eta``."""
-    start = link_state("start", start)
-    theta = start.theta if goal_theta is None else real("goal_theta", goal_theta, "rad")
-    xs, ys = (_positions(name, v) for name, v in (("x", x), ("y", y)))
-    duration = real("duration", duration, "s")
-    if not duration > 0.0:
-        raise InvalidDurationError(duration)
-    xi_pair = None if xi is None else pair("xi", xi)
-    eta_pair = pair("eta", eta)
-    goals = [LinkState(gx, gy, theta) for gy in ys for gx in xs]
-    return tuple(
-        WorkspaceCase(k, MotionTask(f"goal {k}", start, goal, duration, xi_pair, eta_pair))
-        for k, goal in enumerate(goals)
-    )
-
-
-def _positions(name: str, value: ArrayLike) -> list[float]:
-    """The grid's coordinates [m]: one number or an array of them (flattened)."""
-    if np.ndim(value) == 0:
-        return [real(name, value, "m")]
-    values: list[float] = vector(name, np.ravel(value), np.size(value), "grid [m]").tolist()
-    return values
-
-
 @dataclass(frozen=True)
 class RobustnessSetup:
     """What every robustness case shares: the plan, the measurement noise (std on positions,
@@ -253,17 +123,6 @@ class RobustnessSetup:
     noise: tuple[float, float] | None = None
     control_period: float = 1e-3
     dt: float = 1e-3
-
-
-@dataclass(frozen=True)
-class WorkspaceSetup:
-    """What every workspace case shares: the arm, the limits for the shortest duration (none:
-    not computed) and the samples the peak torques are read at."""
-
-    arm: Arm
-    torque_limit: tuple[float, float] | None = None
-    velocity_limit: float | None = None
-    samples: int = 401
 
 
 def run_robustness_sweep(
@@ -279,29 +138,10 @@ def run_robustness_sweep(
     """Track ``plan`` for every case; ``where`` is ``client=``, ``workers=``, ``scheduler=``
     and ``timeout=`` of :func:`~passive_arm._sweep_runner.run_chunks` (default: in-process)."""
     noise = noise_pair(noise)
-    _check_cases(cases, RobustnessCase, "robustness_cases(runs)")
+    check_cases(cases, RobustnessCase, "robustness_cases(runs)")
     setup = RobustnessSetup(plan_of(plan), noise if noise is not None and any(noise) else None,
                             control_period, dt)  # fmt: skip
     rows = run_chunks(robustness_chunk, setup, cases, chunk_size, progress, **where)
-    return SweepTable(tuple(sorted(rows, key=lambda row: row.index)))
-
-
-def run_workspace_sweep(
-    arm: Arm,
-    cases: Sequence[WorkspaceCase],
-    torque_limit: tuple[float, float] | None = None,
-    velocity_limit: float | None = None,
-    chunk_size: int = DEFAULT_CHUNK_SIZE,
-    progress: Progress | None = None,
-    **where: Any,
-) -> SweepTable[WorkspaceRow]:
-    """Plan every case on ``arm``; with limits, also the shortest duration within them
-    (:func:`~passive_arm.timing.shortest_duration`). ``where`` as for
-    :func:`run_robustness_sweep`."""
-    _check_cases(cases, WorkspaceCase, "workspace_grid(start, x, y)")
-    check_timing_limits(torque_limit, velocity_limit)
-    setup = WorkspaceSetup(arm_of(arm), torque_limit, velocity_limit)
-    rows = run_chunks(workspace_chunk, setup, cases, chunk_size, progress, **where)
     return SweepTable(tuple(sorted(rows, key=lambda row: row.index)))
 
 
@@ -405,36 +245,6 @@ def _error_row(case: RobustnessCase, error: Exception) -> RobustnessRow:
     return dataclasses.replace(row, error=type(error).__name__, message=str(error))
 
 
-def workspace_chunk(setup: WorkspaceSetup, cases: Sequence[WorkspaceCase]) -> list[WorkspaceRow]:
-    """The rows of a chunk of workspace cases, planned one by one."""
-    return [_workspace_row(setup, case) for case in cases]
-
-
-def _workspace_row(setup: WorkspaceSetup, case: WorkspaceCase) -> WorkspaceRow:
-    task = case.task
-    ends = (task.start.x, task.start.y, task.start.theta, task.goal.x, task.goal.y)
-    head = (case.index, *ends, task.goal.theta, task.duration)
-    try:
-        plan = task.plan(setup.arm)
-        tau = plan.sample(plan.times(setup.samples)).tau
-    except Exception as error:  # the refusal is the answer for this case
-        nan = math.nan
-        return WorkspaceRow(*head, False, type(error).__name__, str(error), nan, nan, nan, nan)
-    peak = np.abs(tau[:, :2]).max(axis=0)
-    shortest = math.nan
-    if setup.torque_limit is not None or setup.velocity_limit is not None:
-        try:
-            shortest = shortest_duration(
-                setup.arm, task.start, task.goal, setup.torque_limit, setup.velocity_limit,
-                task.xi, task.eta,
-            ).plan.duration  # fmt: skip
-        except Exception:  # no duration within the limits: NaN
-            shortest = math.nan
-    return WorkspaceRow(
-        *head, True, "", "", abs(plan.min_gamma[1]), float(peak[0]), float(peak[1]), shortest
-    )
-
-
 @dataclass(frozen=True)
 class ControllerSummary:
     """A controller's success rate within ``tolerance`` [m] with its Wilson 95 % interval, and
@@ -464,15 +274,6 @@ class ControllerSummary:
                 f"friction {row.friction:.3g}): {what}"
             )
         return out
-
-
-def _check_cases(cases: object, kind: type, maker: str) -> None:
-    """Refuse cases that are not a sequence of ``kind`` (what a case's run would only find out
-    in each chunk, as one error row per case)."""
-    if not isinstance(cases, Sequence) or not all(isinstance(c, kind) for c in cases):
-        raise InvalidTypeError(
-            "cases", cases, f"a sequence of {kind.__name__}", f"make them with {maker}"
-        )
 
 
 def summarize_robustness(
