@@ -306,6 +306,12 @@ def simulation_table(t_end: float, batch: int) -> list[Row]:
         lambda: track(plan, TRACKING_START, dt=1e-3, control_period=1e-3, t_end=t_end),
         1,
     )
+    add(
+        "one run, plant with viscous friction (the path of a URDF's joint damping)",
+        lambda: track(plan, TRACKING_START, dt=1e-3, control_period=1e-3, t_end=t_end,
+                      plant=make_plant(arm, passive_friction=0.003)),
+        1,
+    )  # fmt: skip
     serial = max(2, batch // 10)
     add(
         f"{serial} runs with mass errors, one track() after another",
