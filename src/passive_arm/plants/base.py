@@ -22,8 +22,8 @@ from __future__ import annotations
 
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Sequence
-from typing import NamedTuple
+from collections.abc import Callable, Sequence
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -43,22 +43,40 @@ COULOMB_SPEED = 0.01
 f tanh(qd / COULOMB_SPEED), a smooth sign that explicit integrators can step (D12)."""
 
 
+def _friction(b: Any, f: Any, qd: Any, tanh: Callable[[Any], Any]) -> Any:
+    """-b qd - f tanh(qd / COULOMB_SPEED), for floats (``math.tanh``) or arrays (``np.tanh``)."""
+    return -(b * qd) - f * tanh(qd / COULOMB_SPEED)
+
+
 class FrictionLaw(NamedTuple):
     """Friction torques on the three joints, -b qd - f tanh(qd / COULOMB_SPEED) (D12).
 
     ``damping`` b is (3,) or, with one passive friction per run, (B, 3) [N m s/rad or N s/m];
-    ``friction`` f is (3,) [N m or N], None where every joint has none.
+    ``friction`` f is (3,) [N m or N]; ``joints`` the (b, f) of each joint as floats for one
+    state (None with one passive friction per run).
     """
 
     damping: Array
-    friction: Array | None
+    friction: Array
+    joints: tuple[tuple[float, float], ...] | None
 
     def torques(self, qd: Array) -> Array:
         """The friction torques (3,) or (B, 3) at the joint velocities ``qd`` of that shape."""
-        viscous = -(self.damping * qd)
-        if self.friction is None:
-            return np.asarray(viscous)
-        return np.asarray(viscous - self.friction * np.tanh(qd / COULOMB_SPEED))
+        return np.asarray(_friction(self.damping, self.friction, qd, np.tanh))
+
+    def torques_at(self, qd: Sequence[float]) -> list[float]:
+        """The friction torques (3) at one state's joint velocities, as floats (the single-run
+        loops call it at every integrator stage)."""
+        if self.joints is None:
+            raise InvalidPlantError("this friction has one value per run: step it with torques")
+        (b1, f1), (b2, f2), (b3, f3) = self.joints
+        v1, v2, v3 = qd
+        tanh = math.tanh
+        return [
+            _friction(b1, f1, v1, tanh),
+            _friction(b2, f2, v2, tanh),
+            _friction(b3, f3, v3, tanh),
+        ]
 
 
 def friction_law(arm: Arm, passive_friction: ArrayLike, urdf_friction: bool) -> FrictionLaw | None:
@@ -72,7 +90,10 @@ def friction_law(arm: Arm, passive_friction: ArrayLike, urdf_friction: bool) -> 
     friction = np.asarray(declared.friction, dtype=float)
     if not (np.any(damping) or np.any(friction)):
         return None
-    return FrictionLaw(damping, friction if np.any(friction) else None)
+    joints = (
+        None if damping.ndim > 1 else tuple(zip(damping.tolist(), friction.tolist(), strict=True))
+    )
+    return FrictionLaw(damping, friction, joints)
 
 
 def plant_option(

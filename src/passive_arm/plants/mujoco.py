@@ -95,9 +95,11 @@ class MuJoCoPlant(Plant):
             tau1, tau2 = tau
             data.qpos[:] = _three(q)
             data.qvel[:] = _three(qd)
-            data.qfrc_applied[:] = (tau1, tau2, 0.0)
-            if self._friction is not None:
-                data.qfrc_applied += self._friction.torques(np.asarray(qd, dtype=float))
+            if self._friction is None:
+                data.qfrc_applied[:] = (tau1, tau2, 0.0)
+            else:
+                f1, f2, f3 = self._friction.torques_at(qd)
+                data.qfrc_applied[:] = (tau1 + f1, tau2 + f2, f3)
         except (TypeError, ValueError):
             raise PlantInputError(q, qd, tau) from None
         if not math.isfinite(float(np.sum(data.qpos) + np.sum(data.qvel) + tau1 + tau2)):

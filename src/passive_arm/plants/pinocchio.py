@@ -99,11 +99,13 @@ class PinocchioPlant(Plant):
         try:
             q1, q2, q3 = q
             applied = self._applied  # the caller's torques written into one buffer: no new array
-            applied[0], applied[1] = tau
+            tau1, tau2 = tau
+            if self._friction is None:
+                applied[0], applied[1] = tau1, tau2
+            else:
+                f1, f2, f3 = self._friction.torques_at(qd)
+                applied[0], applied[1], applied[2] = tau1 + f1, tau2 + f2, f3
             velocity = np.array(qd, dtype=float)
-            if self._friction is not None:
-                applied[2] = 0.0
-                applied += self._friction.torques(velocity)
             config = self._arm.configuration_of(q1, q2, q3)
             qdd: list[float] = pin.aba(
                 self._arm.model, self._data, config, velocity, applied
