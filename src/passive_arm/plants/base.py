@@ -23,11 +23,12 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
-from typing import Any, NamedTuple
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from passive_arm._numbers import arm_of
 from passive_arm.exceptions import (
     InvalidPlantError,
     NonFiniteStateError,
@@ -150,36 +151,6 @@ def flag_option(name: str, value: object) -> bool:
     return bool(value)
 
 
-def describe_engine(
-    engine: str,
-    arm: Arm,
-    mass_scale: ArrayLike,
-    K_scale: ArrayLike,
-    passive_friction: ArrayLike,
-    urdf_friction: bool,
-) -> str:
-    """One line for a rigid-body plant: the ``engine``'s name and, in brackets, its model errors
-    away from the nominal ones and the URDF's damping and friction it applies to ``arm``."""
-    parts = [
-        f"{name}{show_option(value)}"
-        for name, value, neutral in (
-            ("mass x", mass_scale, 1.0),
-            ("K x", K_scale, 1.0),
-            ("passive friction [N m s/rad] ", passive_friction, 0.0),
-        )
-        if np.any(np.asarray(value) != neutral)
-    ]
-    declared = arm.joint_friction
-    if urdf_friction and declared.any:
-        words = [
-            f"{name} {[round(v, 6) for v in values]}"
-            for name, values in (("damping", declared.damping), ("friction", declared.friction))
-            if any(values)
-        ]
-        parts.append("URDF " + " and ".join(words))
-    return engine + (f" ({', '.join(parts)})" if parts else "")
-
-
 def finite(qdd: list[float], q: object, qd: object, tau: object) -> list[float]:
     """``qdd`` if its three accelerations are finite, else :class:`NonFiniteStateError` naming
     the state (a plant's check on its single-state result: one sum, no loop)."""
@@ -272,3 +243,58 @@ class PlantWrapper(Plant):
 
     def describe(self) -> str:
         return self.plant.describe()
+
+
+class EnginePlant(Plant):
+    """What both rigid-body engines share: the nominal arm, the model-error options checked once
+    (:func:`plant_option`), the friction they apply (:func:`friction_law`) and their description.
+    A subclass names its ``ENGINE``, calls :meth:`_set_options` first and sets ``_arm``, the
+    model it integrates."""
+
+    ENGINE: ClassVar[str]
+    _arm: Arm
+
+    def _set_options(
+        self,
+        arm: object,
+        mass_scale: ArrayLike,
+        K_scale: ArrayLike,
+        passive_friction: ArrayLike,
+        urdf_friction: object,
+        scalar_only: str | None = None,
+    ) -> None:
+        """Check and keep the options (``scalar_only``: the engine takes plain numbers only)."""
+        self.nominal = arm_of(arm)
+        self.mass_scale = plant_option("mass_scale", mass_scale, True, scalar_only)
+        self.K_scale = plant_option("K_scale", K_scale, True, scalar_only)
+        self.passive_friction = plant_option(
+            "passive_friction", passive_friction, False, scalar_only
+        )
+        self.urdf_friction = flag_option("urdf_friction", urdf_friction)
+        self._friction = friction_law(self.nominal, self.passive_friction, self.urdf_friction)
+
+    @property
+    def arm(self) -> Arm:
+        return self._arm
+
+    def describe(self) -> str:
+        """The engine's name and, in brackets, its model errors away from the nominal ones and
+        the URDF's damping and friction it applies."""
+        parts = [
+            f"{name}{show_option(value)}"
+            for name, value, neutral in (
+                ("mass x", self.mass_scale, 1.0),
+                ("K x", self.K_scale, 1.0),
+                ("passive friction [N m s/rad] ", self.passive_friction, 0.0),
+            )
+            if np.any(np.asarray(value) != neutral)
+        ]
+        declared = self.nominal.joint_friction
+        if self.urdf_friction and declared.any:
+            words = [
+                f"{name} {[round(v, 6) for v in values]}"
+                for name, values in (("damping", declared.damping), ("friction", declared.friction))
+                if any(values)
+            ]
+            parts.append("URDF " + " and ".join(words))
+        return self.ENGINE + (f" ({', '.join(parts)})" if parts else "")

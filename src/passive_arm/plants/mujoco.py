@@ -17,7 +17,6 @@ from typing import Any
 
 import numpy as np
 
-from passive_arm._numbers import arm_of
 from passive_arm.exceptions import (
     InvalidPlantError,
     MissingExtraError,
@@ -27,13 +26,9 @@ from passive_arm.exceptions import (
 from passive_arm.model import Arm
 from passive_arm.plants.base import (
     Array,
-    Plant,
+    EnginePlant,
     checked_batch,
-    describe_engine,
     finite,
-    flag_option,
-    friction_law,
-    plant_option,
 )
 from passive_arm.plants.mjcf import mjcf
 
@@ -43,7 +38,7 @@ except ImportError as error:  # pragma: no cover - depends on the environment
     raise MissingExtraError("the MuJoCo plant", "mujoco", "mujoco") from error
 
 
-class MuJoCoPlant(Plant):
+class MuJoCoPlant(EnginePlant):
     """Forward dynamics by MuJoCo, the passive joint driven by its friction alone.
 
     ``mass_scale`` scales every link's mass and inertia, ``K_scale`` the passive link's inertia
@@ -53,6 +48,8 @@ class MuJoCoPlant(Plant):
     ``urdf_friction`` is False), by the same law as the Pinocchio plant (D12).
     """
 
+    ENGINE = "MuJoCo"
+
     def __init__(
         self,
         arm: Arm,
@@ -61,29 +58,15 @@ class MuJoCoPlant(Plant):
         passive_friction: float = 0.0,
         urdf_friction: bool = True,
     ) -> None:
-        arm = self.nominal = arm_of(arm)
-        self.mass_scale = float(plant_option("mass_scale", mass_scale, True, "MuJoCo's plant"))
-        self.K_scale = float(plant_option("K_scale", K_scale, True, "MuJoCo's plant"))
-        self.passive_friction = float(
-            plant_option("passive_friction", passive_friction, False, "MuJoCo's plant")
+        self._set_options(
+            arm, mass_scale, K_scale, passive_friction, urdf_friction, "MuJoCo's plant"
         )
-        self.urdf_friction = flag_option("urdf_friction", urdf_friction)
-        self._friction = friction_law(arm, self.passive_friction, self.urdf_friction)
-        self._arm = arm.perturbed(self.mass_scale, self.K_scale)  # InvalidScaleError if unphysical
+        # plain numbers here (scalar_only); InvalidScaleError if unphysical
+        self._arm = self.nominal.perturbed(float(self.mass_scale), float(self.K_scale))
         self.mjcf = mjcf(self._arm)
         self._model: Any = None
         self._data: Any = None
         self._compile()
-
-    @property
-    def arm(self) -> Arm:
-        return self._arm
-
-    def describe(self) -> str:
-        return describe_engine(
-            "MuJoCo", self.nominal, self.mass_scale, self.K_scale, self.passive_friction,
-            self.urdf_friction,
-        )  # fmt: skip
 
     def accelerations(
         self, q: Sequence[float], qd: Sequence[float], tau: Sequence[float]

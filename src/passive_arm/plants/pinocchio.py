@@ -21,25 +21,22 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike
 
-from passive_arm._numbers import arm_of
 from passive_arm.dynamics import default_threads
 from passive_arm.exceptions import InvalidPlantError, PlantInputError
 from passive_arm.model import Arm
 from passive_arm.plants.base import (
     Array,
-    Plant,
+    EnginePlant,
     checked_batch,
-    describe_engine,
     finite,
-    flag_option,
-    friction_law,
-    plant_option,
     run_count,
 )
 
 
-class PinocchioPlant(Plant):
+class PinocchioPlant(EnginePlant):
     """Forward dynamics by Pinocchio's ABA, the passive joint driven by its friction alone."""
+
+    ENGINE = "Pinocchio ABA"
 
     def __init__(
         self,
@@ -50,10 +47,8 @@ class PinocchioPlant(Plant):
         threads: int | None = None,
         urdf_friction: bool = True,
     ) -> None:
-        arm = self.nominal = arm_of(arm)
-        self.mass_scale = plant_option("mass_scale", mass_scale, positive=True)
-        self.K_scale = plant_option("K_scale", K_scale, positive=True)
-        self.passive_friction = plant_option("passive_friction", passive_friction, positive=False)
+        self._set_options(arm, mass_scale, K_scale, passive_friction, urdf_friction)
+        arm = self.nominal
         self.threads = threads
         self.runs = run_count(
             {"mass_scale": self.mass_scale, "K_scale": self.K_scale,
@@ -64,8 +59,6 @@ class PinocchioPlant(Plant):
             self._arm = arm
         else:
             self._arm = arm.perturbed(float(self.mass_scale), float(self.K_scale))
-        self.urdf_friction = flag_option("urdf_friction", urdf_friction)
-        self._friction = friction_law(arm, self.passive_friction, self.urdf_friction)
         self._inverse_scale = 1.0 / np.asarray(self.mass_scale)[..., None]
         self._inertia_change: tuple[Array, Array] | None = None
         if self.per_run and np.any(np.asarray(self.K_scale) != 1.0):
@@ -75,16 +68,6 @@ class PinocchioPlant(Plant):
         self._data: pin.Data | None = None
         self._applied = np.zeros(3)
         self._pool: tuple[int, pin.ModelPool] | None = None
-
-    @property
-    def arm(self) -> Arm:
-        return self._arm
-
-    def describe(self) -> str:
-        return describe_engine(
-            "Pinocchio ABA", self.nominal, self.mass_scale, self.K_scale, self.passive_friction,
-            self.urdf_friction,
-        )  # fmt: skip
 
     def accelerations(
         self, q: Sequence[float], qd: Sequence[float], tau: Sequence[float]
