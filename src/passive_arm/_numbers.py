@@ -69,9 +69,14 @@ def pair(name: str, values: object) -> tuple[float, float]:
         raise InvalidPairError(name, values) from None
     if array.shape != (2,):
         raise InvalidPairError(name, array.tolist())
-    if not np.all(np.isfinite(array)):
-        raise NonFiniteInputError(name, array.tolist())
+    check_finite(name, array)
     return float(array[0]), float(array[1])
+
+
+def check_finite(what: str, values: NDArray[np.float64]) -> None:
+    """Refuse NaN or infinite ``values`` with :class:`NonFiniteInputError` naming ``what``."""
+    if not np.all(np.isfinite(values)):
+        raise NonFiniteInputError(what, values.tolist())
 
 
 def whole(value: object, minimum: int) -> int | None:

@@ -16,14 +16,13 @@ import numpy as np
 from numpy.polynomial import Polynomial
 
 from passive_arm import kinematics, polynomial
-from passive_arm._numbers import link_state, pair, real
+from passive_arm._numbers import check_finite, link_state, pair, real
 from passive_arm.angles import continuous_angles, preferred_turn, wrap_angle
 from passive_arm.exceptions import (
     ArmSingularityError,
     CompensatorSignError,
     InvalidBranchError,
     InvalidDurationError,
-    NonFiniteInputError,
     OverLimitError,
     OverLimitWarning,
     SingularityError,
@@ -160,9 +159,9 @@ def default_xi(
 
 def _check_request(start: LinkState, goal: LinkState, duration: float, branch: int | None) -> None:
     """Finite states and duration, T > 0, and a branch that exists."""
-    _check_finite("start state", start.as_array())
-    _check_finite("goal state", goal.as_array())
-    _check_finite("duration", np.array([duration]))
+    check_finite("start state", start.as_array())
+    check_finite("goal state", goal.as_array())
+    check_finite("duration", np.array([duration]))
     if duration <= 0.0:
         raise InvalidDurationError(duration)
     if branch not in (None, 1, -1):
@@ -185,11 +184,6 @@ def _gamma_sign(
     if min(abs(gamma_s), abs(gamma_g)) <= minimum or (gamma_s > 0.0) != (gamma_g > 0.0):
         raise CompensatorSignError(gamma_s, gamma_g, minimum, hint)
     return 1.0 if gamma_s > 0.0 else -1.0
-
-
-def _check_finite(what: str, values: np.ndarray) -> None:
-    if not np.all(np.isfinite(values)):
-        raise NonFiniteInputError(what, values.tolist())
 
 
 def _minimum_gamma(
