@@ -104,7 +104,7 @@ def test_track_writes_the_csv_and_reports(tmp_path: Path, capsys) -> None:  # ty
     assert np.hypot(*(table[0, 9:11] - table[0, 11:13])) > 0.05
     captured = capsys.readouterr()
     assert "controller period 0.01 s" in captured.out and "|CP error| =" in captured.out
-    assert "simulating: 100%" in captured.err
+    assert "simulating [####################] 100%, took " in captured.err
 
 
 def test_track_starts_at_the_plans_start_when_a_plan_is_given(capsys) -> None:  # type: ignore[no-untyped-def]

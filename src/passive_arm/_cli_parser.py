@@ -146,6 +146,10 @@ def _add_robustness(commands: argparse._SubParsersAction[Parser]) -> None:
     robustness.add_argument(
         "--engine", choices=ENGINES, default="pinocchio", help="the plants' rigid-body engine"
     )
+    robustness.add_argument(
+        "--scenarios", nargs="+", metavar="NAME",
+        help="only these rows of the table, by name ('exact', 'mass x1.1', ...; default: all)",
+    )  # fmt: skip
 
 
 def _add_ur5(commands: argparse._SubParsersAction[Parser]) -> None:
@@ -291,7 +295,7 @@ def _add_arm_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--lock",
-        action="append",
+        action=LockAction,
         type=lock_value,
         default=[],
         metavar="NAME=VALUE",
@@ -442,6 +446,27 @@ def add_plant_arguments(parser: argparse.ArgumentParser) -> None:
         help="Gaussian measurement noise: standard deviations on positions [rad or m] and "
         "velocities [rad/s or m/s]",
     )
+
+
+class LockAction(argparse._AppendAction):
+    """``--lock NAME=VALUE``, repeatable, each joint at most once: a second value for the same
+    joint is refused (it would silently replace the first)."""
+
+    def __call__(
+        self,
+        parser: argparse.ArgumentParser,
+        namespace: argparse.Namespace,
+        values: Any,
+        option_string: str | None = None,
+    ) -> None:
+        name, value = values
+        for locked, first in getattr(namespace, self.dest) or []:
+            if locked == name:
+                parser.error(
+                    f"argument --lock: joint '{name}' is locked twice ({first:g} and "
+                    f"{value:g}); lock each joint once"
+                )
+        super().__call__(parser, namespace, values, option_string)
 
 
 def sample_count(text: str) -> int:

@@ -13,34 +13,26 @@ from typing import Any
 import numpy as np
 
 from passive_arm import kinematics, sweeps
-from passive_arm.exceptions import InvalidSweepError, OutputPathError
-from passive_arm.export import STDOUT, check_output_path
+from passive_arm._cli_progress import ProgressBar
+from passive_arm._numbers import check_finite
+from passive_arm._sweep_runner import check_place
+from passive_arm.exceptions import IgnoredOptionError, InvalidSweepError
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
 from passive_arm.planner import DEFAULT_ETA
+from passive_arm.plants import make_plant
+from passive_arm.robustness import check_tolerance
 from passive_arm.sweeps import DEFAULT_CHUNK_SIZE
 from passive_arm.tasks import default_task
 
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report Ctrl-C
+SCHEDULER_VARIABLE = "DASK_SCHEDULER_ADDRESS"
 
 
 def run_sweep(args: argparse.Namespace) -> int:
-    """Run the sweep of ``args``; Ctrl-C cancels the cases left and returns 130. The output
-    paths are checked first: a bad one fails before the sweep, not after it."""
-    if str(args.out) == STDOUT:
-        raise OutputPathError(
-            args.out,
-            "a sweep prints its summary on standard output",
-            "give the table a file name",
-        )
-    check_output_path(args.out)
-    if args.plot is not None:
-        from passive_arm.plots import figure_format
-
-        check_output_path(args.plot)
-        figure_format(args.plot)
-        if args.plot.resolve() == args.out.resolve():
-            raise OutputPathError(args.out, "--out and --plot name the same file", "give two names")
+    """Run the sweep of ``args`` (its outputs checked before, by the command line's
+    :func:`~passive_arm._cli_checks.check_outputs`); Ctrl-C cancels the cases left and returns
+    130."""
     try:
         if args.sweep == "robustness":
             _robustness(args)
@@ -53,55 +45,90 @@ def run_sweep(args: argparse.Namespace) -> int:
 
 
 def _where(args: argparse.Namespace) -> dict[str, Any]:
-    scheduler = args.scheduler
+    """Where the sweep runs, checked before any case is made: in-process, ``--workers`` local
+    processes, or the Dask scheduler of ``--scheduler`` or ``$DASK_SCHEDULER_ADDRESS``."""
+    scheduler, source = args.scheduler, "--scheduler"
     if scheduler is None and args.workers is None:
-        scheduler = os.environ.get("DASK_SCHEDULER_ADDRESS") or None
+        scheduler, source = os.environ.get(SCHEDULER_VARIABLE) or None, f"${SCHEDULER_VARIABLE}"
+    chunk_size = DEFAULT_CHUNK_SIZE if args.chunk_size is None else args.chunk_size
+    check_place(chunk_size, None, args.workers, scheduler, args.timeout, source)
     return {
         "workers": args.workers,
         "scheduler": scheduler,
         "timeout": args.timeout,
-        "chunk_size": DEFAULT_CHUNK_SIZE if args.chunk_size is None else args.chunk_size,
-        "progress": _progress,
+        "chunk_size": chunk_size,
     }
 
 
-def _progress(done: int, total: int) -> None:
-    """Cases done on stderr: redrawn in place on a terminal, a line per chunk elsewhere."""
-    bar = "#" * (20 * done // total)
-    line = f"sweep [{bar:<20}] {done}/{total} cases"
-    if sys.stderr.isatty():
-        print(f"\r{line}", end="\n" if done == total else "", file=sys.stderr, flush=True)
+def _announce(command: str, cases: int, what: str, where: dict[str, Any]) -> None:
+    """The number of cases and where they run, on stderr before the work starts."""
+    if where["workers"] is not None:
+        place = f"on {where['workers']} local worker processes"
+    elif where["scheduler"] is not None:
+        place = (
+            f"on the Dask scheduler at {where['scheduler']} (waiting up to "
+            f"{where['timeout']:g} s for it to answer)"
+        )
     else:
-        print(line, file=sys.stderr, flush=True)
+        place = "in this process (--workers W to share them out)"
+    print(f"passive-arm sweep {command}: {cases} {what}, {place}", file=sys.stderr, flush=True)
 
 
 def _robustness(args: argparse.Namespace) -> None:
+    tolerance = check_tolerance(args.tolerance)
+    where = _where(args)
     arm = load_arm(args.robot)
+    noise = None if args.noise is None else (args.noise[0], args.noise[1])
+    make_plant(arm, noise=noise)  # refuses a noise no run could use, before the runs
     task = default_task(arm)
     if args.duration is not None:
         task = dataclasses.replace(task, duration=args.duration)
     plan = task.plan(arm)
+    total = args.runs * len(args.controller)
+    _announce(
+        "robustness",
+        total,
+        f"runs ({args.runs} plants x {len(args.controller)} controllers) of {arm.name}'s "
+        f"{plan.duration:g} s plan",
+        where,
+    )
     cases = sweeps.robustness_cases(
         args.runs, args.seed, args.mass_error, args.K_error, args.friction_max,
         args.initial_error, args.controller,
     )  # fmt: skip
-    noise = None if args.noise is None else (args.noise[0], args.noise[1])
-    table = sweeps.run_robustness_sweep(plan, cases, noise, **_where(args))
+    bar = ProgressBar("sweep", total, "runs")
+    table = sweeps.run_robustness_sweep(plan, cases, noise, progress=bar, **where)
     table.write_csv(args.out)
     print(f"wrote {len(table.rows)} runs to {args.out}")
     print(f"{arm.name}: {plan.duration:g} s plan, initial error {args.initial_error:g} m")
-    for summary in sweeps.summarize_robustness(table, args.tolerance):
+    for summary in sweeps.summarize_robustness(table, tolerance):
         for line in summary.lines():
             print(f"  {line}")
     if args.plot is not None:
         from passive_arm.plots import save_figure
         from passive_arm.sweep_plots import success_curves
 
-        save_figure(success_curves(table, args.tolerance), args.plot)
+        save_figure(success_curves(table, tolerance, robot=arm.name), args.plot)
         print(f"wrote the success curves to {args.plot}")
 
 
 def _workspace(args: argparse.Namespace) -> None:
+    limits = args.torque_limit is not None or args.velocity_limit is not None
+    if args.value != "min_gamma" and args.plot is None:
+        raise IgnoredOptionError("--value", "chooses what --plot colours, and no --plot is given")
+    if args.value == "shortest_duration" and not limits:
+        raise IgnoredOptionError(
+            "--value shortest_duration",
+            "colours the shortest duration within --torque-limit or --velocity-limit, and "
+            "neither is given",
+        )
+    nx, ny = args.grid
+    if nx < 1 or ny < 1:
+        raise InvalidSweepError("the grid", f"{nx} x {ny}", "at least 1 x 1")
+    for option, given in (("--x-range", args.x_range), ("--y-range", args.y_range)):
+        if given is not None:
+            check_finite(option, np.array(given))
+    where = _where(args)
     arm = load_arm(
         args.urdf if args.urdf is not None else (args.robot or "rrr"),
         actuated=args.actuated, passive=args.passive, lock=dict(args.lock),
@@ -112,9 +139,6 @@ def _workspace(args: argparse.Namespace) -> None:
         start = task.start
     else:
         start = LinkState(args.start[0], args.start[1], math.radians(args.start[2]))
-    nx, ny = args.grid
-    if nx < 1 or ny < 1:
-        raise InvalidSweepError("the grid", f"{nx} x {ny}", "at least 1 x 1")
     box = _reach_box(arm)
     (x0, x1), (y0, y1) = args.x_range or box[0], args.y_range or box[1]
     x, y = np.linspace(x0, x1, nx), np.linspace(y0, y1, ny)
@@ -128,7 +152,15 @@ def _workspace(args: argparse.Namespace) -> None:
         _given(args.eta) or (task.eta if args.start is None else DEFAULT_ETA),
     )
     torque = None if args.torque_limit is None else (args.torque_limit[0], args.torque_limit[1])
-    table = sweeps.run_workspace_sweep(arm, cases, torque, args.velocity_limit, **_where(args))
+    sweeps.check_workspace_sweep(arm, cases, torque, args.velocity_limit)
+    what = f"goals ({nx} x {ny}) planned on {arm.name}" + (
+        ", each with its shortest duration within the limits" if limits else ""
+    )
+    _announce("workspace", len(cases), what, where)
+    bar = ProgressBar("sweep", len(cases), "goals")
+    table = sweeps.run_workspace_sweep(
+        arm, cases, torque, args.velocity_limit, progress=bar, **where
+    )
     table.write_csv(args.out)
     print(f"wrote {len(table.rows)} goals to {args.out}")
     feasible = [row for row in table.rows if row.feasible]
@@ -146,7 +178,7 @@ def _workspace(args: argparse.Namespace) -> None:
         from passive_arm.plots import save_figure
         from passive_arm.sweep_plots import workspace_map
 
-        save_figure(workspace_map(table, args.value), args.plot)
+        save_figure(workspace_map(table, args.value, robot=arm.name), args.plot)
         print(f"wrote the map to {args.plot}")
 
 

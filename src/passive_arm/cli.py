@@ -10,21 +10,27 @@ import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+import numpy as np
+
+from passive_arm import kinematics
+from passive_arm._cli_checks import check_outputs, check_run_length
 from passive_arm._cli_parser import EXIT_USAGE, FLAT_OPTIONS, PLAN_OPTIONS, build_parser
-from passive_arm.events import EventKind
+from passive_arm._cli_progress import ProgressBar, fraction_bar
+from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import (
     IgnoredOptionError,
-    OutputPathError,
     OverLimitWarning,
     PassiveArmError,
     TimingOptionsError,
+    UnknownChoiceError,
 )
-from passive_arm.export import CSV_BLOCK, STDOUT, check_output_path, stream_plan_csv
+from passive_arm.export import CSV_BLOCK, STDOUT, stream_plan_csv
 from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
 from passive_arm.optimize import optimize_compensator
 from passive_arm.planner import plan_motion
 from passive_arm.plants import make_plant
+from passive_arm.simulation import TrackingResult
 from passive_arm.summary import summarize
 from passive_arm.tasks import REST_TO_REST, TRACKING_START, default_task
 from passive_arm.timing import scale_to_limits, shortest_duration
@@ -116,12 +122,11 @@ def _plan_motion(
 
 
 def _run_plan(args: argparse.Namespace) -> None:
-    _check_outputs(args)
     plan = _plan(args)
     arm = plan.arm
     say = _say(args)
     if args.out is not None:
-        progress = _progress_bar("writing") if args.samples > CSV_BLOCK else None
+        progress = fraction_bar("writing") if args.samples > CSV_BLOCK else None
         stream_plan_csv(plan, args.samples, args.out, progress)
         say(f"wrote {args.samples} samples to {_shown(args.out)}")
     if args.html is not None:
@@ -129,19 +134,6 @@ def _run_plan(args: argparse.Namespace) -> None:
     say(f"{arm.name} ({arm.kind}), T = {plan.duration:g} s")
     for line in summarize(plan).lines():
         say(f"  {line}")
-
-
-def _check_outputs(args: argparse.Namespace) -> None:
-    """``--out`` and ``--html`` are different files in folders that exist, checked before the
-    plan and the run; only the CSV may go to standard output."""
-    out, html = args.out, args.html
-    if html is not None and str(html) == STDOUT:
-        raise OutputPathError(html, "the scene cannot go to standard output", "give a file name")
-    if out is not None and html is not None and Path(out).resolve() == Path(html).resolve():
-        raise OutputPathError(out, "--out and --html name the same file", "give two names")
-    for path in (out, html):
-        if path is not None and str(path) != STDOUT:
-            check_output_path(path)
 
 
 def _say(args: argparse.Namespace) -> Callable[[str], None]:
@@ -155,7 +147,10 @@ def _shown(path: Path) -> str:
 
 
 def _run_track(args: argparse.Namespace, given: set[str]) -> int:
-    _check_outputs(args)
+    if args.t_end is None:
+        check_run_length("--duration (the run's end without --t-end)", args.duration, args.dt)
+    else:
+        check_run_length("--t-end", args.t_end, args.dt)
     plan = _plan(args)
     if args.initial is not None:
         initial = _state(args.initial, [0.0, 0.0, 0.0])
@@ -184,7 +179,7 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
         t_end=args.t_end,
         plant=plant,
         integrator=args.integrator,
-        progress=_progress_bar("simulating"),
+        progress=fraction_bar("simulating"),
         **(options if flat else {}),
     )
     say = _say(args)
@@ -200,30 +195,86 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
     )
     for line in tracking_summary(result, plan):
         say(f"  {line}")
-    diverged = [e for e in result.events if e.kind == EventKind.DIVERGED]
-    if diverged:
-        print(
-            f"passive-arm track: error: the run diverged at t = {diverged[0].time:.4g} s; try a "
-            "smaller --dt, --integrator rk45, or slower --poles (closer to 0)",
-            file=sys.stderr,
-        )
+    advice = divergence_advice(result, plan.arm)
+    if advice is not None:
+        print(f"passive-arm track: error: {advice}", file=sys.stderr)
         return EXIT_FAILED
     return 0
 
 
+def divergence_advice(result: TrackingResult, arm: Arm) -> str | None:
+    """What a diverged run's user should change (None if it did not diverge). While tracking:
+    the integration, the gains or the model error. While holding (after the plan or a
+    singularity stop) neither step nor gains matter: the hold brakes the link-3 base gently
+    (a = -2 v, the Guard's hold law), and a base still moving fast can carry the arm into its own
+    singularity (the actuated Jacobian's determinant through zero), where no torque holds it."""
+    diverged = [e for e in result.events if e.kind == EventKind.DIVERGED]
+    if not diverged:
+        return None
+    when = diverged[0].time
+    stops = [
+        e
+        for e in result.events
+        if e.kind in (EventKind.SINGULARITY, EventKind.END_OF_PLAN) and e.time <= when
+    ]
+    if not stops or result.mode[-1] != Mode.HOLD:
+        return (
+            f"the run diverged at t = {when:.4g} s while tracking; try a smaller --dt, "
+            "--integrator rk45, slower --poles (closer to 0), or a plant closer to the model"
+        )
+    stop = stops[-1]
+    det = np.linalg.det(kinematics.jacobian(arm, result.q[:, :2]))
+    flipped = np.flatnonzero(np.sign(det) != np.sign(det[0]))
+    where = (
+        f"the arm reached its own singularity at t = {result.t[flipped[0]]:.4g} s (the actuated "
+        "Jacobian's determinant went through zero), where no torque holds it"
+        if flipped.size
+        else "the arm could not be held"
+    )
+    return (
+        f"the run diverged at t = {when:.4g} s while holding, after {stop.kind} at t = "
+        f"{stop.time:.4g} s: the hold brakes the link-3 base gently (a = -2 v), and before it "
+        f"stopped {where}; the step and the poles are not the cause, the stop is: reduce the "
+        "model error or the initial error, or use --controller robust (it re-plans instead of "
+        "stopping)"
+    )
+
+
 def _run_robustness(args: argparse.Namespace) -> None:
-    from passive_arm.robustness import MARKDOWN_HEADER, run_robustness
+    from passive_arm.robustness import MARKDOWN_HEADER, robustness_scenarios, run_robustness
 
     plan = REST_TO_REST.plan(load_arm("rrr"))
+    known = [s.name for s in robustness_scenarios(plan.arm, (1.0, 1.0))]
+    scenarios = args.scenarios or known
+    for name in scenarios:
+        if name not in known:
+            raise UnknownChoiceError("scenario", name, known)
+    runs = len(scenarios) * len(args.controllers)
+    print(
+        f"passive-arm robustness: {runs} runs ({len(scenarios)} scenarios x "
+        f"{len(args.controllers)} controllers) of the {plan.duration:g} s plan at "
+        f"{1 / args.control_period:g} Hz",
+        file=sys.stderr,
+        flush=True,
+    )
+    bar = ProgressBar("robustness", runs, "runs")
+    started: list[str] = []
+
+    def progress(line: str) -> None:  # a line before each run
+        bar(len(started))
+        started.append(line)
+
     rows = run_robustness(
         plan,
         TRACKING_START,
         controllers=args.controllers,
         dt=args.dt,
         control_period=args.control_period,
-        progress=lambda line: print(line, file=sys.stderr, flush=True),
+        progress=progress,
         engine=args.engine,
+        scenarios=args.scenarios,
     )
+    bar(runs)
     print(MARKDOWN_HEADER)
     for row in rows:
         print(row.markdown_row())
@@ -237,23 +288,6 @@ def _write_html(arm: Arm, motion: Motion, path: Path, say: Callable[[str], None]
     say(f"wrote the animated scene to {path} (open it in a browser; it needs no network)")
     if missing:
         say(f"  meshes not found, left out of the scene: {'; '.join(missing)}")
-
-
-def _progress_bar(label: str) -> Callable[[float], None]:
-    """Progress on stderr: a bar redrawn in place on a terminal, a line every 10 % elsewhere."""
-    state = {"last": -1}
-
-    def show(fraction: float) -> None:
-        percent = int(100 * fraction)
-        if sys.stderr.isatty():
-            bar = "#" * (percent // 5)
-            end = "\n" if percent >= 100 else ""
-            print(f"\r{label} [{bar:<20}] {percent:3d}%", end=end, file=sys.stderr, flush=True)
-        elif percent // 10 > state["last"]:
-            state["last"] = percent // 10
-            print(f"{label}: {10 * state['last']}%", file=sys.stderr, flush=True)
-
-    return show
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -278,7 +312,9 @@ def _main(argv: Sequence[str] | None) -> int:
         args = build_parser().parse_args(argv)
         given = {a.split("=")[0] for a in argv if a.startswith("--")}
         try:
-            return _run(args, given)
+            with warnings.catch_warnings():
+                warnings.showwarning = _one_line_warnings(args.command)
+                return _run(args, given)
         except PassiveArmError as error:
             print(f"passive-arm {args.command}: error: {error}", file=sys.stderr)
             return EXIT_USAGE
@@ -289,8 +325,20 @@ def _main(argv: Sequence[str] | None) -> int:
         return EXIT_INTERRUPTED
 
 
+def _one_line_warnings(command: str) -> Callable[..., None]:
+    """Python's warning display for a command: one line each on stderr, without the source line
+    that Python prints under it (the toolkit's own, of no use to the user)."""
+
+    def show(message: Warning | str, category: type[Warning], *_where: object, **_: object) -> None:
+        text = " ".join(str(message).split())
+        print(f"passive-arm {command}: warning: {text} ({category.__name__})", file=sys.stderr)
+
+    return show
+
+
 def _run(args: argparse.Namespace, given: set[str]) -> int:
     _check_combinations(args, given)
+    check_outputs(args)
     if args.command == "plan":
         _run_plan(args)
     elif args.command == "ur5":
@@ -308,7 +356,7 @@ def _run(args: argparse.Namespace, given: set[str]) -> int:
     else:
         from passive_arm.demo import run_demo
 
-        run_demo(args.out)
+        run_demo(args.out, tracking_progress=fraction_bar("simulating"))
     return 0
 
 

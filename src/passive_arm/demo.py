@@ -14,7 +14,7 @@ from pathlib import Path
 from matplotlib.figure import Figure
 
 from passive_arm import plots
-from passive_arm._numbers import callback
+from passive_arm._numbers import FRACTION, callback
 from passive_arm.export import path_of, staged_folder, write_plan_csv
 from passive_arm.model import load_arm
 from passive_arm.simulation import TrackingResult
@@ -53,13 +53,20 @@ def run_demo(
     robot: str = "rrr",
     samples: int = 1001,
     progress: Callable[[str], None] | None = print,
+    tracking_progress: Callable[[float], None] | None = None,
 ) -> DemoResult:
     """Plan the paper's two examples, track the first; write CSVs and figures to ``out``, all
     moved into it at the end (an interrupted run leaves its files as they were).
 
-    ``progress`` receives one line per step (``None`` for silence).
+    ``progress`` receives one line per step (``None`` for silence); ``tracking_progress`` the
+    fraction of the tracking run simulated (default: a line to ``progress`` every quarter).
     """
-    return _staged(out, progress, lambda stage, say: _demo(stage, robot, samples, say))
+    callback("tracking_progress", tracking_progress, FRACTION)
+    return _staged(
+        out,
+        progress,
+        lambda stage, say: _demo(stage, robot, samples, say, tracking_progress or _quarters(say)),
+    )
 
 
 def _staged(
@@ -82,7 +89,13 @@ def _staged(
     )
 
 
-def _demo(out: Path, robot: str, samples: int, say: Callable[[str], None]) -> DemoResult:
+def _demo(
+    out: Path,
+    robot: str,
+    samples: int,
+    say: Callable[[str], None],
+    tracking_progress: Callable[[float], None],
+) -> DemoResult:
     arm = load_arm(robot)
     say(f"loaded '{robot}' ({arm.kind}, K = {arm.K:.4g} m) from {arm.urdf_path}")
     csv_files, figures, summaries = [], [], []
@@ -117,7 +130,7 @@ def _demo(out: Path, robot: str, samples: int, say: Callable[[str], None]) -> De
         f"tracking the rest-to-rest plan from ({start.x:g} m, {start.y:g} m, "
         f"{math.degrees(start.theta):g} deg), poles at -2, continuous controller, RK4 at 1 ms"
     )
-    result = track(plan, start, progress=_quarters(say))
+    result = track(plan, start, progress=tracking_progress)
     csv_files.append(out / "tracking.csv")
     result.write_csv(str(csv_files[-1]))
     for line in tracking_summary(result, plan):

@@ -1,8 +1,10 @@
 """Writing results to files: every file is written beside its target and renamed into place.
 
 :func:`atomic_write` is the one way the package writes a file (CSV, HTML, PNG): a failure (disk
-full, Ctrl-C) leaves an existing file as it was and no partial file. Plans stream to CSV in blocks
-of :data:`CSV_BLOCK` samples, so memory stays bounded whatever the number of samples.
+full, Ctrl-C) leaves an existing file as it was and no partial file; a device or a named pipe is
+written directly (:mod:`passive_arm.outputs` says which targets are which, and checks them).
+Plans stream to CSV in blocks of :data:`CSV_BLOCK` samples, so memory stays bounded whatever the
+number of samples.
 """
 
 from __future__ import annotations
@@ -20,6 +22,10 @@ import numpy as np
 
 from passive_arm._numbers import FRACTION, callback
 from passive_arm.exceptions import InvalidShapeError, InvalidTypeError, OutputPathError
+from passive_arm.outputs import STDOUT as STDOUT  # re-exported: export's names before outputs
+from passive_arm.outputs import OutputTarget, check_output_folder, output_target
+from passive_arm.outputs import check_output_path as check_output_path
+from passive_arm.outputs import path_of as path_of
 from passive_arm.trajectory import Plan, PlanSample, check_samples
 
 PLAN_COLUMNS: tuple[str, ...] = (
@@ -31,38 +37,54 @@ PLAN_COLUMNS: tuple[str, ...] = (
 CSV_BLOCK = 16384
 """Samples of a plan evaluated and written together by :func:`stream_plan_csv`."""
 
-STDOUT = "-"
-"""The path that means standard output for a CSV."""
-
 
 @contextmanager
 def atomic_write(path: str | Path, binary: bool = False) -> Iterator[IO[Any]]:
     """A file open for writing beside ``path``, renamed to ``path`` when the block ends without
     error; on any error (an OSError becomes :class:`OutputPathError`) it is removed and an
-    existing ``path`` is left as it was."""
-    target = check_output_path(path)
+    existing ``path`` is left as it was. A symbolic link is followed (its target is replaced, the
+    link kept); a device or a named pipe (:mod:`passive_arm.outputs`) is written directly, and an
+    error there (a full device) is raised the same way."""
+    target = output_target(path)
+    if target.stream:
+        with _direct(target, binary) as handle:
+            yield handle
+        return
     try:
         descriptor, temporary = tempfile.mkstemp(
-            dir=target.parent, prefix=f".{target.name}.", suffix=".part"
+            dir=target.real.parent, prefix=f".{target.real.name}.", suffix=".part"
         )
     except OSError as error:
-        raise OutputPathError(target, error.strerror or str(error)) from None
+        raise OutputPathError(target.path, error.strerror or str(error)) from None
     try:
-        mode = target.stat().st_mode & 0o7777 if target.exists() else _default_mode()
-        os.chmod(temporary, mode)
-        if binary:
-            with os.fdopen(descriptor, "wb") as handle:
-                yield handle
-        else:
-            with os.fdopen(descriptor, "w", encoding="utf-8", newline="") as handle:
-                yield handle
-        os.replace(temporary, target)
+        exists = target.real.exists()
+        os.chmod(temporary, target.real.stat().st_mode & 0o7777 if exists else _default_mode())
+        with _opened(descriptor, binary) as handle:
+            yield handle
+        os.replace(temporary, target.real)
     except OSError as error:
         _remove(temporary)
-        raise OutputPathError(target, error.strerror or str(error)) from None
+        raise OutputPathError(target.path, error.strerror or str(error)) from None
     except BaseException:
         _remove(temporary)
         raise
+
+
+@contextmanager
+def _direct(target: OutputTarget, binary: bool) -> Iterator[IO[Any]]:
+    """A device or a named pipe opened for writing (a pipe waits for its reader)."""
+    try:
+        descriptor = os.open(target.real, os.O_WRONLY)
+        with _opened(descriptor, binary) as handle:
+            yield handle
+    except OSError as error:
+        raise OutputPathError(target.path, error.strerror or str(error)) from None
+
+
+def _opened(descriptor: int, binary: bool) -> IO[Any]:
+    if binary:
+        return os.fdopen(descriptor, "wb")
+    return os.fdopen(descriptor, "w", encoding="utf-8", newline="")
 
 
 @contextmanager
@@ -70,7 +92,7 @@ def staged_folder(folder: str | Path) -> Iterator[Path]:
     """A temporary folder inside ``folder`` (created if needed) whose files are renamed into
     ``folder`` when the block ends without error; on any error it is removed and ``folder``'s
     files are left as they were."""
-    target = path_of(folder)
+    target = check_output_folder(folder)
     try:
         target.mkdir(parents=True, exist_ok=True)
         stage = Path(tempfile.mkdtemp(dir=target, prefix=".partial-"))
@@ -87,23 +109,6 @@ def staged_folder(folder: str | Path) -> Iterator[Path]:
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)
         raise
-
-
-def check_output_path(path: str | Path) -> Path:
-    """``path`` as a Path, refused if it is not a path, is a folder or its folder does not exist."""
-    target = path_of(path)
-    if target.is_dir():
-        raise OutputPathError(target, "it is a folder")
-    if not target.parent.is_dir():
-        raise OutputPathError(target, f"folder '{target.parent}' does not exist")
-    return target
-
-
-def path_of(path: object) -> Path:
-    """``path`` as a Path if it is a str or a path, else :class:`InvalidTypeError`."""
-    if not isinstance(path, (str, os.PathLike)):
-        raise InvalidTypeError("path", path, "a str or a pathlib.Path", "give a file name")
-    return Path(path)
 
 
 def _default_mode() -> int:

@@ -72,6 +72,12 @@ class JointFriction(NamedTuple):
 NO_FRICTION = JointFriction()
 
 
+SCALE_RANGE = (1e-3, 1e3)
+"""Mass and K scales :meth:`Arm.perturbed` accepts: a plant a thousand times heavier or lighter
+than its model is another arm, and far beyond (1e300, 1e-300) the scaled inertias overflow or
+fall below the model checks' tolerances, which would then blame the URDF."""
+
+
 @dataclass(frozen=True)
 class Arm:
     """A planar arm: actuated pair, passive rotational third joint, and their Pinocchio model.
@@ -135,9 +141,18 @@ class Arm:
         """A copy with every link's mass and inertia times ``mass_scale`` and the passive link's
         inertia about its joint changed so that K becomes ``K_scale`` times K (d3 kept): a plant
         that differs from the controller's model, this arm itself for scales of 1. Raises
-        :class:`InvalidScaleError` for scales that are not positive or would make I3 negative."""
+        :class:`InvalidScaleError` for scales that are not positive, outside
+        :data:`SCALE_RANGE`, or would make I3 negative."""
         if not (mass_scale > 0.0 and K_scale > 0.0):
             raise InvalidScaleError(mass_scale, K_scale, "scales must be positive")
+        low, high = SCALE_RANGE
+        if not (low <= mass_scale <= high and low <= K_scale <= high):
+            raise InvalidScaleError(
+                mass_scale,
+                K_scale,
+                f"scales must lie within [{low:g}, {high:g}] (a model error, not another arm)",
+                "for another arm, load its own URDF",
+            )
         if mass_scale == 1.0 and K_scale == 1.0:
             return self
         model = pin.Model(self.model)

@@ -23,7 +23,11 @@ _REFUSAL_COLOURS = ("#d62728", "#7f7f7f", "#ff7f0e", "#8c564b", "#e377c2", "#17b
 
 
 def success_curves(
-    table: SweepTable[RobustnessRow], tolerance: float = 0.01, bins: int = 5, title: str = ""
+    table: SweepTable[RobustnessRow],
+    tolerance: float = 0.01,
+    bins: int = 5,
+    title: str = "",
+    robot: str = "",
 ) -> Figure:
     """Success rate within ``tolerance`` [m] against the size of the model error (binned, with
     the Wilson 95 % interval as error bars), one curve per controller."""
@@ -47,7 +51,7 @@ def success_curves(
 
 
 def workspace_map(
-    table: SweepTable[WorkspaceRow], value: str = "min_gamma", title: str = ""
+    table: SweepTable[WorkspaceRow], value: str = "min_gamma", title: str = "", robot: str = ""
 ) -> Figure:
     """Heat map over the goal positions of ``value`` (one of :data:`MAP_VALUES`) where the
     plan exists, refused goals coloured by the refusal's class, the start marked."""

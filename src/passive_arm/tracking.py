@@ -84,13 +84,13 @@ def track(
 def tracking_summary(result: TrackingResult, plan: Plan) -> list[str]:
     """Human-readable lines: CP error at the start, at T and at the end, peak torques, events."""
     duration, end = plan.duration, float(result.t[-1])
-    at_plan_end = (
-        f"{result.error_at(duration):.3g} m at T = {duration:g} s, " if end >= duration else ""
-    )
-    lines = [
-        f"|CP error| = {result.error_at(0.0):.3g} m at t = 0, {at_plan_end}"
-        f"{result.error_at(end):.3g} m at t = {end:g} s"
-    ]
+    step = float(result.t[-1] - result.t[-2]) if result.t.size > 1 else 0.0
+    errors = [f"{result.error_at(0.0):.3g} m at t = 0"]
+    if end >= duration - 0.5 * step:
+        errors.append(f"{result.error_at(duration):.3g} m at T = {duration:g} s")
+    if abs(end - duration) > 0.5 * step:
+        errors.append(f"{result.error_at(end):.3g} m at t = {end:g} s")
+    lines = [f"|CP error| = {', '.join(errors)}"]
     peaks = np.abs(result.tau).max(axis=0)
     when = result.t[np.abs(result.tau).argmax(axis=0)]
     units = ["N m" if kind == "R" else "N" for kind in plan.arm.joint_types[:2]]

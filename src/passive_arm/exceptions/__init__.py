@@ -45,6 +45,7 @@ from passive_arm.exceptions.control import (
     NonFiniteStateError,
     PlantInputError,
     PlanTooShortError,
+    SchedulerAddressError,
     SchedulerUnreachableError,
     UnknownControllerError,
 )
@@ -132,6 +133,7 @@ __all__ = [
     "PassiveArmError",
     "PlanTooShortError",
     "PlantInputError",
+    "SchedulerAddressError",
     "SchedulerUnreachableError",
     "SingularityError",
     "TimingOptionsError",

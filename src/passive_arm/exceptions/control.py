@@ -64,14 +64,19 @@ def _shape(value: object) -> str:
 class InvalidScaleError(InvalidPlantError):
     """A perturbed copy of an arm that would not be a physical plant."""
 
-    def __init__(self, mass_scale: float, K_scale: float, reason: str) -> None:
+    def __init__(
+        self,
+        mass_scale: float,
+        K_scale: float,
+        reason: str,
+        remedy: str = "give positive scales, and a K scale large enough to keep the passive "
+        "link's inertia I3 positive",
+    ) -> None:
         self.mass_scale = mass_scale
         self.K_scale = K_scale
         self.reason = reason
         super().__init__(
-            f"cannot scale the arm's masses by {mass_scale} and K by {K_scale}: {reason}; give "
-            "positive scales, and a K scale large enough to keep the passive link's inertia I3 "
-            "positive"
+            f"cannot scale the arm's masses by {mass_scale} and K by {K_scale}: {reason}; {remedy}"
         )
 
 
@@ -208,6 +213,19 @@ class SchedulerUnreachableError(PassiveArmError, ConnectionError):
         super().__init__(
             f"no Dask scheduler answered at '{address}' within {timeout:g} s ({reason}); start one "
             "with 'dask scheduler' and 'dask worker', or run in-process without --scheduler"
+        )
+
+
+class SchedulerAddressError(PassiveArmError, ValueError):
+    """A Dask scheduler address that is not one (no host, no port, a port out of range)."""
+
+    def __init__(self, address: str, source: str, reason: str) -> None:
+        self.address = address
+        self.source = source
+        self.reason = reason
+        super().__init__(
+            f"the Dask scheduler address {address!r} ({source}) is not one: {reason}; give "
+            "tcp://HOST:PORT as 'dask scheduler' prints it (e.g. tcp://127.0.0.1:8786)"
         )
 
 

@@ -11,12 +11,13 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
-from passive_arm._numbers import arm_of, link_state, pair, real, vector
+from passive_arm._numbers import arm_of, check_finite, link_state, pair, real, vector
 from passive_arm._sweep_runner import Progress, run_chunks
 from passive_arm.exceptions import (
     InvalidDurationError,
 )
 from passive_arm.flat import LinkState
+from passive_arm.kinematics import solve_point
 from passive_arm.model import Arm
 from passive_arm.planner import DEFAULT_ETA
 from passive_arm.sweeps.table import DEFAULT_CHUNK_SIZE, SweepTable, check_cases
@@ -69,10 +70,12 @@ def workspace_grid(
     [s] with the compensator values ``xi`` (default: :func:`~passive_arm.planner.default_xi` per
     goal) and ``eta``."""
     start = link_state("start", start)
+    check_finite("the start", start.as_array())
     theta = start.theta if goal_theta is None else real("goal_theta", goal_theta, "rad")
+    check_finite("goal_theta", np.array([theta]))
     xs, ys = (_positions(name, v) for name, v in (("x", x), ("y", y)))
     duration = real("duration", duration, "s")
-    if not duration > 0.0:
+    if not (math.isfinite(duration) and duration > 0.0):
         raise InvalidDurationError(duration)
     xi_pair = None if xi is None else pair("xi", xi)
     eta_pair = pair("eta", eta)
@@ -84,10 +87,12 @@ def workspace_grid(
 
 
 def _positions(name: str, value: ArrayLike) -> list[float]:
-    """The grid's coordinates [m]: one number or an array of them (flattened)."""
+    """The grid's coordinates [m]: one number or an array of them (flattened), finite."""
     if np.ndim(value) == 0:
-        return [real(name, value, "m")]
-    values: list[float] = vector(name, np.ravel(value), np.size(value), "grid [m]").tolist()
+        values = [real(name, value, "m")]
+    else:
+        values = vector(name, np.ravel(value), np.size(value), "grid [m]").tolist()
+    check_finite(f"the grid's {name}", np.array(values))
     return values
 
 
@@ -113,12 +118,29 @@ def run_workspace_sweep(
 ) -> SweepTable[WorkspaceRow]:
     """Plan every case on ``arm``; with limits, also the shortest duration within them
     (:func:`~passive_arm.timing.shortest_duration`). ``where`` as for
-    :func:`run_robustness_sweep`."""
-    check_cases(cases, WorkspaceCase, "workspace_grid(start, x, y)")
-    check_timing_limits(torque_limit, velocity_limit)
+    :func:`run_robustness_sweep`. What would fail every case is refused first
+    (:func:`check_workspace_sweep`)."""
+    check_workspace_sweep(arm, cases, torque_limit, velocity_limit)
     setup = WorkspaceSetup(arm_of(arm), torque_limit, velocity_limit)
     rows = run_chunks(workspace_chunk, setup, cases, chunk_size, progress, **where)
     return SweepTable(tuple(sorted(rows, key=lambda row: row.index)))
+
+
+def check_workspace_sweep(
+    arm: Arm,
+    cases: Sequence[WorkspaceCase],
+    torque_limit: tuple[float, float] | None = None,
+    velocity_limit: float | None = None,
+) -> None:
+    """Refuse, before any case runs, what every case would fail on: cases that are not
+    :class:`WorkspaceCase`, limits that are not limits, a start out of the arm's reach or
+    beyond its joint limits (the planner's :class:`~passive_arm.exceptions.WorkspaceError`,
+    naming the start)."""
+    check_cases(cases, WorkspaceCase, "workspace_grid(start, x, y)")
+    check_timing_limits(torque_limit, velocity_limit)
+    arm = arm_of(arm)
+    for start in dict.fromkeys((c.task.start.x, c.task.start.y) for c in cases):
+        solve_point(arm, *start, where="the sweep's start")
 
 
 def workspace_chunk(setup: WorkspaceSetup, cases: Sequence[WorkspaceCase]) -> list[WorkspaceRow]:
