@@ -178,7 +178,7 @@ def _workspace(args: argparse.Namespace) -> None:
         from passive_arm.plots import save_figure
         from passive_arm.sweep_plots import workspace_map
 
-        save_figure(workspace_map(table, args.value, robot=arm.name), args.plot)
+        save_figure(workspace_map(table, args.value, arm=arm), args.plot)
         print(f"wrote the map to {args.plot}")
 
 

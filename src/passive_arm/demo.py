@@ -119,9 +119,9 @@ def _demo(
         elif kind == "arm":
             fig = plots.arm_motion(sample, arm, title)
         elif kind == "joints":
-            fig = plots.joint_angles(sample, arm.joint_names, title)
+            fig = plots.joint_angles(sample, arm, title)
         else:
-            fig = plots.torques(sample, arm.joint_names, title)
+            fig = plots.torques(sample, arm, title)
         figures.append(_save(fig, out / f"fig{number:02d}_{task.name}_{kind}.png", say))
 
     plan = plans_of[REST_TO_REST.name]
@@ -139,7 +139,7 @@ def _demo(
         (10, "link3", plots.tracking_link_motion(result, arm, _caption(10))),
         (11, "joints", plots.tracking_joints(result, plan, _caption(11), arm.joint_names)),
         (12, "torques", plots.tracking_torques(result, plan, _caption(12), arm.joint_names)),
-        (13, "cp_error", plots.cp_error(result, "CP tracking error (poles at -2)")),
+        (13, "cp_error", plots.cp_error(result, _caption(13))),
     )
     for number, kind, fig in tracking_figures:
         figures.append(_save(fig, out / f"fig{number:02d}_tracking_{kind}.png", say))
@@ -153,6 +153,7 @@ def _caption(number: int) -> str:
             10: "actual Cartesian motion of the third link",
             11: "actual vs. nominal joint variables",
             12: "actual vs. nominal joint torques",
+            13: "CP error, poles at -2 (not in the paper)",
         }[number]
     )
 
@@ -191,12 +192,19 @@ def _ur5_demo(out: Path, say: Callable[[str], None]) -> DemoResult:
         summaries.append((task.name, summary))
         for line in summary.lines():
             say(f"  {line}")
+        caption = _UR5_CAPTIONS[task.name]
         for kind, fig in (
-            ("link3", plots.link_motion(sample, arm.K, f"{task.name}: passive link (wrist)")),
-            ("torques", plots.torques(sample, arm.joint_names, f"{task.name}: torques")),
+            ("link3", plots.link_motion(sample, arm.K, f"UR5, {caption}: the passive wrist")),
+            ("torques", plots.torques(sample, arm, f"UR5, {caption}: torques")),
         ):
             figures.append(_save(fig, out / f"{task.name}_{kind}.png", say))
     return DemoResult(tuple(csv_files), tuple(figures), tuple(summaries), None)
+
+
+_UR5_CAPTIONS = {
+    "ur5_rest_to_rest": "gravity on, the hanging wrist carried at rest in 4 s",
+    "ur5_braking": "gravity off, the wrist sliding at 0.1 m/s brought to rest in 4 s",
+}
 
 
 def _save(fig: Figure, path: Path, say: Callable[[str], None]) -> Path:

@@ -1,25 +1,51 @@
 """Figures of sweeps, drawn with matplotlib from a :class:`~passive_arm.sweeps.SweepTable`.
 
 Like :mod:`passive_arm.plots`, each function returns a :class:`matplotlib.figure.Figure` built
-without pyplot (headless and in notebooks alike).
+without pyplot (headless and in notebooks alike), its title saying what was swept, its legend
+beside or under the data.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
+from numpy.typing import NDArray
 
+from passive_arm._plot_parts import (
+    START_STYLE,
+    effort_unit,
+    legend_beside,
+    new_figure,
+)
+from passive_arm._plot_parts import title as set_title
+from passive_arm.exceptions import InvalidSweepError, UnknownChoiceError
+from passive_arm.model import Arm
 from passive_arm.sweeps import RobustnessRow, SweepTable, WorkspaceRow, success_by_error_size
 
 MAP_VALUES = {
-    "min_gamma": "min |gamma| [m/s^2]",
-    "peak_tau1": "peak |tau1| [N m or N]",
-    "peak_tau2": "peak |tau2| [N m or N]",
+    "min_gamma": r"min $|\gamma|$ [m/s$^2$]",
+    "peak_tau1": r"peak $|\tau_1|$ [{unit1}]",
+    "peak_tau2": r"peak $|\tau_2|$ [{unit2}]",
     "shortest_duration": "shortest duration within the limits [s]",
 }
-_REFUSAL_COLOURS = ("#d62728", "#7f7f7f", "#ff7f0e", "#8c564b", "#e377c2", "#17becf", "#bcbd22")
+"""What a workspace map can colour, and its colour bar's label."""
+
+REFUSALS: dict[str, tuple[str, str]] = {
+    "WorkspaceError": ("out of reach or beyond a joint limit", "#8c8c8c"),
+    "ArmSingularityError": ("through a singularity of the arm", "#8c564b"),
+    "SingularityError": (r"$|\gamma|$ falls to zero on the way", "#d62728"),
+    "CompensatorSignError": (r"$\gamma$ of two signs at start and goal", "#ff7f0e"),
+    "OverLimitError": ("beyond the URDF's torque or speed limits", "#e377c2"),
+    "UntrustedPlanError": ("a plan the checks cannot trust", "#17becf"),
+}
+"""Each refusal of a workspace map in words, with its colour, the same on every map."""
+OTHER_REFUSAL = "#bcbd22"
+
+_SIZE = (7.6, 5.6)  # [in]
 
 
 def success_curves(
@@ -30,59 +56,146 @@ def success_curves(
     robot: str = "",
 ) -> Figure:
     """Success rate within ``tolerance`` [m] against the size of the model error (binned, with
-    the Wilson 95 % interval as error bars), one curve per controller."""
-    fig = Figure(figsize=(6.4, 4.0), layout="constrained")
+    the Wilson 95 % interval as error bars), one curve per controller; the title gives the
+    ``robot``, the number of runs and the ranges of the plants' errors."""
+    fig = new_figure(_SIZE[0], 4.4)
     ax = fig.add_subplot()
-    for kind in dict.fromkeys(row.controller for row in table.rows):
+    rows = table.rows
+    for kind in dict.fromkeys(row.controller for row in rows):
         size, rate, low, high = success_by_error_size(table, kind, bins, tolerance)
+        if not any(row.error_size > 1e-9 for row in rows if row.controller == kind):
+            size = np.zeros_like(size)  # no model error: one point at 0 %, not at a bin centre
+        runs = sum(row.controller == kind for row in rows)
         ax.errorbar(
             100 * size, 100 * rate, yerr=100 * np.array([rate - low, high - rate]),
-            marker="o", capsize=3, label=kind,
+            marker="o", capsize=3, label=f"{kind} ({runs} runs)",
         )  # fmt: skip
     ax.set(
         xlabel="model error max(|mass scale - 1|, |K scale - 1|) [%]",
-        ylabel=f"runs within {100 * tolerance:g} cm at T [%]",
+        ylabel=f"runs within {100 * tolerance:g} cm of the goal at T [%]",
         ylim=(-5, 105),
-        title=title or "success rate against the size of the model error",
     )
+    exact = all(row.error_size <= 1e-9 for row in rows)
+    right = 1.0 if exact else ax.get_xlim()[1]
+    ax.set_xlim(-0.05 * right, right)
     ax.grid(True, alpha=0.3)
-    ax.legend(title="controller")
+    legend_beside(ax, title="controller\n(Wilson 95 %\nintervals)")
+    set_title(fig, title or _robustness_title(table, robot), _SIZE[0])
     return fig
+
+
+def _robustness_title(table: SweepTable[RobustnessRow], robot: str) -> str:
+    rows = table.rows
+    plants = len({row.run for row in rows})
+    mass = max((abs(r.mass_scale - 1.0) for r in rows), default=0.0)
+    k = max((abs(r.K_scale - 1.0) for r in rows), default=0.0)
+    friction = max((r.friction for r in rows), default=0.0)
+    offset = max((math.hypot(r.offset_x, r.offset_y) for r in rows), default=0.0)
+    errors = [
+        f"mass within ±{100 * mass:.2g}\u00a0%" if mass > 1e-9 else "",
+        f"K within ±{100 * k:.2g}\u00a0%" if k > 1e-9 else "",
+        f"passive friction 0 to {friction:.2g}\u00a0N\u00a0m\u00a0s/rad" if friction > 0 else "",
+    ]
+    plant = ", ".join(e for e in errors if e) or "the exact model"
+    who = f"{robot}: " if robot else ""
+    return (
+        f"{who}success against the model error, {plants} random plants ({plant}), initial "
+        f"offset {offset:.3g}\u00a0m"
+    )
 
 
 def workspace_map(
-    table: SweepTable[WorkspaceRow], value: str = "min_gamma", title: str = "", robot: str = ""
+    table: SweepTable[WorkspaceRow],
+    value: str = "min_gamma",
+    title: str = "",
+    arm: Arm | None = None,
 ) -> Figure:
     """Heat map over the goal positions of ``value`` (one of :data:`MAP_VALUES`) where the
-    plan exists, refused goals coloured by the refusal's class, the start marked."""
+    plan exists, refused goals coloured by the reason (:data:`REFUSALS`, one colour per reason
+    on every map), the start marked; the title names the ``arm``, the start, T and the goal
+    angle. A ``shortest_duration`` map of a sweep made without limits is refused: it would be
+    blank."""
     if value not in MAP_VALUES:
-        raise ValueError(f"unknown map value '{value}'; choose one of {', '.join(MAP_VALUES)}")
-    x = np.unique(table.column("goal_x"))
-    y = np.unique(table.column("goal_y"))
-    shown = np.full((y.size, x.size), np.nan)
-    refusal = np.full((y.size, x.size), np.nan)
-    reasons = sorted({row.refusal for row in table.rows if not row.feasible})
-    for row in table.rows:
+        raise UnknownChoiceError("map value", value, tuple(MAP_VALUES))
+    rows = table.rows
+    if not rows:
+        raise InvalidSweepError("the table", "empty", "the rows of a workspace sweep")
+    shown = np.array([getattr(row, value) for row in rows if row.feasible], dtype=float)
+    if value == "shortest_duration" and shown.size and not np.isfinite(shown).any():
+        raise InvalidSweepError(
+            "a map of the shortest duration", "a sweep without limits (all NaN)",
+            "the map of a sweep run with torque_limit or velocity_limit (--torque-limit)",
+        )  # fmt: skip
+    x, y = np.unique(table.column("goal_x")), np.unique(table.column("goal_y"))
+    values, reasons = _grids(rows, x, y, value)
+    fig = new_figure(*_SIZE)
+    ax = fig.add_subplot()
+    x_edges, y_edges = _edges(x, y), _edges(y, x)
+    mesh = ax.pcolormesh(x_edges, y_edges, values, cmap="viridis", shading="flat")
+    units = ("N m", "N m") if arm is None else tuple(effort_unit(k) for k in arm.joint_types[:2])
+    label = MAP_VALUES[value].format(unit1=units[0], unit2=units[1])
+    fig.colorbar(mesh, ax=ax, label=label, shrink=0.85)
+    handles = _draw_refusals(ax, x_edges, y_edges, reasons)
+    start = rows[0]
+    (marker,) = ax.plot([start.start_x], [start.start_y], label="start", zorder=5, **START_STYLE)  # type: ignore[arg-type]
+    ax.set(xlabel="goal x [m]", ylabel="goal y [m]", aspect="equal")
+    ax.legend(
+        handles=[marker, *handles], loc="upper center", bbox_to_anchor=(0.5, -0.12),
+        borderaxespad=0.0, ncols=2, fontsize="small",
+    )  # fmt: skip
+    set_title(fig, title or _workspace_title(rows, arm), _SIZE[0])
+    return fig
+
+
+def _grids(
+    rows: tuple[WorkspaceRow, ...], x: NDArray[np.float64], y: NDArray[np.float64], value: str
+) -> tuple[NDArray[np.float64], NDArray[np.object_]]:
+    """The value (NaN where refused) and the refusal's class name ("" where not) on the grid."""
+    values = np.full((y.size, x.size), np.nan)
+    reasons = np.full((y.size, x.size), "", dtype=object)
+    for row in rows:
         i, j = np.searchsorted(y, row.goal_y), np.searchsorted(x, row.goal_x)
         if row.feasible:
-            shown[i, j] = getattr(row, value)
+            values[i, j] = getattr(row, value)
         else:
-            refusal[i, j] = reasons.index(row.refusal)
-    fig = Figure(figsize=(6.4, 5.0), layout="constrained")
-    ax = fig.add_subplot()
-    mesh = ax.pcolormesh(x, y, shown, shading="nearest", cmap="viridis")
-    fig.colorbar(mesh, ax=ax, label=MAP_VALUES[value])
-    if reasons:
-        colours = ListedColormap([_REFUSAL_COLOURS[k % len(_REFUSAL_COLOURS)]
-                                  for k in range(len(reasons))])  # fmt: skip
-        ax.pcolormesh(x, y, refusal, shading="nearest", cmap=colours, vmin=-0.5,
-                      vmax=len(reasons) - 0.5, alpha=0.6)  # fmt: skip
-    start = table.rows[0]
-    ax.plot(start.start_x, start.start_y, "w*", ms=14, mec="k", label="start")
-    handles = [Patch(color=colours(k), alpha=0.6, label=f"refused: {reason}")
-               for k, reason in enumerate(reasons)] if reasons else []  # fmt: skip
-    ax.legend(handles=[*ax.get_legend_handles_labels()[0], *handles], fontsize="small",
-              loc="upper left", framealpha=0.8)  # fmt: skip
-    ax.set(xlabel="goal x [m]", ylabel="goal y [m]", aspect="equal",
-           title=title or "where the arm can go, and at what cost")  # fmt: skip
-    return fig
+            reasons[i, j] = row.refusal
+    return values, reasons
+
+
+def _edges(centres: NDArray[np.float64], other: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Cell edges [m] around grid centres; a single centre gets the other axis's spacing, or
+    0.1 m, so that a 1 x 1 grid still draws its cell."""
+    if centres.size > 1:
+        middle = 0.5 * (centres[1:] + centres[:-1])
+        first, last = 2 * centres[0] - middle[0], 2 * centres[-1] - middle[-1]
+        return np.concatenate([[first], middle, [last]])
+    step = float(np.min(np.diff(other))) if other.size > 1 else 0.1
+    return np.array([centres[0] - 0.5 * step, centres[0] + 0.5 * step])
+
+
+def _draw_refusals(
+    ax: object, x_edges: NDArray[np.float64], y_edges: NDArray[np.float64],
+    reasons: NDArray[np.object_],
+) -> list[Patch]:  # fmt: skip
+    """Refused cells in the colour of their reason; the legend's patches, one per reason."""
+    found = sorted({str(r) for r in reasons.flat if r}, key=lambda r: (r not in REFUSALS, r))
+    handles = []
+    for reason in found:
+        words, colour = REFUSALS.get(reason, (f"refused: {reason}", OTHER_REFUSAL))
+        mask = np.where(reasons == reason, 1.0, np.nan)
+        ax.pcolormesh(x_edges, y_edges, mask, cmap=ListedColormap([colour]), shading="flat")  # type: ignore[attr-defined]
+        handles.append(Patch(color=colour, label=words))
+    return handles
+
+
+def _workspace_title(rows: tuple[WorkspaceRow, ...], arm: Arm | None) -> str:
+    start = rows[0]
+    thetas = sorted({round(math.degrees(row.goal_theta), 6) for row in rows})
+    goal = f"{thetas[0]:.4g}°" if len(thetas) == 1 else f"{thetas[0]:.4g}° to {thetas[-1]:.4g}°"
+    durations = sorted({row.duration for row in rows})
+    duration = f"{durations[0]:.4g} s" if len(durations) == 1 else "several durations"
+    who = f"{arm.name}: " if arm is not None else ""
+    return (
+        f"{who}plans from rest at ({start.start_x:.3g} m, {start.start_y:.3g} m, "
+        f"{math.degrees(start.start_theta):.4g}°) to goals at rest, link at {goal}, T = {duration}"
+    )
