@@ -309,7 +309,7 @@ def simulation_table(t_end: float, batch: int) -> list[Row]:
     add(
         "one run, plant with viscous friction (the path of a URDF's joint damping)",
         lambda: track(plan, TRACKING_START, dt=1e-3, control_period=1e-3, t_end=t_end,
-                      plant=make_plant(arm, passive_friction=0.003)),
+                      plant=make_plant(arm, passive_damping=0.003)),
         1,
     )  # fmt: skip
     serial = max(2, batch // 10)
@@ -402,7 +402,7 @@ def sweep_table(
         lambda: [
             track(plan, sweeps.initial_state(plan, c), control_period=1e-3,
                   plant=make_plant(arm, mass_scale=c.mass_scale, K_scale=c.K_scale,
-                                   passive_friction=c.friction))
+                                   passive_damping=c.friction))
             for c in serial
         ],
         len(serial),

@@ -466,7 +466,8 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
         "a mass scale of text": (
             lambda: make_plant(arm, mass_scale="a"),  # type: ignore[arg-type]
             exceptions.InvalidPlantError,
-            "mass_scale must be a finite number or one per run, got 'a'",
+            r"mass_scale must be a finite number \(or one per run, for a Pinocchio batch\), "
+            "got 'a'",
         ),
         "an open loop of no torque function": (
             lambda: simulate_open_loop(arm, [0.0] * 3, [0.0] * 3, 5, 1.0),  # type: ignore[arg-type]

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from passive_arm import REST_TO_REST, PinocchioPlant, simulate_open_loop
 from passive_arm.linearization import measure
+from passive_arm.plants import PlantErrors
 
 
 @pytest.fixture(scope="module")
@@ -23,7 +24,7 @@ def test_cp_derivatives_with_friction_follow_d10(rrr) -> None:  # type: ignore[n
     y^(3) = (eta - 3 thetad delta) e + (gamma thetad + delta') n, which the friction-free
     y^(3) = eta e + gamma thetad n misses by far more."""
     b, h = 0.05, 1e-4
-    plant = PinocchioPlant(rrr, passive_friction=b)
+    plant = PinocchioPlant(rrr, PlantErrors(passive_damping=b))
 
     def torques(t, q, qd):  # type: ignore[no-untyped-def]
         return np.array([20.0 * np.sin(2.0 * t) + 5.0, 4.0 * np.cos(3.0 * t)])

@@ -16,6 +16,7 @@ from passive_arm import InvalidPlantError, PinocchioPlant, load_arm, make_plant
 from passive_arm.cli import main
 from passive_arm.exceptions import URDFDynamicsWarning
 from passive_arm.model import Arm
+from passive_arm.plants import PlantErrors, perturbed
 from passive_arm.plants.base import COULOMB_SPEED
 from passive_arm.robots import bundled_urdf
 
@@ -53,7 +54,7 @@ def _friction_torques(qd: np.ndarray, extra: float = 0.0) -> np.ndarray:
 def test_the_arm_carries_the_declared_values(damped: Arm) -> None:
     assert damped.joint_friction.damping == DAMPING
     assert damped.joint_friction.friction == FRICTION
-    assert damped.perturbed(1.1, 1.02).joint_friction == damped.joint_friction
+    assert perturbed(damped, 1.1, 1.02).joint_friction == damped.joint_friction
     assert not load_arm("rrr").joint_friction.any
 
 
@@ -64,7 +65,7 @@ def test_the_plant_balances_the_equations_with_the_declared_friction(damped: Arm
     data = damped.model.createData()
     plants = {
         "urdf": PinocchioPlant(damped),
-        "urdf+extra": PinocchioPlant(damped, passive_friction=0.07),
+        "urdf+extra": PinocchioPlant(damped, PlantErrors(passive_damping=0.07)),
         "ideal": PinocchioPlant(damped, urdf_friction=False),
     }
     for _ in range(8):
@@ -113,9 +114,13 @@ def test_per_run_friction_adds_to_the_declared_one_in_a_batch(damped: Arm) -> No
     q, qd, tau = rng.uniform(-1, 1, (5, 3)), rng.normal(size=(5, 3)), rng.normal(size=(5, 2))
     extra, mass = rng.uniform(0.0, 0.05, 5), rng.uniform(0.9, 1.1, 5)
     k_scale = rng.uniform(0.95, 1.05, 5)  # the Sherman-Morrison path (D8) with friction
-    batch = PinocchioPlant(damped, mass, k_scale, extra).accelerations_batch(q, qd, tau)
+    batch = PinocchioPlant(damped, PlantErrors(mass, k_scale, extra)).accelerations_batch(
+        q, qd, tau
+    )
     for k in range(5):
-        one = PinocchioPlant(damped, float(mass[k]), float(k_scale[k]), float(extra[k]))
+        one = PinocchioPlant(
+            damped, PlantErrors(float(mass[k]), float(k_scale[k]), float(extra[k]))
+        )
         single = one.accelerations(q[k].tolist(), qd[k].tolist(), tau[k].tolist())
         assert np.allclose(batch[k], single, rtol=1e-10, atol=1e-10)
 
@@ -124,7 +129,7 @@ def test_mujoco_applies_the_same_friction(damped: Arm) -> None:
     pytest.importorskip("mujoco")
     rng = np.random.default_rng(6)
     engines = [
-        make_plant(damped, engine, passive_friction=0.03) for engine in ("pinocchio", "mujoco")
+        make_plant(damped, engine, passive_damping=0.03) for engine in ("pinocchio", "mujoco")
     ]
     for _ in range(8):
         q, qd, tau = rng.uniform(-1, 1, 3), rng.uniform(-0.05, 0.05, 3), rng.normal(size=2)

@@ -21,6 +21,7 @@ from passive_arm import (
     load_arm,
 )
 from passive_arm.exceptions import InvalidPlantError
+from passive_arm.plants import perturbed
 
 coordinates = st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3).map(np.array)
 
@@ -146,13 +147,13 @@ def test_one_state_configuration_equals_the_vectorized_one(arms, name) -> None: 
 
 
 def test_perturbed_arm_scales_masses_and_K(rrr) -> None:  # type: ignore[no-untyped-def]
-    heavy = rrr.perturbed(mass_scale=1.1, K_scale=1.05)
+    heavy = perturbed(rrr, mass_scale=1.1, K_scale=1.05)
     assert heavy.name == "rrr-perturbed" and rrr.name == "rrr"
     assert heavy.m3 == pytest.approx(1.1 * rrr.m3) and heavy.d3 == pytest.approx(rrr.d3)
     assert pytest.approx(1.05 * rrr.K) == heavy.K
     q = np.array([0.3, 1.0, -0.5])
     assert heavy.mass_matrix(q)[0, 0] > 1.05 * rrr.mass_matrix(q)[0, 0]
-    assert rrr.perturbed() is rrr
+    assert perturbed(rrr) is rrr
 
 
 def test_perturbed_arm_keeps_the_locked_joints() -> None:
@@ -165,7 +166,7 @@ def test_perturbed_arm_keeps_the_locked_joints() -> None:
         lock={"wrist_2_joint": 1.0},
     )
     assert arm.locked is not None
-    heavy = arm.perturbed(mass_scale=1.2)
+    heavy = perturbed(arm, mass_scale=1.2)
     assert heavy.locked is arm.locked and heavy.missing_meshes == arm.missing_meshes
 
 
@@ -174,12 +175,12 @@ def test_perturbed_arm_keeps_the_locked_joints() -> None:
     [
         ((0.0, 1.0), "scales must be positive"),
         ((1.0, -1.0), "scales must be positive"),
-        ((1.0, 0.01), "K would need a negative inertia I3"),
+        ((1.0, 0.01), "K would need a passive-link inertia I3"),
     ],
 )
 def test_perturbed_arm_refuses_unphysical_scales(rrr, scales, message) -> None:  # type: ignore[no-untyped-def]
     with pytest.raises(InvalidPlantError, match=message) as info:
-        rrr.perturbed(*scales)
+        perturbed(rrr, *scales)
     assert (info.value.mass_scale, info.value.K_scale) == scales
     assert isinstance(info.value, ValueError)
 

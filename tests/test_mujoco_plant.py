@@ -12,7 +12,7 @@ import pytest
 
 from passive_arm import BUNDLED_ROBOTS, Arm, load_arm
 from passive_arm.exceptions import InvalidPlantError
-from passive_arm.plants import PinocchioPlant, make_plant
+from passive_arm.plants import PinocchioPlant, PlantErrors, make_plant
 from passive_arm.ur5 import ACTUATED, PASSIVE, load_ur5_subarm, ur5_urdf
 
 mujoco = pytest.importorskip("mujoco")
@@ -20,11 +20,12 @@ mujoco = pytest.importorskip("mujoco")
 from passive_arm.plants.mjcf import mjcf  # noqa: E402
 from passive_arm.plants.mujoco import MuJoCoPlant  # noqa: E402
 
-OPTIONS: dict[str, dict[str, float]] = {
+OPTIONS: dict[str, dict[str, object]] = {
     "nominal": {},
-    "friction": {"passive_friction": 0.3},
+    "friction": {"passive_damping": 0.3},
     "model-error": {"mass_scale": 1.1, "K_scale": 1.05},
-    "model-error+friction": {"mass_scale": 1.1, "K_scale": 1.05, "passive_friction": 0.3},
+    "model-error+friction": {"mass_scale": 1.1, "K_scale": 1.05, "passive_damping": 0.3},
+    "dry-friction+rotors": {"friction": (0.3, 0.2, 0.05), "rotor_inertia": (0.04, 0.02)},
 }
 TOLERANCE = 1e-9
 
@@ -61,19 +62,22 @@ def reduced_arms() -> dict[str, Arm]:
 @pytest.mark.parametrize("name", [*BUNDLED_ROBOTS, "ur5", "ur5-turned"])
 def test_accelerations_agree_with_pinocchio(
     name: str,
-    options: Mapping[str, float],
+    options: Mapping[str, object],
     arms: dict[str, Arm],
     reduced_arms: dict[str, Arm],
 ) -> None:
     arm = {**arms, **reduced_arms}[name]
-    ours, reference = MuJoCoPlant(arm, **options), PinocchioPlant(arm, **options)
+    ours, reference = (
+        MuJoCoPlant(arm, PlantErrors(**options)),
+        PinocchioPlant(arm, PlantErrors(**options)),
+    )
     for q, qd, tau in _states(seed=len(name)):
         _close(np.array(ours.accelerations(q, qd, tau)), reference.accelerations(q, qd, tau))
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
 def test_batch_equals_single_calls(name: str, arms: dict[str, Arm]) -> None:
-    plant = MuJoCoPlant(arms[name], **OPTIONS["model-error+friction"])
+    plant = MuJoCoPlant(arms[name], PlantErrors(**OPTIONS["model-error+friction"]))
     q, qd, tau = (np.array(column) for column in zip(*_states(seed=3), strict=True))
     batch = plant.accelerations_batch(q, qd, tau)
     assert batch.shape == (len(q), 3)
@@ -87,7 +91,7 @@ def test_passive_joint_feels_its_friction_alone(
     name: str, friction: float, arms: dict[str, Arm]
 ) -> None:
     """Pinocchio's RNEA on MuJoCo's accelerations gives back (tau1, tau2, -b qd3)."""
-    plant = MuJoCoPlant(arms[name], mass_scale=1.1, K_scale=1.05, passive_friction=friction)
+    plant = MuJoCoPlant(arms[name], PlantErrors(1.1, 1.05, friction))
     model = plant.arm.model
     data = model.createData()
     for q, qd, tau in _states(seed=5):
@@ -139,7 +143,7 @@ def test_mjcf_has_no_contacts_limits_or_passive_forces(name: str, arms: dict[str
 
 
 def test_pickled_plant_computes_the_same(rrr: Arm) -> None:
-    plant = MuJoCoPlant(rrr, **OPTIONS["model-error+friction"])
+    plant = MuJoCoPlant(rrr, PlantErrors(**OPTIONS["model-error+friction"]))
     q, qd, tau = _states(seed=11, count=1)[0]
     expected = plant.accelerations(q, qd, tau)
     copy = pickle.loads(pickle.dumps(plant))
@@ -149,31 +153,31 @@ def test_pickled_plant_computes_the_same(rrr: Arm) -> None:
 
 def test_describe_names_the_model_errors(rrr: Arm) -> None:
     assert MuJoCoPlant(rrr).describe() == "MuJoCo"
-    plant = MuJoCoPlant(rrr, mass_scale=1.1, K_scale=1.05, passive_friction=0.3)
-    assert plant.describe() == "MuJoCo (mass x1.1, K x1.05, passive friction [N m s/rad] 0.3)"
+    plant = MuJoCoPlant(rrr, PlantErrors(1.1, 1.05, 0.3))
+    assert plant.describe() == "MuJoCo (mass x1.1, K x1.05, passive damping [N m s/rad] 0.3)"
     assert np.isclose(plant.arm.m3, 1.1 * rrr.m3, rtol=1e-12, atol=0.0)
     assert np.isclose(plant.arm.K, 1.05 * rrr.K, rtol=1e-12, atol=0.0)
 
 
 def test_make_plant_builds_the_mujoco_engine(rrr: Arm) -> None:
-    plant = make_plant(rrr, engine="mujoco", passive_friction=0.3)
+    plant = make_plant(rrr, engine="mujoco", passive_damping=0.3)
     assert isinstance(plant, MuJoCoPlant)
-    assert plant.describe() == "MuJoCo (passive friction [N m s/rad] 0.3)"
+    assert plant.describe() == "MuJoCo (passive damping [N m s/rad] 0.3)"
 
 
 @pytest.mark.parametrize(
     ("options", "message"),
     [
         ({"mass_scale": 0.0}, "mass_scale must be positive, got 0"),
-        ({"K_scale": float("nan")}, "K_scale must be a finite number, got nan"),
-        ({"passive_friction": -0.1}, "passive_friction must be zero or positive, got -0.1"),
+        ({"K_scale": float("nan")}, "K_scale must be a finite number"),
+        ({"passive_damping": -0.1}, "passive_damping must be zero or positive, got -0.1"),
         ({"mass_scale": np.array([1.0, 1.1])}, "mass_scale must be one number for MuJoCo's plant"),
-        ({"K_scale": 0.1}, "would need a negative inertia I3"),
+        ({"K_scale": 0.1}, "would need a passive-link inertia I3"),
     ],
 )
 def test_bad_options_are_refused(rrr: Arm, options: Mapping[str, float], message: str) -> None:
     with pytest.raises(InvalidPlantError, match=message.replace("[", r"\[").replace("(", r"\(")):
-        MuJoCoPlant(rrr, **options)
+        make_plant(rrr, "mujoco", **options)
 
 
 def _rebuilt(

@@ -58,7 +58,7 @@ def test_reaches_the_goal_where_the_flat_controller_stops(plan, robust, error) -
 def test_estimators_find_the_plant(plan, robust) -> None:  # type: ignore[no-untyped-def]
     """K from the passive-link equation (D1), friction with D9's sign, mass scale from the
     energy balance (D8), within 3 % on a plant with all three errors."""
-    result = _run(robust, plan, 6.0, mass_scale=1.1, K_scale=1.05, passive_friction=0.01)
+    result = _run(robust, plan, 6.0, mass_scale=1.1, K_scale=1.05, passive_damping=0.01)
     assert "singularity" not in [e.kind for e in result.events]
     found = robust.estimates
     true = (1.05 * plan.arm.K, 0.01, 1.1)
@@ -129,7 +129,7 @@ def test_the_rescue_keeps_a_frictional_run_going(plan) -> None:  # type: ignore[
     link's first spin: the compensator is restarted and the run reaches the goal, never holding
     before T."""
     controller = make_controller(plan, "robust", estimate_link=False)
-    result = _run(controller, plan, plan.duration, passive_friction=0.01)
+    result = _run(controller, plan, plan.duration, passive_damping=0.01)
     kinds = [e.kind for e in result.events]
     assert "replan" in kinds and "singularity" not in kinds
     assert all(m == "track" for m, t in zip(result.mode, result.t, strict=True) if t < 10.0)

@@ -9,7 +9,7 @@ import pytest
 
 from passive_arm import REST_TO_REST, InvalidTimeStepError
 from passive_arm.controllers import FlatTrackingController
-from passive_arm.plants import PinocchioPlant
+from passive_arm.plants import PinocchioPlant, PlantErrors
 from passive_arm.simulation import simulate_open_loop
 
 
@@ -29,7 +29,7 @@ def test_torque_free_motion_conserves_energy(arms, name) -> None:  # type: ignor
 
 def test_passive_friction_dissipates_energy(rrr) -> None:  # type: ignore[no-untyped-def]
     q0, qd0 = np.array([0.2, 0.9, -0.4]), np.array([0.0, 0.0, 3.0])
-    plant = PinocchioPlant(rrr, passive_friction=0.05)
+    plant = PinocchioPlant(rrr, PlantErrors(passive_damping=0.05))
     _, q, qd = simulate_open_loop(plant, q0, qd0, lambda t, q, qd: np.zeros(2), 1.0, dt=1e-3)
     energy = _kinetic_energy(rrr, q, qd)
     assert np.all(np.diff(energy) < 0.0)

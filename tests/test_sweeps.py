@@ -84,7 +84,7 @@ def test_a_row_is_the_single_track_run(plan, cases, in_process) -> None:  # type
         initial = dataclasses.replace(plan.start, x=plan.start.x + dx, y=plan.start.y + dy)
         plant = make_plant(
             plan.arm, mass_scale=case.mass_scale, K_scale=case.K_scale,
-            passive_friction=case.friction, seed=case.seed,
+            passive_damping=case.friction, seed=case.seed,
         )  # fmt: skip
         single = track(plan, initial, controller="flat", control_period=1e-3, plant=plant)
         assert row.first_event == "none"
@@ -101,7 +101,7 @@ def test_noisy_rows_run_one_by_one_with_their_seed(plan, cases) -> None:  # type
     initial = dataclasses.replace(plan.start, x=plan.start.x + dx, y=plan.start.y + dy)
     plant = make_plant(
         plan.arm, mass_scale=case.mass_scale, K_scale=case.K_scale,
-        passive_friction=case.friction, noise=noise, seed=case.seed,
+        passive_damping=case.friction, noise=noise, seed=case.seed,
     )  # fmt: skip
     single = track(plan, initial, control_period=1e-3, plant=plant)
     assert table.rows[0].final_error == pytest.approx(single.error_at(1.0), abs=1e-12)

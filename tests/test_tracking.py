@@ -20,7 +20,7 @@ from passive_arm import (
     plan_motion,
 )
 from passive_arm.controllers import compensator_step
-from passive_arm.plants import make_plant
+from passive_arm.plants import make_plant, perturbed
 from passive_arm.robustness import robustness_scenarios
 from passive_arm.simulation import TRACK_COLUMNS
 from passive_arm.tasks import TRACKING_START
@@ -102,7 +102,7 @@ def test_robustness_scenarios_stay_bounded_or_report(rrr, plan) -> None:  # type
 
 
 def test_perturbed_arm_changes_what_it_says(rrr) -> None:  # type: ignore[no-untyped-def]
-    heavy = rrr.perturbed(mass_scale=1.1, K_scale=1.05)
+    heavy = perturbed(rrr, mass_scale=1.1, K_scale=1.05)
     assert heavy.m3 == pytest.approx(1.1 * rrr.m3)
     assert pytest.approx(1.05 * rrr.K) == heavy.K
     q = np.array([0.3, 1.0, -0.5])

@@ -94,6 +94,7 @@ from passive_arm.plants import (
     MeasurementNoise,
     PinocchioPlant,
     Plant,
+    PlantErrors,
     TorqueLimits,
     make_plant,
 )
@@ -190,6 +191,7 @@ __all__ = [
     "PlanSummary",
     "PlanTooShortError",
     "Plant",
+    "PlantErrors",
     "RobustController",
     "SchedulerUnreachableError",
     "Segment",

@@ -420,12 +420,57 @@ def add_plant_arguments(parser: argparse.ArgumentParser) -> None:
         help="the plant's passive link has S times the model's K (default: 1)",
     )
     parser.add_argument(
-        "--plant-friction",
+        "--plant-passive-damping",
         type=float,
         default=0.0,
         metavar="B",
         help="viscous friction on the plant's passive joint [N m s/rad], added to the URDF's "
         "(default: 0)",
+    )
+    parser.add_argument(
+        "--plant-friction",
+        nargs=3,
+        type=float,
+        default=(0.0, 0.0, 0.0),
+        metavar=("F1", "F2", "F3"),
+        help="dry (Coulomb) friction on the plant's three joints [N m or N], added to the "
+        "URDF's (default: none)",
+    )
+    parser.add_argument(
+        "--plant-rotor-inertia",
+        nargs=2,
+        type=float,
+        default=(0.0, 0.0),
+        metavar=("I1", "I2"),
+        help="rotor inertia of the plant's two actuators [kg m^2 or kg] (default: none)",
+    )
+    parser.add_argument(
+        "--plant-delay",
+        type=int,
+        default=0,
+        metavar="L",
+        help="the plant's torques arrive L control periods late (default: 0)",
+    )
+    parser.add_argument(
+        "--plant-actuator-response",
+        type=float,
+        default=1.0,
+        metavar="K",
+        help="first-order actuators: tau <- tau + K (tau_cmd - tau) each period, in (0, 2] "
+        "(default: 1, ideal)",
+    )
+    parser.add_argument(
+        "--plant-torque-noise",
+        type=float,
+        default=0.0,
+        metavar="SIGMA",
+        help="Gaussian noise on the applied torques [N m or N] (default: 0)",
+    )
+    parser.add_argument(
+        "--plant-encoder-counts",
+        type=int,
+        metavar="N",
+        help="the plant's positions are read by encoders of N counts per revolution",
     )
     parser.add_argument(
         "--plant-urdf-friction",

@@ -31,7 +31,7 @@ from passive_arm.dynamics import default_threads
 from passive_arm.exceptions import InvalidPlantError
 from passive_arm.flat import NUMPY_TRIG, cp_derivatives
 from passive_arm.integrators import rk4_step
-from passive_arm.plants import PinocchioPlant, Plant
+from passive_arm.plants import PinocchioPlant, Plant, PlantErrors
 from passive_arm.simulation import check_steps
 from passive_arm.trajectory import Plan
 
@@ -109,7 +109,7 @@ def simulate_batch(
         singular_time[fresh] = now
         if k == samples:
             break
-        held = plant.actuate(c.tau)
+        held = plant.actuate(c.tau, now)
         for _ in range(per_sample):
             q, qd = rk4_step(rates, now, [q, qd], dt)
         tracking = c.gamma_ok & (now < plan.duration - 1e-12)
@@ -133,8 +133,9 @@ def _batch_plant(
         scales, k_scales, friction = (
             np.broadcast_to(np.asarray(v, float), (runs,)) for v in errors
         )
-        plant = PinocchioPlant(plan.arm, scales, k_scales, friction, threads=threads)
-    if plant.measurement_noise() is not None:
+        per_run = PlantErrors(scales, k_scales, friction)
+        plant = PinocchioPlant(plan.arm, per_run, threads=threads)
+    if not plant.exact_sensors:
         raise InvalidPlantError(
             "the batch has no measurement noise; run noisy plants one by one with track()"
         )

@@ -39,7 +39,6 @@ from passive_arm._structure import (
 )
 from passive_arm.exceptions import (
     ArmStructureError,
-    InvalidScaleError,
     LockBreaksPlaneError,
     NotPlanarError,
     UnknownRobotError,
@@ -130,48 +129,6 @@ class Arm:
         if threads not in pools:
             pools[threads] = pin.ModelPool(self.model, threads)
         return pools[threads]
-
-    def perturbed(self, mass_scale: float = 1.0, K_scale: float = 1.0) -> Arm:
-        """A copy with every link's mass and inertia times ``mass_scale`` and the passive link's
-        inertia about its joint changed so that K becomes ``K_scale`` times K (d3 kept): a plant
-        that differs from the controller's model, this arm itself for scales of 1. Raises
-        :class:`InvalidScaleError` for scales that are not positive or would make I3 negative."""
-        if not (mass_scale > 0.0 and K_scale > 0.0):
-            raise InvalidScaleError(mass_scale, K_scale, "scales must be positive")
-        if mass_scale == 1.0 and K_scale == 1.0:
-            return self
-        model = pin.Model(self.model)
-        for joint_id in range(1, model.njoints):
-            inertia = model.inertias[joint_id]
-            model.inertias[joint_id] = pin.Inertia(
-                mass_scale * inertia.mass, inertia.lever, mass_scale * inertia.inertia
-            )
-        passive_id = self.passive_joint_id
-        inertia = model.inertias[passive_id]
-        m3, d3 = inertia.mass, self.d3
-        about_joint = self.K * m3 * d3  # I3 + m3 d3^2
-        new_I3 = K_scale * about_joint - m3 * d3**2
-        if new_I3 <= 0.0:
-            raise InvalidScaleError(
-                mass_scale, K_scale, f"K would need a negative inertia I3 = {new_I3:.3g} kg m^2"
-            )
-        data = model.createData()
-        pin.computeJointJacobians(model, data, pin.neutral(model))
-        axis = np.asarray(pin.getJointJacobian(model, data, passive_id, pin.LOCAL))[3:, -1]
-        axis = axis / np.linalg.norm(axis)
-        change = (new_I3 - mass_scale * self.I3) * np.outer(axis, axis)
-        rotational = np.asarray(inertia.inertia) + change
-        model.inertias[passive_id] = pin.Inertia(inertia.mass, inertia.lever, rotational)
-        efforts = tuple(float(e) for e in self.effort_limits)
-        return _build_arm(
-            f"{self.name}-perturbed", self.urdf_path, model, self.joint_names, efforts,
-            self.missing_meshes, self.locked, self.joint_friction,
-        )  # fmt: skip
-
-    @property
-    def actuated_joints(self) -> tuple[str, str]:
-        """Names of the two actuated joints, in chain order."""
-        return self.joint_names[0], self.joint_names[1]
 
     @property
     def passive_joint(self) -> str:
@@ -387,6 +344,17 @@ def _warn_dynamics(description: Description, joints: tuple[str, str, str]) -> No
                 ),
                 stacklevel=3,
             )
+
+
+def rebuilt(arm: Arm, model: pin.Model) -> Arm:
+    """``arm`` on another Pinocchio model of the same joints, whose inertias or armature differ
+    (:func:`passive_arm.plants.errors.perturbed`); its URDF, limits, locks and friction kept."""
+    efforts = tuple(float(e) for e in arm.effort_limits)
+    name = arm.name if arm.name.endswith("-perturbed") else f"{arm.name}-perturbed"
+    return _build_arm(
+        name, arm.urdf_path, model, arm.joint_names, efforts, arm.missing_meshes, arm.locked,
+        arm.joint_friction,
+    )  # fmt: skip
 
 
 def _build_arm(

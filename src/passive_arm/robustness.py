@@ -58,7 +58,7 @@ def robustness_scenarios(
         Scenario(
             "passive friction",
             "viscous friction 0.01 N m s/rad on the passive joint",
-            make(passive_friction=0.01),
+            make(passive_damping=0.01),
         ),
         Scenario(
             "noise",
@@ -73,7 +73,7 @@ def robustness_scenarios(
         Scenario(
             "combination",
             "mass x 1.1, K x 1.05, friction 0.01 N m s/rad, noise",
-            make(mass_scale=1.1, K_scale=1.05, passive_friction=0.01, noise=noise),
+            make(mass_scale=1.1, K_scale=1.05, passive_damping=0.01, noise=noise),
         ),
     )
 
@@ -288,7 +288,7 @@ def monte_carlo(
         random_plant_errors(seed, runs, mass_error, K_error, friction_max)
     ):
         plant = plants.make_plant(
-            plan.arm, mass_scale=mass, K_scale=K_scale, passive_friction=friction, noise=noise,
+            plan.arm, mass_scale=mass, K_scale=K_scale, passive_damping=friction, noise=noise,
             seed=noise_seed,
         )  # fmt: skip
         result = track(

@@ -30,7 +30,12 @@ from passive_arm._numbers import FRACTION, callback
 from passive_arm.controllers.base import Controller
 from passive_arm.controllers.flat import FlatController
 from passive_arm.events import Event, EventKind, Mode
-from passive_arm.exceptions import InvalidTimeStepError, InvalidTypeError, NonFiniteStateError
+from passive_arm.exceptions import (
+    InvalidPlantError,
+    InvalidTimeStepError,
+    InvalidTypeError,
+    NonFiniteStateError,
+)
 from passive_arm.export import write_csv
 from passive_arm.integrators import Integrator, advance, check_integrator
 from passive_arm.model import Arm
@@ -118,15 +123,15 @@ def simulate(
     controller.reset(run.x[:3], run.x[3:6])
     held = np.zeros(2)
     compensator = controller.compensator
-    update, noise, record, rates = (
+    update, measure, record, rates = (
         controller.update,
-        plant.measurement_noise,
+        plant.measure,
         run.record,
         run.held_rates,
     )  # bound once: the loop runs at every step (benchmarks/README.md, the single-run rows)
     for k in range(run.steps + 1):
         if k % per_sample == 0:
-            measured = run.measured(run.x, noise())
+            measured = measure(run.x)
             compensator = controller.compensator
             held = run.actuate(update(k * dt, measured[:3], measured[3:6]), k * dt)
             run.hold(held)
@@ -157,6 +162,12 @@ def simulate_continuous(
     check_integrator(integrator)
     plant = plant or PinocchioPlant(controller.plan.arm)
     check_steps(dt, t_end)
+    if not plant.stateless_actuators:
+        raise InvalidPlantError(
+            f"the continuous-time loop evaluates the law inside every integrator stage, where a "
+            f"plant whose actuators keep state or depend on time cannot act ({plant.describe()}); "
+            "track it sampled: give a control period"
+        )
     run = _Run(plant, q0, qd0, round(t_end / dt), progress)
     controller.reset(run.x[:3], run.x[3:6])
     xi, eta = controller.xi0, controller.eta0
@@ -164,15 +175,16 @@ def simulate_continuous(
     law = controller.law
 
     def rates(t: float, state: list[float]) -> list[float]:
-        measured = run.measured(state, noise)
+        measured = state[:6] if exact else [a + b for a, b in zip(state, error, strict=False)]
         c = law(t, measured[:3], measured[3:6], state[6], state[7], controller.mode)
-        qdd = plant.accelerations(state[:3], state[3:6], plant.actuate(c.tau).tolist())
+        qdd = plant.accelerations(state[:3], state[3:6], plant.actuate(c.tau, t).tolist())
         return [*state[3:6], *qdd, c.xid, c.etad]
 
+    exact = plant.exact_sensors
     for k in range(run.steps + 1):
-        noise = plant.measurement_noise()
+        measured = plant.measure(x[:6])  # the sensors' error of this step, kept over its stages
+        error = [a - b for a, b in zip(measured, x, strict=False)]
         controller.set_compensator(x[6], x[7])
-        measured = run.measured(x, noise)
         out = controller.evaluate(k * dt, measured[:3], measured[3:6])
         run.x = x[:6]
         if not run.record(k, run.actuate(out.tau, k * dt), controller.mode, (x[6], x[7])):
@@ -256,23 +268,9 @@ class _Run:
         self.events: list[Event] = []
         self._held = [0.0, 0.0]
         self._accelerations = plant.accelerations
-        self._saturated = False
-
-    @staticmethod
-    def measured(x: list[float], noise: list[float] | None) -> list[float]:
-        """The joints (q, qd) (6) of state ``x`` as sensors with error ``noise`` give them."""
-        return x[:6] if noise is None else [a + b for a, b in zip(x, noise, strict=False)]
 
     def actuate(self, tau: Array, t: float) -> Array:
-        applied = self.plant.actuate(tau)
-        if applied is not tau and not self._saturated and np.any(applied != tau):
-            self._saturated = True
-            self.events.append(
-                Event(
-                    t, EventKind.TORQUE_SATURATION, f"torques {np.round(tau, 3)} clipped to limits"
-                )
-            )
-        return applied
+        return self.plant.actuate(tau, t)
 
     def hold(self, tau: Array) -> None:
         self._held = tau.tolist()
@@ -327,7 +325,11 @@ class _Run:
             xi=states[:, 6],
             eta=states[:, 7],
             mode=tuple(self.modes),
-            events=tuple(sorted([*controller.events, *self.events], key=lambda e: e.time)),
+            events=tuple(
+                sorted(
+                    [*controller.events, *self.plant.events(), *self.events], key=lambda e: e.time
+                )
+            ),
         )
 
 

@@ -65,6 +65,7 @@ from passive_arm.exceptions import (
 from passive_arm.flat import LinkState
 from passive_arm.linearization import Measurement, measure, partial_linearization
 from passive_arm.model import Arm
+from passive_arm.plants.errors import perturbed
 from passive_arm.trajectory import Plan
 
 CONFIDENCE = 3.0
@@ -321,7 +322,7 @@ class RobustController(Controller):
         self._K_hat = K
         if abs(K - self._arm.K) <= 1e-4 * nominal.K:
             return self._arm
-        return nominal.perturbed(1.0, K / nominal.K)
+        return perturbed(nominal, 1.0, K / nominal.K)
 
     def _guard(self, t: float, m: Measurement) -> None:
         """Rescue instead of a stop: once sign gamma falls below ``rescue_margin``, restart the

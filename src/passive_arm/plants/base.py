@@ -1,21 +1,23 @@
 """The plant protocol: joint accelerations of an arm with a passive third joint from (q, qd, tau).
 
-A plant is what a controller drives: a simulator's rigid-body engine (Pinocchio's ABA, MuJoCo) or,
-through wrappers, the same engine seen through what a real arm adds to it: saturated actuators
-(:class:`~passive_arm.plants.wrappers.TorqueLimits`) and noisy sensors
-(:class:`~passive_arm.plants.wrappers.MeasurementNoise`). The simulation loops ask a plant for
-four things only, so any member of the family serves any loop:
+A plant is what a controller drives: a simulator's rigid-body engine (Pinocchio's ABA, MuJoCo,
+:mod:`~passive_arm.plants.engines`) or, through wrappers (:mod:`~passive_arm.plants.wrappers`),
+the same engine seen through what a real arm adds to it: actuators that saturate, lag, add noise
+or act late, external pushes, noisy or quantized sensors. The simulation loops ask a plant for
+five things only, so any member of the family serves any loop:
 
 * :meth:`Plant.accelerations` for one state and :meth:`Plant.accelerations_batch` for many;
-* :meth:`Plant.actuate`, the torques that reach the joints for the commanded ones;
-* :meth:`Plant.measurement_noise`, the sensor error of one sample;
-* :meth:`Plant.reset`, called at the start of every run (it restarts the noise stream).
+* :meth:`Plant.actuate`, the torques that reach the joints for the ones commanded at time t,
+  once per control period;
+* :meth:`Plant.measure`, the joint positions and velocities the sensors report for the true ones;
+* :meth:`Plant.reset`, called at the start of every run (noise streams restart, actuators rest);
+* :meth:`Plant.events`, what the plant did that a run should report (torques clipped).
 
 Torques ``tau`` are the two actuated ones [N m or N]: the passive joint receives no torque but
 the plant's friction. The engines apply one :class:`FrictionLaw` to the three joints: the URDF's
-``<dynamics>`` damping and dry friction (:attr:`~passive_arm.model.Arm.joint_friction`) plus a
-viscous ``passive_friction`` b on the passive joint, a model error of the plant's own
-(docs/derivations.md, D12).
+``<dynamics>`` damping and dry friction (:attr:`~passive_arm.model.Arm.joint_friction`) plus the
+plant's own errors (:class:`~passive_arm.plants.errors.PlantErrors`: viscous damping on the
+passive joint, dry friction on every joint; docs/derivations.md, D12).
 """
 
 from __future__ import annotations
@@ -26,16 +28,19 @@ from collections.abc import Callable, Sequence
 from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import NDArray
 
 from passive_arm._numbers import arm_of
+from passive_arm.events import Event
 from passive_arm.exceptions import (
     InvalidPlantError,
+    InvalidTypeError,
     NonFiniteStateError,
     PlantInputError,
     shown,
 )
 from passive_arm.model import NO_FRICTION, Arm
+from passive_arm.plants.errors import NO_ERRORS, PlantErrors
 
 Array = NDArray[np.float64]
 
@@ -80,68 +85,22 @@ class FrictionLaw(NamedTuple):
         ]
 
 
-def friction_law(arm: Arm, passive_friction: ArrayLike, urdf_friction: bool) -> FrictionLaw | None:
+def friction_law(arm: Arm, errors: PlantErrors, urdf_friction: bool) -> FrictionLaw | None:
     """The plant's :class:`FrictionLaw`: the URDF's damping and friction of ``arm``'s joints
-    (unless ``urdf_friction`` is False) with ``passive_friction`` b [N m s/rad] (a number or one
-    per run) added to the passive joint's damping; None when every coefficient is zero."""
+    (unless ``urdf_friction`` is False) with the errors' ``passive_damping`` b [N m s/rad] (a
+    number or one per run) added to the passive joint's damping and their dry ``friction`` to
+    every joint's; None when every coefficient is zero."""
     declared = arm.joint_friction if urdf_friction else NO_FRICTION
-    extra = np.asarray(passive_friction, dtype=float)
+    extra = np.asarray(errors.passive_damping, dtype=float)
     damping = np.tile(np.asarray(declared.damping, dtype=float), (*extra.shape, 1))
     damping[..., 2] += extra
-    friction = np.asarray(declared.friction, dtype=float)
+    friction = np.asarray(declared.friction, dtype=float) + np.asarray(errors.friction)
     if not (np.any(damping) or np.any(friction)):
         return None
     joints = (
         None if damping.ndim > 1 else tuple(zip(damping.tolist(), friction.tolist(), strict=True))
     )
     return FrictionLaw(damping, friction, joints)
-
-
-def plant_option(
-    name: str, value: object, positive: bool, scalar_only: str | None = None
-) -> Array | float:
-    """A plant's model-error option checked: a finite number, or (unless ``scalar_only`` names a
-    plant that takes plain numbers only) an array with one per run; positive, or zero or positive.
-    Raises :class:`~passive_arm.exceptions.InvalidPlantError` saying which."""
-    per_run = "" if scalar_only else " or one per run"
-    try:
-        array = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidPlantError(
-            f"{name} must be a finite number{per_run}, got {shown(value)}"
-        ) from None
-    if scalar_only and array.ndim != 0:
-        raise InvalidPlantError(
-            f"{name} must be one number for {scalar_only}, got {shown(value)}; for one value "
-            "per run use PinocchioPlant"
-        )
-    if array.ndim > 1 or array.size == 0 or not np.all(np.isfinite(array)):
-        raise InvalidPlantError(f"{name} must be a finite number{per_run}, got {shown(value)}")
-    if np.any(array <= 0.0 if positive else array < 0.0):
-        bound = "positive" if positive else "zero or positive"
-        raise InvalidPlantError(f"{name} must be {bound}, got {show_option(array)}")
-    return float(array) if array.ndim == 0 else array.copy()
-
-
-def show_option(value: ArrayLike) -> str:
-    """An option for a message: a number, or the range of the per-run values."""
-    array = np.asarray(value, dtype=float)
-    if array.ndim == 0:
-        return f"{float(array):g}"
-    return f"[{float(array.min()):g} .. {float(array.max()):g}] over {array.size} runs"
-
-
-def run_count(options: dict[str, Array | float]) -> int | None:
-    """The number of runs of a plant's per-run options (None: all plain numbers), refused unless
-    every array among them has that one length."""
-    sizes = {name: np.size(v) for name, v in options.items() if np.ndim(v)}
-    if len(set(sizes.values())) > 1:
-        shown_sizes = ", ".join(f"{name} {size}" for name, size in sizes.items())
-        raise InvalidPlantError(
-            f"per-run options must have one value per run each, got {shown_sizes}; give arrays "
-            "of one length (or plain numbers for errors every run shares)"
-        )
-    return next(iter(sizes.values()), None)
 
 
 def flag_option(name: str, value: object) -> bool:
@@ -198,16 +157,32 @@ class Plant(ABC):
         on with the others). Raises :class:`~passive_arm.exceptions.PlantInputError` for arrays
         of other shapes."""
 
-    def actuate(self, tau: Array) -> Array:
-        """The actuated torques (2,) that reach the joints when ``tau`` is commanded."""
+    def actuate(self, tau: Array, t: float) -> Array:
+        """The actuated torques (2,) or (B, 2) that reach the joints over the control period
+        starting at t [s] when ``tau`` is commanded (called once per period)."""
         return tau
 
-    def measurement_noise(self) -> list[float] | None:
-        """The sensor error on (q, qd) (6) for one sample, or None for exact sensors."""
-        return None
+    def measure(self, x: list[float]) -> list[float]:
+        """The joint positions and velocities (6) the sensors report for the true ones ``x``."""
+        return x
+
+    @property
+    def exact_sensors(self) -> bool:
+        """Whether :meth:`measure` reports the true state (a batch needs it)."""
+        return True
+
+    @property
+    def stateless_actuators(self) -> bool:
+        """Whether :meth:`actuate` depends on the commanded torque only, so that it may be called
+        at any instant (the continuous-time loop needs it)."""
+        return True
 
     def reset(self) -> None:  # noqa: B027 (optional hook: most plants keep no run state)
-        """Start a new run (a noisy plant restarts its noise stream from its seed)."""
+        """Start a new run (noise streams restart from their seeds, actuators from rest)."""
+
+    def events(self) -> list[Event]:
+        """What the plant did since :meth:`reset` that a run reports."""
+        return []
 
     def describe(self) -> str:
         """One line saying what this plant is."""
@@ -218,7 +193,7 @@ class PlantWrapper(Plant):
     """A plant that changes one aspect of another and passes everything else through."""
 
     def __init__(self, plant: Plant) -> None:
-        self.plant = plant
+        self.plant = plant_of(plant)
 
     @property
     def arm(self) -> Arm:
@@ -232,46 +207,54 @@ class PlantWrapper(Plant):
     def accelerations_batch(self, q: Array, qd: Array, tau: Array) -> Array:
         return self.plant.accelerations_batch(q, qd, tau)
 
-    def actuate(self, tau: Array) -> Array:
-        return self.plant.actuate(tau)
+    def actuate(self, tau: Array, t: float) -> Array:
+        return self.plant.actuate(tau, t)
 
-    def measurement_noise(self) -> list[float] | None:
-        return self.plant.measurement_noise()
+    def measure(self, x: list[float]) -> list[float]:
+        return self.plant.measure(x)
+
+    @property
+    def exact_sensors(self) -> bool:
+        return self.plant.exact_sensors
+
+    @property
+    def stateless_actuators(self) -> bool:
+        return self.plant.stateless_actuators
 
     def reset(self) -> None:
         self.plant.reset()
+
+    def events(self) -> list[Event]:
+        return self.plant.events()
 
     def describe(self) -> str:
         return self.plant.describe()
 
 
 class EnginePlant(Plant):
-    """What both rigid-body engines share: the nominal arm, the model-error options checked once
-    (:func:`plant_option`), the friction they apply (:func:`friction_law`) and their description.
-    A subclass names its ``ENGINE``, calls :meth:`_set_options` first and sets ``_arm``, the
-    model it integrates."""
+    """What every rigid-body engine shares: the nominal arm, the model errors checked once
+    (:class:`~passive_arm.plants.errors.PlantErrors`), the friction law applied
+    (:func:`friction_law`) and the description. A subclass names its ``ENGINE`` and, after this
+    constructor, sets ``_arm``, the model it integrates."""
 
     ENGINE: ClassVar[str]
+    PER_RUN: ClassVar[bool] = False
+    """Whether the engine takes errors with one value per run (one model for a batch)."""
     _arm: Arm
 
-    def _set_options(
-        self,
-        arm: object,
-        mass_scale: ArrayLike,
-        K_scale: ArrayLike,
-        passive_friction: ArrayLike,
-        urdf_friction: object,
-        scalar_only: str | None = None,
+    def __init__(
+        self, arm: Arm, errors: PlantErrors = NO_ERRORS, urdf_friction: bool = True
     ) -> None:
-        """Check and keep the options (``scalar_only``: the engine takes plain numbers only)."""
+        if not isinstance(errors, PlantErrors):
+            raise InvalidPlantError(
+                f"errors must be a PlantErrors (passive_arm.plants.PlantErrors(mass_scale=...)), "
+                f"got {shown(errors)}"
+            )
         self.nominal = arm_of(arm)
-        self.mass_scale = plant_option("mass_scale", mass_scale, True, scalar_only)
-        self.K_scale = plant_option("K_scale", K_scale, True, scalar_only)
-        self.passive_friction = plant_option(
-            "passive_friction", passive_friction, False, scalar_only
-        )
+        self.errors = errors if self.PER_RUN else errors.scalar(f"{self.ENGINE}'s plant")
+        self.runs = errors.runs
         self.urdf_friction = flag_option("urdf_friction", urdf_friction)
-        self._friction = friction_law(self.nominal, self.passive_friction, self.urdf_friction)
+        self._friction = friction_law(self.nominal, self.errors, self.urdf_friction)
 
     @property
     def arm(self) -> Arm:
@@ -280,15 +263,7 @@ class EnginePlant(Plant):
     def describe(self) -> str:
         """The engine's name and, in brackets, its model errors away from the nominal ones and
         the URDF's damping and friction it applies."""
-        parts = [
-            f"{name}{show_option(value)}"
-            for name, value, neutral in (
-                ("mass x", self.mass_scale, 1.0),
-                ("K x", self.K_scale, 1.0),
-                ("passive friction [N m s/rad] ", self.passive_friction, 0.0),
-            )
-            if np.any(np.asarray(value) != neutral)
-        ]
+        parts = self.errors.describe()
         declared = self.nominal.joint_friction
         if self.urdf_friction and declared.any:
             words = [
@@ -298,3 +273,12 @@ class EnginePlant(Plant):
             ]
             parts.append("URDF " + " and ".join(words))
         return self.ENGINE + (f" ({', '.join(parts)})" if parts else "")
+
+
+def plant_of(value: object) -> Plant:
+    """``value`` if it is a :class:`Plant`, else :class:`InvalidTypeError`."""
+    if not isinstance(value, Plant):
+        raise InvalidTypeError(
+            "plant", value, "a Plant", "make one with passive_arm.make_plant(arm)"
+        )
+    return value

@@ -24,12 +24,8 @@ from passive_arm.exceptions import (
     PlantInputError,
 )
 from passive_arm.model import Arm
-from passive_arm.plants.base import (
-    Array,
-    EnginePlant,
-    checked_batch,
-    finite,
-)
+from passive_arm.plants.base import Array, EnginePlant, checked_batch, finite
+from passive_arm.plants.errors import NO_ERRORS, PlantErrors, perturbed
 from passive_arm.plants.mjcf import mjcf
 
 try:
@@ -41,28 +37,22 @@ except ImportError as error:  # pragma: no cover - depends on the environment
 class MuJoCoPlant(EnginePlant):
     """Forward dynamics by MuJoCo, the passive joint driven by its friction alone.
 
-    ``mass_scale`` scales every link's mass and inertia, ``K_scale`` the passive link's inertia
-    about its joint so that K becomes ``K_scale`` K, as for the Pinocchio plant (the MJCF is
-    built from the perturbed model); ``passive_friction`` b [N m s/rad] applies -b qd3 to the
-    passive joint, on top of the URDF's joint damping and friction (applied unless
-    ``urdf_friction`` is False), by the same law as the Pinocchio plant (D12).
+    The errors (:class:`~passive_arm.plants.errors.PlantErrors`, plain numbers here) are those of
+    the Pinocchio plant: the MJCF is built from the perturbed model (masses, K, rotor inertia as
+    armature), and the friction law (the URDF's with the errors' passive damping and dry
+    friction, applied unless ``urdf_friction`` is False) is the same (D12).
     """
 
     ENGINE = "MuJoCo"
 
     def __init__(
-        self,
-        arm: Arm,
-        mass_scale: float = 1.0,
-        K_scale: float = 1.0,
-        passive_friction: float = 0.0,
-        urdf_friction: bool = True,
+        self, arm: Arm, errors: PlantErrors = NO_ERRORS, *, urdf_friction: bool = True
     ) -> None:
-        self._set_options(
-            arm, mass_scale, K_scale, passive_friction, urdf_friction, "MuJoCo's plant"
-        )
-        # plain numbers here (scalar_only); InvalidScaleError if unphysical
-        self._arm = self.nominal.perturbed(float(self.mass_scale), float(self.K_scale))
+        super().__init__(arm, errors, urdf_friction)
+        e = (
+            self.errors
+        )  # plain numbers (EnginePlant refused arrays); InvalidScaleError if unphysical
+        self._arm = perturbed(self.nominal, float(e.mass_scale), float(e.K_scale), e.rotor_inertia)
         self.mjcf = mjcf(self._arm)
         self._model: Any = None
         self._data: Any = None

@@ -1,11 +1,10 @@
 """The default plant: Pinocchio's articulated-body algorithm (ABA) on the arm's model.
 
-Model errors are options of the plant: ``mass_scale`` scales every link's mass and inertia,
-``K_scale`` the passive link's inertia about its joint so that K becomes ``K_scale`` K (its mass
-and centre of mass kept), ``passive_friction`` is a viscous friction on the passive joint
-[N m s/rad], added to the joint damping and friction the URDF declares (applied unless
-``urdf_friction`` is False; D12). With plain numbers the plant integrates the perturbed model
-itself. For a batch each option may instead be an array with one value per run; all runs then
+The model errors are a :class:`~passive_arm.plants.errors.PlantErrors` (masses, K, passive
+damping, dry friction, rotor inertia), the friction added to what the URDF declares (applied
+unless ``urdf_friction`` is False; D12). With plain numbers the plant integrates the perturbed
+model itself. For a batch the mass scale, K scale and passive damping may instead be arrays with
+one value per run; all runs then
 share the nominal model and the per-run errors enter exactly through two facts
 (docs/derivations.md, D8): scaling all inertias by s scales M(q) and h(q, qd) by s, and changing
 only the passive link's rotational inertia by dI adds dI w w^T to M(q), where w = d(theta)/dq is
@@ -19,51 +18,49 @@ from typing import Any
 
 import numpy as np
 import pinocchio as pin
-from numpy.typing import ArrayLike
 
 from passive_arm.dynamics import default_threads
 from passive_arm.exceptions import InvalidPlantError, PlantInputError
 from passive_arm.model import Arm
-from passive_arm.plants.base import (
-    Array,
-    EnginePlant,
-    checked_batch,
-    finite,
-    run_count,
-)
+from passive_arm.plants.base import Array, EnginePlant, checked_batch, finite
+from passive_arm.plants.errors import NO_ERRORS, PlantErrors, perturbed
 
 
 class PinocchioPlant(EnginePlant):
-    """Forward dynamics by Pinocchio's ABA, the passive joint driven by its friction alone."""
+    """Forward dynamics by Pinocchio's ABA, the passive joint driven by its friction alone;
+    ``threads`` for the batched calls (default: by the batch's size)."""
 
     ENGINE = "Pinocchio ABA"
+    PER_RUN = True
 
     def __init__(
         self,
         arm: Arm,
-        mass_scale: ArrayLike = 1.0,
-        K_scale: ArrayLike = 1.0,
-        passive_friction: ArrayLike = 0.0,
+        errors: PlantErrors = NO_ERRORS,
+        *,
         threads: int | None = None,
         urdf_friction: bool = True,
     ) -> None:
-        self._set_options(arm, mass_scale, K_scale, passive_friction, urdf_friction)
-        arm = self.nominal
+        super().__init__(arm, errors, urdf_friction)
+        arm, errors = self.nominal, self.errors
         self.threads = threads
-        self.runs = run_count(
-            {"mass_scale": self.mass_scale, "K_scale": self.K_scale,
-             "passive_friction": self.passive_friction}
-        )  # fmt: skip
         self.per_run = self.runs is not None
         if self.per_run:
+            if any(errors.rotor_inertia):
+                raise InvalidPlantError(
+                    "rotor inertia is one value for all runs of a batch with per-run errors; "
+                    "run plants with rotor inertia one by one"
+                )
             self._arm = arm
         else:
-            self._arm = arm.perturbed(float(self.mass_scale), float(self.K_scale))
-        self._inverse_scale = 1.0 / np.asarray(self.mass_scale)[..., None]
+            self._arm = perturbed(
+                arm, float(errors.mass_scale), float(errors.K_scale), errors.rotor_inertia
+            )
+        self._inverse_scale = 1.0 / np.asarray(errors.mass_scale)[..., None]
         self._inertia_change: tuple[Array, Array] | None = None
-        if self.per_run and np.any(np.asarray(self.K_scale) != 1.0):
+        if self.per_run and np.any(np.asarray(errors.K_scale) != 1.0):
             J3 = arm.K * arm.m3 * arm.d3  # the passive link's inertia about its joint
-            c = np.asarray((np.asarray(self.K_scale) - 1.0) * J3, dtype=float)
+            c = np.asarray((np.asarray(errors.K_scale) - 1.0) * J3, dtype=float)
             self._inertia_change = (c, np.array([t.omega for t in arm.twists]))
         self._data: pin.Data | None = None
         self._applied = np.zeros(3)

@@ -1,7 +1,12 @@
-"""What a real arm adds to a rigid-body engine: saturated actuators and noisy sensors."""
+"""What a real arm's sensors add to a rigid-body engine: noise and quantized encoders.
+
+The actuators' side (limits, lag, noise, delay, pushes) is :mod:`passive_arm.plants.actuators`;
+the checks of the options both use are here.
+"""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
@@ -10,19 +15,9 @@ from passive_arm._numbers import real, whole
 from passive_arm.exceptions import (
     InvalidPlantError,
     InvalidPlantOptionError,
-    InvalidTypeError,
     shown,
 )
-from passive_arm.plants.base import Array, Plant, PlantWrapper
-
-
-def plant_of(value: object) -> Plant:
-    """``value`` if it is a :class:`Plant`, else :class:`InvalidTypeError`."""
-    if not isinstance(value, Plant):
-        raise InvalidTypeError(
-            "plant", value, "a Plant", "make one with passive_arm.make_plant(arm)"
-        )
-    return value
+from passive_arm.plants.base import Plant, PlantWrapper
 
 
 def noise_pair(noise: object) -> tuple[float, float] | None:
@@ -56,35 +51,13 @@ def check_seed(seed: object) -> int:
     return number
 
 
-class TorqueLimits(PlantWrapper):
-    """Actuated torques clipped at +-``limits`` (2,) [N m or N] before they reach the joints."""
-
-    def __init__(self, plant: Plant, limits: Sequence[float]) -> None:
-        super().__init__(plant_of(plant))
-        try:
-            values = np.asarray(limits, dtype=float).reshape(-1)
-        except (TypeError, ValueError):
-            values = np.full(1, np.nan)  # not numbers: refused below
-        if values.shape != (2,) or not np.all(np.isfinite(values)) or np.any(values <= 0.0):
-            raise InvalidPlantError(
-                f"torque limits must be two positive numbers [N m or N], got {shown(limits)}"
-            )
-        self.limits = values
-
-    def actuate(self, tau: Array) -> Array:
-        return np.asarray(np.clip(self.plant.actuate(tau), -self.limits, self.limits))
-
-    def describe(self) -> str:
-        return f"{self.plant.describe()}, torques clipped at {np.round(self.limits, 3).tolist()}"
-
-
 class MeasurementNoise(PlantWrapper):
     """Gaussian noise of standard deviation ``position`` [rad or m] on the measured joint
     positions and ``velocity`` [rad/s or m/s] on the velocities, drawn once per sample from a
     generator seeded with ``seed`` at every :meth:`reset`."""
 
     def __init__(self, plant: Plant, position: float, velocity: float, seed: int = 0) -> None:
-        super().__init__(plant_of(plant))
+        super().__init__(plant)
         stds = noise_stds(position, velocity)
         for name, value in zip(("position", "velocity"), stds, strict=True):
             if not (np.isfinite(value) and value >= 0.0):
@@ -100,13 +73,56 @@ class MeasurementNoise(PlantWrapper):
         super().reset()
         self._rng = np.random.default_rng(self.seed)
 
-    def measurement_noise(self) -> list[float] | None:
-        inner = self.plant.measurement_noise()
-        own: list[float] = (self._rng.normal(0.0, 1.0, 6) * self._scale).tolist()
-        return own if inner is None else [a + b for a, b in zip(own, inner, strict=True)]
+    def measure(self, x: list[float]) -> list[float]:
+        noise = (self._rng.normal(0.0, 1.0, 6) * self._scale).tolist()
+        return [a + b for a, b in zip(self.plant.measure(x), noise, strict=True)]
+
+    @property
+    def exact_sensors(self) -> bool:
+        return False
 
     def describe(self) -> str:
         return (
             f"{self.plant.describe()}, noise {self.position:g} on positions and "
             f"{self.velocity:g} on velocities"
         )
+
+
+class Encoder(PlantWrapper):
+    """Joint positions as incremental encoders report them: rounded to a whole number of counts,
+    ``counts`` per revolution on revolute joints (2 pi / counts [rad] a count) and
+    ``resolution`` [m] a count on prismatic ones. Velocities pass through unchanged (a drive's own
+    estimate, or the noise of :class:`MeasurementNoise`); a controller with
+    ``measurements="positions"`` reads the positions only."""
+
+    def __init__(self, plant: Plant, counts: int = 2**17, resolution: float = 1e-6) -> None:
+        super().__init__(plant)
+        number = whole(counts, 2)
+        if number is None:
+            raise InvalidPlantOptionError(
+                "encoder counts", counts, "a whole number >= 2 of counts per revolution"
+            )
+        step = real("the encoder resolution", resolution, "m")
+        if not (np.isfinite(step) and step > 0.0):
+            raise InvalidPlantOptionError("encoder resolution", resolution, "a positive length [m]")
+        self.counts, self.resolution = number, step
+        self._steps = [
+            2.0 * math.pi / number if kind == "R" else step for kind in self.plant.arm.joint_types
+        ]
+
+    def measure(self, x: list[float]) -> list[float]:
+        measured = self.plant.measure(x)
+        s1, s2, s3 = self._steps
+        return [
+            round(measured[0] / s1) * s1,
+            round(measured[1] / s2) * s2,
+            round(measured[2] / s3) * s3,
+            *measured[3:6],
+        ]
+
+    @property
+    def exact_sensors(self) -> bool:
+        return False
+
+    def describe(self) -> str:
+        return f"{self.plant.describe()}, encoders of {self.counts} counts per revolution"

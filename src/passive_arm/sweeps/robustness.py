@@ -169,7 +169,7 @@ def _single_row(setup: RobustnessSetup, case: RobustnessCase) -> RobustnessRow:
     try:
         plant = make_plant(
             plan.arm, mass_scale=case.mass_scale, K_scale=case.K_scale,
-            passive_friction=case.friction, noise=setup.noise, seed=case.seed,
+            passive_damping=case.friction, noise=setup.noise, seed=case.seed,
         )  # fmt: skip
         result = track(
             plan, initial_state(plan, case), controller=case.controller,
