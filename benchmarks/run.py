@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import itertools
 import json
 import math
 import os
@@ -40,11 +41,16 @@ from passive_arm import (  # noqa: E402
     simulate,
     track,
 )
-from passive_arm.batch import simulate_batch  # noqa: E402
-from passive_arm.controllers import CONTROLLERS, FlatTrackingController  # noqa: E402
-from passive_arm.controllers.flat import feedback  # noqa: E402
-from passive_arm.flat import MATH_TRIG, cp_derivatives  # noqa: E402
+from passive_arm.controllers import (  # noqa: E402
+    CONTROLLERS,
+    FlatController,
+    LinkMeasurement,
+    flat_law,
+)
+from passive_arm.flat import cp_derivatives, gamma  # noqa: E402
 from passive_arm.linearization import measure, partial_linearization  # noqa: E402
+from passive_arm.plants import PinocchioPlant, PlantErrors  # noqa: E402
+from passive_arm.simulation import simulate_batch  # noqa: E402
 from passive_arm.tracking import initial_joints  # noqa: E402
 
 Row = dict[str, object]
@@ -151,11 +157,11 @@ def control_table(repeats: int) -> list[Row]:
     """One evaluation of the tracking controller and its parts, at a state near the plan."""
     arm = load_arm("rrr")
     plan = REST_TO_REST.plan(arm)
-    controller = FlatTrackingController(arm, plan)
     q = plan.joints([1.0]).q[0] + 0.01
     qd = plan.joints([1.0]).qd[0]
-    stepped = make_controller(plan, "flat", 1e-3)
+    stepped = FlatController(plan, 1e-3)
     stepped.reset(q, qd)
+    clock = (1.0 + 1e-3 * k for k in itertools.count())  # the controller's clock advances
     tvlqr = make_controller(plan, "tvlqr", 1e-3)
     tvlqr.reset(q, qd)
     data = arm.model.createData()
@@ -169,16 +175,16 @@ def control_table(repeats: int) -> list[Row]:
         values.thetad,
     )
     c, s = math.cos(theta), math.sin(theta)
-    flags = cp_derivatives(x, y, c, s, xd, yd, thetad, -0.1, 0.0, arm.K)
-    desired = plan.flat_at(1.0)
-    _, link = feedback(controller.gains, desired, flags, arm.K, -1.0, 0.0, 0.0, MATH_TRIG)
-    ax, ay = link.ax, link.ay
+    desired = plan.flat_at(1.0).T.tolist()
+    link = LinkMeasurement(x, y, c, s, xd, yd, thetad)
+    g = gamma(-0.1, thetad, arm.K)
+    law = flat_law(stepped.gains, desired, link, -0.1, 0.0, g, arm.K, (0.0, 0.0))
+    ax, ay = law.ax, law.ay
     calls = 2000
     parts: list[tuple[str, Callable[[], object]]] = [
-        ("whole controller call", lambda: controller(1.0, q, qd, -0.1, 0.0)),
         (
             "make_controller('flat').update, the real-loop interface",
-            lambda: (stepped.set_compensator(-0.1, 0.0), stepped.update(1.0, q, qd)),
+            lambda: (stepped.set_law_state([-0.1, 0.0]), stepped.update(next(clock), q, qd)),
         ),
         ("make_controller('tvlqr').update, for comparison", lambda: tvlqr.update(1.0, q, qd)),
         (
@@ -192,7 +198,7 @@ def control_table(repeats: int) -> list[Row]:
         ("reference: plan.flat_at", lambda: plan.flat_at(1.0)),
         (
             "the law: eq. (14), inversion (12)",
-            lambda: feedback(controller.gains, desired, flags, arm.K, -1.0, 0.0, 0.0, MATH_TRIG),
+            lambda: flat_law(stepped.gains, desired, link, -0.1, 0.0, g, arm.K, (0.0, 0.0)),
         ),
         ("partial linearization: torques", lambda: partial_linearization(values, ax, ay)),
     ]
@@ -333,8 +339,9 @@ def simulation_table(t_end: float, batch: int) -> list[Row]:
         add(
             f"simulate_batch: {runs} runs with mass errors, {threads} thread(s)",
             lambda runs=runs, threads=threads, scale=scale: simulate_batch(
-                plan, np.repeat(q0[None], runs, 0), np.repeat(qd0[None], runs, 0), -0.1, 0.0,
-                mass_scale=scale, t_end=t_end, threads=threads,
+                make_controller(plan, "flat", 1e-3), np.repeat(q0[None], runs, 0),
+                np.repeat(qd0[None], runs, 0), t_end,
+                PinocchioPlant(arm, PlantErrors(mass_scale=scale), threads=threads),
             ),
             runs,
         )  # fmt: skip
@@ -384,7 +391,10 @@ def sweep_table(
     plan = plan_motion(
         arm, task.start, task.goal, task.duration, task.xi, task.eta, allow_over_limits=True
     )
-    cases = sweeps.robustness_cases(runs, seed=1, mass_error=1e-3, K_error=1e-3, initial_error=1e-3)
+    cases = sweeps.robustness_cases(
+        runs, seed=1, mass_spread=1e-3, K_spread=1e-3, initial_error=1e-3
+    )
+    setup = sweeps.RobustnessSetup(plan)
     rows: list[Row] = []
 
     def add(case: str, run: Callable[[], object], count: int) -> float:
@@ -400,9 +410,9 @@ def sweep_table(
     add(
         "in-process, one track() per case",
         lambda: [
-            track(plan, sweeps.initial_state(plan, c), control_period=1e-3,
+            track(plan, sweeps.initial_state(setup, c), control_period=1e-3,
                   plant=make_plant(arm, mass_scale=c.mass_scale, K_scale=c.K_scale,
-                                   passive_damping=c.friction))
+                                   passive_damping=c.passive_damping))
             for c in serial
         ],
         len(serial),
@@ -452,7 +462,7 @@ def sweep_table(
 def markdown(results: dict[str, object]) -> str:
     """The tables as Markdown, with ratios to each table's reference row."""
     lines = [f"Measured on {results['machine']}.", ""]
-    for size, table in results["torques"].items():  # type: ignore[attr-defined]
+    for size, table in results["torques"].items():
         ref = next(r for r in table if r["method"].startswith("Pinocchio rneaInParallel, 1"))
         lines += [f"### Torques along the rest-to-rest plan, N = {size}", ""]
         lines += [
@@ -473,7 +483,7 @@ def markdown(results: dict[str, object]) -> str:
         "|---|---|---|",
     ]
     whole = results["control"][0]["us_per_call"]  # type: ignore[index]
-    for r in results["control"]:  # type: ignore[attr-defined]
+    for r in results["control"]:
         lines.append(f"| {r['part']} | {r['us_per_call']:.3g} | {r['us_per_call'] / whole:.2f} |")
     if "controllers" in results:
         lines += ["", "### The controllers on the paper's case (plant: mass x 1.1)", ""]
@@ -482,7 +492,7 @@ def markdown(results: dict[str, object]) -> str:
             "|---|---|---|---|---|",
         ]
         flat = results["controllers"][0]["update_mean_us"]  # type: ignore[index]
-        for r in results["controllers"]:  # type: ignore[attr-defined]
+        for r in results["controllers"]:
             lines.append(
                 f"| {r['kind']} | {r['build_s']:.3g} | {r['update_mean_us']:.3g} | "
                 f"{r['update_median_us']:.3g} | {r['update_mean_us'] / flat:.2f} |"
@@ -492,7 +502,7 @@ def markdown(results: dict[str, object]) -> str:
         "| case | wall time [s] | real-time factor | reference loop just before | ratio |",
         "|---|---|---|---|---|",
     ]
-    for r in results["simulation"]:  # type: ignore[attr-defined]
+    for r in results["simulation"]:
         factor, reference = r["real_time_factor"], r["reference"]
         lines.append(
             f"| {r['case']} | {r['wall_s']:.3g} | {factor:.3g} | {reference:.3g} | "
@@ -503,11 +513,11 @@ def markdown(results: dict[str, object]) -> str:
         lines += [f"| command | wall time [s] | × import pinocchio (goal ≤ {STARTUP_GOAL:g}) |"]
         lines += ["|---|---|---|"]
         reference = results["startup"][0]["wall_s"]  # type: ignore[index]
-        for r in results["startup"]:  # type: ignore[attr-defined]
+        for r in results["startup"]:
             lines.append(f"| {r['command']} | {r['wall_s']:.3g} | {r['wall_s'] / reference:.2f} |")
     lines += ["", "### Sweeps: cases per second", ""]
     sweep = results["sweeps"]  # type: ignore[index]
-    timed = [r for r in sweep if "cases_per_s" in r]  # type: ignore[attr-defined]
+    timed = [r for r in sweep if "cases_per_s" in r]
     chunk = timed[-1]["case"].split("chunk ")[1].split(" ")[0]
     batch = next(r for r in timed if r["case"] == f"in-process batch, chunk {chunk}")
     lines += [f"| case | cases | wall time [s] | cases per s | x in-process batch, chunk {chunk} |"]
@@ -519,7 +529,7 @@ def markdown(results: dict[str, object]) -> str:
             f"{ratio:.2f} |"
         )
     lines += ["", "| Dask overhead | ms per chunk | share of a chunk's run time |", "|---|---|---|"]
-    for r in sweep:  # type: ignore[attr-defined]
+    for r in sweep:
         if "overhead_ms" in r:
             lines.append(f"| {r['case']} | {r['overhead_ms']:.3g} | {r['share_of_chunk']:.2%} |")
     return "\n".join(lines) + "\n"

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from passive_arm import BUNDLED_ROBOTS, Arm, load_arm
+from passive_arm import BUNDLED_ROBOTS, REST_TO_REST, Arm, Plan, load_arm
 
 REPO = Path(__file__).resolve().parents[1]
 URDF_FILES = sorted((REPO / "urdf").glob("*.urdf"))
@@ -20,3 +20,9 @@ def arms() -> dict[str, Arm]:
 @pytest.fixture(scope="session")
 def rrr(arms: dict[str, Arm]) -> Arm:
     return arms["rrr"]
+
+
+@pytest.fixture(scope="session")
+def plan(rrr: Arm) -> Plan:
+    """The paper's rest-to-rest plan on the 3R arm (Section 4)."""
+    return REST_TO_REST.plan(rrr)

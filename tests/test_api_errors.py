@@ -61,7 +61,7 @@ def _bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], str]]:
         ),
         "xi as text": (lambda: plan_motion(arm, START, GOAL, 10, xi="ab"), "xi must be a pair"),
         "duration as text": (
-            lambda: plan_motion(arm, START, GOAL, "10"),  # type: ignore[arg-type]
+            lambda: plan_motion(arm, START, GOAL, "10"),
             r"duration must be a real number \[s\], got '10' \(str\)",
         ),
         "start of two numbers": (
@@ -70,12 +70,12 @@ def _bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], str]]:
         ),
         "start as text": (lambda: plan_motion(arm, "abc", GOAL, 10), "start must be a LinkState"),
         "a LinkState of text": (
-            lambda: plan_motion(arm, LinkState("a", 1, 0), GOAL, 10),  # type: ignore[arg-type]
+            lambda: plan_motion(arm, LinkState("a", 1, 0), GOAL, 10),
             "start must be a LinkState",
         ),
         "URDF text as a path": (lambda: load_arm(text), "got URDF text; write it to a file"),
         "a number as a path": (
-            lambda: load_arm(5),  # type: ignore[arg-type]
+            lambda: load_arm(5),
             r"got 5 \(int\); pass a str or a pathlib.Path",
         ),
         "a path too long": (lambda: load_arm("a" * 5000 + ".urdf"), "does not exist"),
@@ -83,7 +83,7 @@ def _bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], str]]:
         "times as text": (lambda: plan.sample("a"), "each time must be a real number"),
         "a NaN reference time": (lambda: plan.flat_at(float("nan")), "be finite numbers"),
         "dt as text": (
-            lambda: track(plan, TRACKING_START, dt="a"),  # type: ignore[arg-type]
+            lambda: track(plan, TRACKING_START, dt="a"),
             "dt must be a real number",
         ),
         "positive poles as numpy numbers": (
@@ -166,38 +166,38 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
     return {
         # plants: the arm, the noise pair, its seed, the wrapped plant
         "a plant of no arm": (
-            lambda: make_plant(None),  # type: ignore[arg-type]
+            lambda: make_plant(None),
             exceptions.InvalidTypeError,
             r"arm must be an Arm, got None \(NoneType\); load one with passive_arm.load_arm",
         ),
         "noise of one number": (
-            lambda: make_plant(arm, noise=(1e-3,)),  # type: ignore[arg-type]
+            lambda: make_plant(arm, noise=(1e-3,)),
             exceptions.InvalidPlantOptionError,
             r"the plant's noise must be a pair \(std on positions \[rad or m\], on velocities "
             r"\[rad/s or m/s\]\), got \(0.001,\)",
         ),
         "noise of three numbers": (
-            lambda: make_plant(arm, noise=(1e-3, 1e-3, 1e-3)),  # type: ignore[arg-type]
+            lambda: make_plant(arm, noise=(1e-3, 1e-3, 1e-3)),
             exceptions.InvalidPlantOptionError,
             "noise must be a pair",
         ),
         "noise as a number": (
-            lambda: make_plant(arm, noise=1e-3),  # type: ignore[arg-type]
+            lambda: make_plant(arm, noise=1e-3),
             exceptions.InvalidPlantOptionError,
             "noise must be a pair .* got 0.001",
         ),
         "noise of text": (
-            lambda: make_plant(arm, noise=("a", 1e-3)),  # type: ignore[arg-type]
+            lambda: make_plant(arm, noise=("a", 1e-3)),
             exceptions.InvalidNumberError,
             r"the position noise must be a real number \[rad or m\], got 'a' \(str\)",
         ),
         "a fractional seed": (
-            lambda: make_plant(arm, noise=(1e-3, 1e-3), seed=1.5),  # type: ignore[arg-type]
+            lambda: make_plant(arm, noise=(1e-3, 1e-3), seed=1.5),
             exceptions.InvalidPlantOptionError,
             r"the plant's seed must be a whole number >= 0 \(numpy's generator seed\), got 1.5",
         ),
         "a seed of text": (
-            lambda: make_plant(arm, noise=(1e-3, 1e-3), seed="a"),  # type: ignore[arg-type]
+            lambda: make_plant(arm, noise=(1e-3, 1e-3), seed="a"),
             exceptions.InvalidPlantOptionError,
             "seed must be a whole number >= 0 .* got 'a'",
         ),
@@ -212,27 +212,27 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
             "seed must be a whole number >= 0 .* got -1",
         ),
         "torque limits around a string": (
-            lambda: TorqueLimits("plant", (1.0, 1.0)),  # type: ignore[arg-type]
+            lambda: TorqueLimits("plant", (1.0, 1.0)),
             exceptions.InvalidTypeError,
             r"plant must be a Plant, got 'plant' \(str\); make one with passive_arm.make_plant",
         ),
         "torque limits around an arm": (
-            lambda: TorqueLimits(arm, (1.0, 1.0)),  # type: ignore[arg-type]
+            lambda: TorqueLimits(arm, (1.0, 1.0)),
             exceptions.InvalidTypeError,
             "plant must be a Plant, got an object of type Arm",
         ),
         "torque limits of text": (
-            lambda: TorqueLimits(plant, "ab"),  # type: ignore[arg-type]
+            lambda: TorqueLimits(plant, "ab"),
             exceptions.InvalidPlantError,
             r"torque limits must be two positive numbers \[N m or N\], got 'ab'",
         ),
         "noise around nothing": (
-            lambda: MeasurementNoise(None, 1e-3, 1e-3),  # type: ignore[arg-type]
+            lambda: MeasurementNoise(None, 1e-3, 1e-3),
             exceptions.InvalidTypeError,
             "plant must be a Plant, got None",
         ),
         "a noise std of None": (
-            lambda: MeasurementNoise(plant, 1e-3, None),  # type: ignore[arg-type]
+            lambda: MeasurementNoise(plant, 1e-3, None),
             exceptions.InvalidNumberError,
             r"the velocity noise must be a real number \[rad/s or m/s\], got None",
         ),
@@ -265,7 +265,7 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
             r"q must be an array of shape \(3,\), got \['1', '2', '3'\] \(list\), not numbers",
         ),
         "linearizing torques of no arm": (
-            lambda: linearizing_torques("rrr", zeros, zeros, [0.0, 0.0]),  # type: ignore[arg-type]
+            lambda: linearizing_torques("rrr", zeros, zeros, [0.0, 0.0]),
             exceptions.InvalidTypeError,
             r"arm must be an Arm, got 'rrr' \(str\)",
         ),
@@ -320,13 +320,15 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
             r"eta0 must be a real number \[m/s\^3\], got None",
         ),
         "track of no plan": (
-            lambda: track(None),  # type: ignore[arg-type]
+            lambda: track(None),
             exceptions.InvalidTypeError,
             r"plan must be a Plan, got None \(NoneType\); make one with passive_arm.plan_motion",
         ),
         "robustness of a timed plan": (
             lambda: run_robustness(
-                shortest_duration(arm, START, GOAL, (300.0, 100.0), 3.0),  # type: ignore[arg-type]
+                shortest_duration(
+                    arm, START, GOAL, torque_limit=(300.0, 100.0), velocity_limit=3.0
+                ),
                 TRACKING_START,
             ),
             exceptions.InvalidTypeError,
@@ -335,7 +337,7 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
         "robustness of one controller name": (
             lambda: run_robustness(plan, TRACKING_START, controllers="flat"),
             exceptions.InvalidTypeError,
-            r"controllers must be a sequence of names, got 'flat' \(str\); "
+            r"controllers must be a sequence of kinds or controllers, got 'flat' \(str\); "
             r"pass \('flat',\) for one",
         ),
         "robustness of one scenario name": (
@@ -349,12 +351,12 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
             r"peak_torques must be an array of shape \(2,\), got shape \(3,\)",
         ),
         "monte carlo of a mass error above 1": (
-            lambda: monte_carlo(plan, TRACKING_START, runs=1, mass_error=2.0),
+            lambda: monte_carlo(plan, TRACKING_START, runs=1, mass_spread=2.0),
             exceptions.InvalidSweepError,
-            r"the mass error must be in \[0, 1\) \(a relative error\), got 2.0",
+            r"the mass spread must be in \[0, 1\) \(a relative half-width\), got 2.0",
         ),
         "monte carlo of a seed of text": (
-            lambda: monte_carlo(plan, TRACKING_START, runs=1, seed="a"),  # type: ignore[arg-type]
+            lambda: monte_carlo(plan, TRACKING_START, runs=1, seed="a"),
             exceptions.InvalidCountError,
             r"the seed must be a whole number >= 0, got 'a' \(str\)",
         ),
@@ -369,22 +371,22 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
             "controllers must be a sequence of names",
         ),
         "a robustness sweep of no cases": (
-            lambda: run_robustness_sweep(plan, "abc"),  # type: ignore[arg-type]
+            lambda: run_robustness_sweep(plan, "abc"),
             exceptions.InvalidTypeError,
             r"cases must be a sequence of RobustnessCase, got 'abc' \(str\); make them with",
         ),
         "a robustness sweep of one-number noise": (
-            lambda: run_robustness_sweep(plan, robustness_cases(1), noise=(1e-3,)),  # type: ignore[arg-type]
+            lambda: run_robustness_sweep(plan, robustness_cases(1), noise=(1e-3,)),
             exceptions.InvalidPlantOptionError,
             "the plant's noise must be a pair",
         ),
         "a workspace sweep of no arm": (
-            lambda: run_workspace_sweep(None, workspace_grid(START, [1.5], [2.0])),  # type: ignore[arg-type]
+            lambda: run_workspace_sweep(None, workspace_grid(START, [1.5], [2.0])),
             exceptions.InvalidTypeError,
             "arm must be an Arm, got None",
         ),
         "a workspace grid from two numbers": (
-            lambda: workspace_grid((1.0, 2.0), [1.5], [2.0]),  # type: ignore[arg-type]
+            lambda: workspace_grid((1.0, 2.0), [1.5], [2.0]),
             exceptions.InvalidStateError,
             r"start must be a LinkState, .* got \(1.0, 2.0\)",
         ),
@@ -400,7 +402,7 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
         ),
         # export: paths and tables
         "a CSV to no path": (
-            lambda: stream_plan_csv(plan, 11, None),  # type: ignore[arg-type]
+            lambda: stream_plan_csv(plan, 11, None),
             exceptions.InvalidTypeError,
             r"path must be a str or a pathlib.Path, got None \(NoneType\); give a file name",
         ),
@@ -411,66 +413,66 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
             r"sample and one column per name of \('a', 'b'\)",
         ),
         "a plan CSV of a plan, not a sample": (
-            lambda: write_plan_csv(plan, "unused.csv"),  # type: ignore[arg-type]
+            lambda: write_plan_csv(plan, "unused.csv"),
             exceptions.InvalidTypeError,
             "sample must be a PlanSample, got an object of type Plan; sample the plan",
         ),
         "the demo into no folder": (
-            lambda: run_demo(None, progress=None),  # type: ignore[arg-type]
+            lambda: run_demo(None, progress=None),
             exceptions.InvalidTypeError,
             "path must be a str or a pathlib.Path, got None",
         ),
         # progress callbacks: refused before any work, by one check
         "track with progress=1": (
-            lambda: track(plan, progress=1),  # type: ignore[arg-type]
+            lambda: track(plan, progress=1),
             exceptions.InvalidTypeError,
             r"progress must be None or a function called with the fraction done \(a float from 0 "
             r"to 1\), got 1 \(int\); pass a function or None",
         ),
         "track with progress=True": (
-            lambda: track(plan, progress=True),  # type: ignore[arg-type]
+            lambda: track(plan, progress=True),
             exceptions.InvalidTypeError,
             r"progress must be None or a function .* got True \(bool\)",
         ),
         "a plan CSV with a text progress": (
-            lambda: stream_plan_csv(plan, 11, "-", progress="bar"),  # type: ignore[arg-type]
+            lambda: stream_plan_csv(plan, 11, "-", progress="bar"),
             exceptions.InvalidTypeError,
             r"progress must be None or a function called with the fraction done .* got 'bar'",
         ),
         "robustness scenarios with progress=1": (
-            lambda: run_robustness(plan, TRACKING_START, progress=1),  # type: ignore[arg-type]
+            lambda: run_robustness(plan, TRACKING_START, progress=1),
             exceptions.InvalidTypeError,
             r"progress must be None or a function called with a line of text per run, got 1",
         ),
         "monte carlo with progress=1": (
-            lambda: monte_carlo(plan, TRACKING_START, runs=1, progress=1),  # type: ignore[arg-type]
+            lambda: monte_carlo(plan, TRACKING_START, runs=1, progress=1),
             exceptions.InvalidTypeError,
             r"progress must be None or a function called with the fraction done",
         ),
         "a sweep with progress=1": (
-            lambda: run_robustness_sweep(plan, robustness_cases(1), progress=1),  # type: ignore[arg-type]
+            lambda: run_robustness_sweep(plan, robustness_cases(1), progress=1),
             exceptions.InvalidTypeError,
             r"progress must be None or a function called with \(cases done, cases in all\), got 1",
         ),
         "the demo with progress=1": (
-            lambda: run_demo("unused-folder", progress=1),  # type: ignore[arg-type]
+            lambda: run_demo("unused-folder", progress=1),
             exceptions.InvalidTypeError,
             r"progress must be None or a function called with a line of text per step, got 1",
         ),
         # the second pass: plants, open loop, times, guards, workspace limits
         "a Pinocchio plant of no arm": (
-            lambda: PinocchioPlant(None),  # type: ignore[arg-type]
+            lambda: PinocchioPlant(None),
             exceptions.InvalidTypeError,
             r"arm must be an Arm, got None \(NoneType\); load one with passive_arm.load_arm",
         ),
         "a mass scale of text": (
-            lambda: make_plant(arm, mass_scale="a"),  # type: ignore[arg-type]
+            lambda: make_plant(arm, mass_scale="a"),
             exceptions.InvalidPlantError,
             r"mass_scale must be a finite number \(or one per run, for a Pinocchio batch\), "
             "got 'a'",
         ),
         "an open loop of no torque function": (
-            lambda: simulate_open_loop(arm, [0.0] * 3, [0.0] * 3, 5, 1.0),  # type: ignore[arg-type]
+            lambda: simulate_open_loop(arm, [0.0] * 3, [0.0] * 3, 5, 1.0),
             exceptions.InvalidTypeError,
             r"torques must be a function of \(t, q, qd\), got 5 \(int\)",
         ),
@@ -480,7 +482,7 @@ def _typed_bad_inputs(arm: Arm) -> dict[str, tuple[Callable[[], object], type[Ex
             r"times t must be an array of shape \(N,\), got shape \(2, 2\)",
         ),
         "a flat guard of a number": (
-            lambda: make_controller(plan, "flat", guard=1),  # type: ignore[arg-type]
+            lambda: make_controller(plan, "flat", guard=1),
             exceptions.InvalidTypeError,
             r"guard must be a Guard, got 1 \(int\); give Guard\(gamma_threshold=",
         ),

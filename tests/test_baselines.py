@@ -15,7 +15,7 @@ from passive_arm.baselines.flatsys import flatsys_plan
 from passive_arm.exceptions import BaselineTaskError
 
 
-def _ends(motion, task) -> None:  # type: ignore[no-untyped-def]
+def _ends(motion, task) -> None:
     link = motion.link
     assert np.allclose(link.p[0], [task.start.x, task.start.y], atol=1e-7)
     assert np.allclose(link.p[-1], [task.goal.x, task.goal.y], atol=1e-7)
@@ -25,7 +25,7 @@ def _ends(motion, task) -> None:  # type: ignore[no-untyped-def]
     assert np.allclose(link.pd[-1], 0.0, atol=1e-7) and abs(link.thetad[-1]) < 1e-7
 
 
-def test_arai_maneuvers_need_no_passive_torque(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_arai_maneuvers_need_no_passive_torque(rrr) -> None:
     motion = arai_plan(rrr, REST_TO_REST.start, REST_TO_REST.goal, 10.0)
     assert np.max(np.abs(motion.tau[:, 2])) < 1e-8
     assert motion.link.stops == 2
@@ -38,7 +38,7 @@ def test_arai_maneuvers_need_no_passive_torque(rrr) -> None:  # type: ignore[no-
     assert np.ptp(cp[turning], axis=0).max() < 1e-9
 
 
-def test_arai_needs_rest_states(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_arai_needs_rest_states(rrr) -> None:
     with pytest.raises(ValueError, match="from rest to rest"):
         arai_plan(rrr, MOTION_TO_REST.start, MOTION_TO_REST.goal, 10.0)
     with pytest.raises(ValueError, match="parallel"):
@@ -48,13 +48,13 @@ def test_arai_needs_rest_states(rrr) -> None:  # type: ignore[no-untyped-def]
 
 
 @pytest.mark.parametrize("task", [REST_TO_REST, MOTION_TO_REST], ids=lambda t: t.name)
-def test_flatsys_plan_is_exact(rrr, task) -> None:  # type: ignore[no-untyped-def]
+def test_flatsys_plan_is_exact(rrr, task) -> None:
     motion = flatsys_plan(rrr, task.start, task.goal, task.duration, task.xi, task.eta, samples=801)
     assert np.max(np.abs(motion.tau[:, 2])) < 1e-8
     _ends(motion, task)
 
 
-def test_crocoddyl_reaches_the_goal_within_the_limits(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_crocoddyl_reaches_the_goal_within_the_limits(rrr) -> None:
     from passive_arm.baselines.crocoddyl_ocp import crocoddyl_plan
 
     motion = crocoddyl_plan(rrr, REST_TO_REST.start, REST_TO_REST.goal, 10.0)
@@ -69,7 +69,7 @@ def test_crocoddyl_reaches_the_goal_within_the_limits(rrr) -> None:  # type: ign
     assert np.max(np.abs(motion.tau[:, 2])) < 0.05 * np.max(np.abs(motion.tau[:, :2]))
 
 
-def test_comparison_table(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_comparison_table(rrr) -> None:
     rows = compare(rrr, REST_TO_REST, samples=801)
     planners = [r.planner for r in rows]
     assert len(planners) == 6 and "Arai et al. (3 phases)" in planners

@@ -1,42 +1,72 @@
-"""The batched closed loop is the single-run loop, run for many plants at once."""
+"""The batch is the single run's loop driven for many runs at once: a batch of one equals
+``track`` for every controller kind, per-run model errors are exact, events are per run."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from passive_arm import REST_TO_REST, TRACKING_START, make_plant, track
-from passive_arm.batch import simulate_batch
+from passive_arm import TRACKING_START, InvalidPlantError, make_controller, make_plant, track
+from passive_arm.controllers import CONTROLLERS
+from passive_arm.plants import PinocchioPlant, PlantErrors
+from passive_arm.simulation import simulate_batch
 from passive_arm.tracking import initial_joints
 
 
-@pytest.fixture(scope="module")
-def plan(rrr):  # type: ignore[no-untyped-def]
-    return REST_TO_REST.plan(rrr)
-
-
-def test_batch_of_one_is_the_sampled_data_run(plan) -> None:  # type: ignore[no-untyped-def]
+@pytest.mark.parametrize("kind", list(CONTROLLERS))
+def test_a_batch_of_one_is_the_sampled_data_run(plan, kind) -> None:
+    controller = make_controller(plan, kind, 2e-3)
     q0, qd0 = initial_joints(plan, TRACKING_START)
-    single = track(plan, TRACKING_START, dt=1e-3, control_period=2e-3, t_end=1.0)
-    batch = simulate_batch(plan, q0[None], qd0[None], -0.1, 0.0, t_end=1.0, control_period=2e-3)
-    assert np.allclose(batch.q[0], single.q[-1], atol=1e-10)
-    assert np.allclose(batch.cp_error[:, 0], single.cp_error[::2], atol=1e-10)
+    batch = simulate_batch(controller, q0[None], qd0[None], 1.0)
+    single = track(plan, TRACKING_START, controller=controller, control_period=2e-3, t_end=1.0)
+    assert batch.runs == 1 and batch.q.shape == (1, *single.q.shape)
+    assert np.allclose(batch.q[0], single.q, atol=1e-10)
+    assert np.allclose(batch.tau[0], single.tau, atol=1e-9)
+    assert np.array_equal(batch.mode[0], single.mode)
+    assert batch.events == (single.events,)
+    assert batch.channels.keys() == single.channels.keys()
+    for name in single.channels:
+        assert np.allclose(batch.channel(name)[0], single.channel(name), atol=1e-9)
 
 
-def test_mass_scaled_runs_equal_perturbed_plants(rrr, plan) -> None:  # type: ignore[no-untyped-def]
-    """Uniform scaling of masses and inertias is exactly ABA at torques / scale."""
+def test_per_run_errors_equal_perturbed_plants_and_events_are_per_run(rrr, plan) -> None:
+    """Uniform scaling of masses and inertias is exactly ABA at torques / scale (D8); each run
+    of the batch records the events its own single run records, in time order."""
     q0, qd0 = initial_joints(plan, TRACKING_START)
-    scales = np.array([0.97, 1.0, 1.05])
-    batch = simulate_batch(
-        plan, np.repeat(q0[None], 3, 0), np.repeat(qd0[None], 3, 0), -0.1, 0.0,
-        mass_scale=scales, t_end=1.0, control_period=2e-3,
-    )  # fmt: skip
-    for k, scale in enumerate(scales):
-        plant = make_plant(rrr, mass_scale=float(scale))
-        single = track(plan, TRACKING_START, control_period=2e-3, t_end=1.0, plant=plant)
-        assert np.allclose(batch.q[k], single.q[-1], atol=1e-9)
-        events = [e.time for e in single.events if e.kind == "singularity"]
-        if events:
-            assert batch.singular[k] and batch.singular_time[k] == pytest.approx(events[0])
-        else:
-            assert not batch.singular[k]
+    scales, k_scales = np.array([0.97, 1.0, 1.05]), np.array([1.0, 1.02, 0.99])
+    plant = PinocchioPlant(rrr, PlantErrors(scales, k_scales, [0.0, 0.0, 0.002]))
+    controller = make_controller(plan, "flat", 2e-3)
+    batch = simulate_batch(controller, np.repeat(q0[None], 3, 0), np.repeat(qd0[None], 3, 0),
+                           1.2, plant)  # fmt: skip
+    for k in range(3):
+        one = make_plant(rrr, mass_scale=float(scales[k]), K_scale=float(k_scales[k]),
+                         passive_damping=[0.0, 0.0, 0.002][k])  # fmt: skip
+        single = track(plan, TRACKING_START, control_period=2e-3, t_end=1.2, plant=one)
+        assert np.allclose(batch.q[k], single.q, atol=1e-8)
+        assert [(e.kind, e.time) for e in batch.events[k]] == [
+            (e.kind, e.time) for e in single.events
+        ]
+    assert any(batch.events[k] for k in range(3))  # the perturbed runs stop at the singularity
+
+
+def test_runs_a_kind_cannot_vectorize_one_by_one_through_the_same_loop(plan) -> None:
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    noisy = make_plant(plan.arm, noise=(1e-5, 1e-4), seed=3)
+    controller = make_controller(plan, "flat", 1e-3)
+    batch = simulate_batch(controller, np.repeat(q0[None], 2, 0), np.repeat(qd0[None], 2, 0),
+                           0.5, noisy)  # fmt: skip
+    single = track(plan, TRACKING_START, control_period=1e-3, t_end=0.5, plant=noisy)
+    assert np.allclose(batch.q[0], single.q) and np.allclose(batch.q[1], single.q)
+
+
+def test_a_batch_checks_its_inputs(rrr, plan) -> None:
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    controller = make_controller(plan, "flat", 1.5e-3)
+    with pytest.raises(ValueError, match=r"control period must be a whole multiple of dt"):
+        simulate_batch(controller, q0[None], qd0[None], 0.3)
+    controller = make_controller(plan, "flat", 1e-3)
+    plant = PinocchioPlant(rrr, PlantErrors(mass_scale=[1.0, 1.1]))
+    with pytest.raises(InvalidPlantError, match="errors for 2 runs but the batch starts 1"):
+        simulate_batch(controller, q0[None], qd0[None], 0.3, plant)
+    with pytest.raises(InvalidPlantError, match=r"shape \(B, 3\)"):
+        simulate_batch(controller, q0[None, :2], qd0[None], 0.3)

@@ -21,7 +21,7 @@ HEADER = (
 )
 
 
-def test_plan_writes_the_csv_and_prints_a_summary(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+def test_plan_writes_the_csv_and_prints_a_summary(tmp_path: Path, capsys) -> None:
     out = tmp_path / "plan.csv"
     status = main(["plan", "--robot", "rrr", "--samples", "201", "--out", str(out)])
     assert status == 0
@@ -41,7 +41,7 @@ def test_plan_writes_the_csv_and_prints_a_summary(tmp_path: Path, capsys) -> Non
     assert "peak |tau| of joint1" in printed and "largest passive torque (joint3)" in printed
 
 
-def test_plan_with_velocities_and_urdf(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+def test_plan_with_velocities_and_urdf(tmp_path: Path, capsys) -> None:
     urdf = Path(__file__).resolve().parents[1] / "urdf" / "ppr.urdf"
     argv = ["plan", "--urdf", str(urdf), "--start", "1", "1", "0"]
     argv += ["--start-velocity", "-0.1", "-0.1", "30", "--goal", "1", "1", "90"]
@@ -69,7 +69,7 @@ def test_plan_with_velocities_and_urdf(tmp_path: Path, capsys) -> None:  # type:
         (["fly"], "invalid choice: 'fly'"),
     ],
 )
-def test_bad_arguments_exit_2_with_one_line(argv, message, capsys) -> None:  # type: ignore[no-untyped-def]
+def test_bad_arguments_exit_2_with_one_line(argv, message, capsys) -> None:
     with pytest.raises(SystemExit) as info:
         status = main(argv)
         raise SystemExit(status)
@@ -91,7 +91,7 @@ def test_console_script_runs() -> None:
     assert "rrr (RRR), T = 10 s" in result.stdout
 
 
-def test_track_writes_the_csv_and_reports(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+def test_track_writes_the_csv_and_reports(tmp_path: Path, capsys) -> None:
     out = tmp_path / "track.csv"
     argv = ["track", "--t-end", "0.5", "--dt", "0.005", "--control-period", "0.01"]
     assert main([*argv, "--out", str(out)]) == 0
@@ -107,7 +107,7 @@ def test_track_writes_the_csv_and_reports(tmp_path: Path, capsys) -> None:  # ty
     assert "simulating: 100%" in captured.err
 
 
-def test_track_starts_at_the_plans_start_when_a_plan_is_given(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_track_starts_at_the_plans_start_when_a_plan_is_given(capsys) -> None:
     argv = ["track", "--goal", "1.5", "2", "45", "--t-end", "0.2", "--dt", "0.01"]
     assert main(argv) == 0
     out = capsys.readouterr().out
@@ -127,13 +127,13 @@ def test_track_starts_at_the_plans_start_when_a_plan_is_given(capsys) -> None:  
         (["--t-end", "-2"], "t_end must be a positive number of seconds"),
     ],
 )
-def test_track_bad_arguments(argv, message, capsys) -> None:  # type: ignore[no-untyped-def]
+def test_track_bad_arguments(argv, message, capsys) -> None:
     assert main(["track", *argv]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err, err
 
 
-def test_ur5_demo(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-def]
+def test_ur5_demo(tmp_path: Path, capsys) -> None:
     assert main(["ur5", "--out", str(tmp_path)]) == 0
     names = sorted(p.name for p in tmp_path.iterdir())
     assert "ur5_rest_to_rest.csv" in names and "ur5_braking.csv" in names
@@ -143,7 +143,7 @@ def test_ur5_demo(tmp_path: Path, capsys) -> None:  # type: ignore[no-untyped-de
     assert "K = 13.56 m" in capsys.readouterr().out
 
 
-def test_plan_on_a_urdf_with_locked_joints(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_plan_on_a_urdf_with_locked_joints(capsys) -> None:
     from passive_arm.ur5 import ur5_urdf
 
     argv = ["plan", "--urdf", str(ur5_urdf()), "--actuated", "shoulder_lift_joint", "elbow_joint"]
@@ -164,7 +164,7 @@ def test_plan_on_a_urdf_with_locked_joints(capsys) -> None:  # type: ignore[no-u
         (["--gravity", "sideways"], "argument --gravity: invalid choice"),
     ],
 )
-def test_urdf_options_bad_arguments(argv, message, capsys) -> None:  # type: ignore[no-untyped-def]
+def test_urdf_options_bad_arguments(argv, message, capsys) -> None:
     with pytest.raises(SystemExit) as info:
         raise SystemExit(main(["plan", *argv]))
     assert info.value.code == 2
@@ -172,7 +172,7 @@ def test_urdf_options_bad_arguments(argv, message, capsys) -> None:  # type: ign
     assert err.count("\n") == 1 and message in err, err
 
 
-def test_plan_with_optimized_compensator(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_plan_with_optimized_compensator(capsys) -> None:
     assert main(["plan", "--optimize", "torque", "--margin", "0.05"]) == 0
     out = capsys.readouterr().out
     match = re.search(r"min \|gamma\| 0.02531 -> (\S+) m/s\^2, peak \|tau\| (\S+) -> (\S+)", out)
@@ -180,24 +180,24 @@ def test_plan_with_optimized_compensator(capsys) -> None:  # type: ignore[no-unt
     assert float(match.group(1)) >= 0.05 and float(match.group(3)) < float(match.group(2))
 
 
-def test_plan_bad_margin(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_plan_bad_margin(capsys) -> None:
     assert main(["plan", "--optimize", "torque", "--margin", "0"]) == 2
     assert "margin on |gamma| must be a positive number" in capsys.readouterr().err
 
 
-def test_plan_with_limits_picks_the_duration(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_plan_with_limits_picks_the_duration(capsys) -> None:
     assert main(["plan", "--torque-limit", "100", "30", "--velocity-limit", "3"]) == 0
     out = capsys.readouterr().out
     match = re.search(r"shortest duration within the limits: T = (\S+) s", out)
     assert match and 10.0 < float(match.group(1)) < 120.0
 
 
-def test_plan_with_bad_limits(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_plan_with_bad_limits(capsys) -> None:
     assert main(["plan", "--torque-limit", "100", "-1"]) == 2
     assert "limits must be positive numbers" in capsys.readouterr().err
 
 
-def test_plan_keep_path_retimes(capsys) -> None:  # type: ignore[no-untyped-def]
+def test_plan_keep_path_retimes(capsys) -> None:
     argv = ["plan", "--torque-limit", "100", "30", "--velocity-limit", "3", "--keep-path"]
     assert main(argv) == 0
     match = re.search(r"T = (\S+) s", capsys.readouterr().out)
@@ -318,7 +318,7 @@ def test_ctrl_c_exits_130_with_one_line(
 )
 def test_bad_output_paths_fail_before_any_work(
     argv, message, tmp_path, capsys, monkeypatch
-) -> None:  # type: ignore[no-untyped-def]
+) -> None:
     def no_work(*args: object, **kwargs: object) -> None:
         raise AssertionError("work started before the output paths were checked")
 

@@ -8,8 +8,10 @@ import pytest
 
 from passive_arm import REST_TO_REST
 from passive_arm import kinematics as kin
-from passive_arm.controllers import FlatController, FlatTrackingController, Gains
+from passive_arm.controllers import FlatController, Gains
 from passive_arm.exceptions import NonFiniteInputError
+from passive_arm.flat import flat_outputs
+from passive_arm.linearization import measure
 from passive_arm.simulation import simulate_continuous
 
 
@@ -31,15 +33,14 @@ def _repeated_pole_solution(e0: np.ndarray, t: np.ndarray) -> np.ndarray:
     return np.asarray(np.exp(-2 * t) * (c[0] + c[1] * t + c[2] * t**2 + c[3] * t**3))
 
 
-def test_cp_error_follows_the_linear_error_dynamics(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_cp_error_follows_the_linear_error_dynamics(rrr) -> None:
     """The paper's case: the arm starts at rest at (0.5 m, 0.9 m, 15 deg), off the plan."""
     plan = REST_TO_REST.plan(rrr)
-    controller = FlatTrackingController(rrr, plan)
     q0 = kin.joint_positions(rrr, 0.5, 0.9, np.radians(15.0), plan.branch)
     assert rrr.link_pose(q0)[1] == pytest.approx(np.radians(15.0))
     xi0, eta0 = REST_TO_REST.xi[0], 0.0
-    start = controller(0.0, q0, np.zeros(3), xi0, eta0)
-    initial_errors = start.reference[:4] - start.flags  # (4 derivatives, 2 coordinates)
+    flags = flat_outputs(measure(rrr, q0, np.zeros(3)).link, xi0, eta0, rrr.K, rrr.gravity)
+    initial_errors = plan.flat_at(0.0)[:4] - flags  # (4 derivatives, 2 coordinates)
     stepped = FlatController(plan, 2e-3, xi0=xi0, eta0=eta0)
     result = simulate_continuous(stepped, q0, np.zeros(3), t_end=3.0, dt=2e-3)
     for i in range(2):
@@ -48,22 +49,22 @@ def test_cp_error_follows_the_linear_error_dynamics(rrr) -> None:  # type: ignor
     assert np.max(np.abs(result.cp_error[0])) > 1e-2  # it started off the plan
 
 
-def test_simulation_rejects_a_bad_step(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_simulation_rejects_a_bad_step(rrr) -> None:
     plan = REST_TO_REST.plan(rrr)
     controller = FlatController(plan)
     with pytest.raises(ValueError, match="dt must be a positive number of seconds"):
         simulate_continuous(controller, np.zeros(3), np.zeros(3), 1.0, dt=0.0)
 
 
-def test_controller_refuses_non_finite_measurements(rrr) -> None:  # type: ignore[no-untyped-def]
-    controller = FlatTrackingController(rrr, REST_TO_REST.plan(rrr))
+def test_controller_refuses_non_finite_measurements(rrr) -> None:
+    controller = FlatController(REST_TO_REST.plan(rrr))
     q = np.array([0.3, 1.0, 0.2])
-    with pytest.raises(NonFiniteInputError, match="the measured state and the compensator state"):
-        controller(1.0, q, [0.0, np.nan, 0.0], -0.1, 0.0)
+    controller.reset(q, np.zeros(3))
+    with pytest.raises(NonFiniteInputError, match="the measured joint positions and velocities"):
+        controller.update(0.0, q, [0.0, np.nan, 0.0])
     with pytest.raises(NonFiniteInputError):
-        controller(1.0, q, np.zeros(3), np.inf, 0.0)
-    with pytest.raises(ValueError, match="unknown mode 'brake'; modes are 'track' and 'hold'"):
-        controller(1.0, q, np.zeros(3), -0.1, 0.0, mode="brake")
+        controller.update(0.0, [np.inf, 0.0, 0.0], np.zeros(3))
+    controller.update(0.0, q, np.zeros(3))  # a refused update does not step the clock
 
 
 def test_the_law_is_the_same_on_floats_and_arrays() -> None:

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 
 from passive_arm import (
-    REST_TO_REST,
     TRACKING_START,
+    ControlClockError,
     ControllerStateError,
     InitialStateError,
     InvalidControllerOptionError,
@@ -21,16 +21,12 @@ from passive_arm import (
     make_plant,
     track,
 )
+from passive_arm.controllers import CONTROLLERS
 from passive_arm.integrators import rk4_step
 from passive_arm.tracking import initial_joints
 
 
-@pytest.fixture(scope="module")
-def plan(rrr):  # type: ignore[no-untyped-def]
-    return REST_TO_REST.plan(rrr)
-
-
-def _hand_loop(plan, plant, t_end: float, period: float = 1e-3):  # type: ignore[no-untyped-def]
+def _hand_loop(plan, plant, t_end: float, period: float = 1e-3):
     """A control loop written as a user would: measure, update, hold the torques over one period
     while the plant moves (RK4 at the period)."""
     controller = make_controller(plan, "flat", period=period)
@@ -42,7 +38,7 @@ def _hand_loop(plan, plant, t_end: float, period: float = 1e-3):  # type: ignore
         tau = controller.update(k * period, x[:3], x[3:])
         assert tau.shape == (2,)
 
-        def rates(t, s, tau=tau):  # type: ignore[no-untyped-def]
+        def rates(t, s, tau=tau):
             return [*s[3:], *plant.accelerations(s[:3], s[3:], tau.tolist())]
 
         x = rk4_step(rates, k * period, x, period)
@@ -50,7 +46,7 @@ def _hand_loop(plan, plant, t_end: float, period: float = 1e-3):  # type: ignore
 
 
 @pytest.mark.parametrize("engine", ["pinocchio", "mujoco"])
-def test_update_in_a_hand_written_loop_is_the_sampled_data_run(rrr, plan, engine) -> None:  # type: ignore[no-untyped-def]
+def test_update_in_a_hand_written_loop_is_the_sampled_data_run(rrr, plan, engine) -> None:
     if engine == "mujoco":
         pytest.importorskip("mujoco")
     plant = make_plant(rrr, engine=engine)
@@ -62,27 +58,60 @@ def test_update_in_a_hand_written_loop_is_the_sampled_data_run(rrr, plan, engine
     assert result.error_at(3.0) < 0.2 * result.error_at(0.0)
 
 
-@pytest.mark.filterwarnings("ignore::passive_arm.exceptions.OverLimitWarning")
-def test_events_and_mode_after_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
-    from passive_arm import LinkState, plan_motion
+@pytest.fixture(scope="module")
+def short(rrr):
+    """A 1 s plan, for stepping every kind through its whole life quickly."""
+    from passive_arm import LinkState, OverLimitWarning, plan_motion
 
-    short = plan_motion(
-        rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 1.0, (-0.2, -0.2),
-        allow_over_limits=True,
-    )  # fmt: skip
-    controller = make_controller(short, "flat", period=0.01)
-    q, qd = initial_joints(short, short.start)
+    with pytest.warns(OverLimitWarning):
+        return plan_motion(
+            rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 1.0, (-0.2, -0.2),
+            allow_over_limits=True,
+        )  # fmt: skip
+
+
+@pytest.mark.parametrize("kind", list(CONTROLLERS))
+def test_every_kind_follows_the_template(short, kind) -> None:
+    """Refused before reset; torques (2,) and its channels at each update; hold from T on with
+    one end_of_plan event; a reset starts afresh; the loop's clock is checked. The measurements
+    are the plan's own joints (a perfect tracking run)."""
+    controller = make_controller(short, kind, period=0.01)
+    joints = short.joints(np.minimum(0.01 * np.arange(103), 1.0))
+    q, qd = joints.q[0], joints.qd[0]
+    with pytest.raises(ControllerStateError, match="call reset"):
+        controller.update(0.0, q, qd)
+    for _ in range(2):
+        controller.reset(q, qd)
+        assert controller.events == [] and controller.mode == Mode.TRACK
+        for k in range(103):
+            tau = controller.update(0.01 * k, joints.q[k], joints.qd[k])
+            assert tau.shape == (2,) and np.all(np.isfinite(tau))
+            assert len(controller.recorded) == len(controller.channels)
+            assert controller.mode == (Mode.TRACK if k < 100 else Mode.HOLD)
+        assert [(e.kind, e.time) for e in controller.events][-1:] == [("end_of_plan", 1.0)]
+        assert [e.kind for e in controller.events].count("end_of_plan") == 1
+    with pytest.raises(ControlClockError, match="the control time must advance"):
+        controller.update(1.02, q, qd)
+
+
+def test_the_clock_refuses_a_loop_at_another_rate(plan) -> None:
+    """A 500 Hz loop around a controller made for 1 kHz is refused with the rate it runs at; a
+    single late call (a missed deadline) is not, and is integrated over its true length."""
+    controller = make_controller(plan, "flat", period=1e-3)
+    q, qd = initial_joints(plan, TRACKING_START)
     controller.reset(q, qd)
-    controller.update(0.5, q, qd)
-    assert controller.mode == "track"
-    controller.update(1.0, q, qd)
-    assert controller.mode == Mode.HOLD
-    assert [(e.kind, e.time) for e in controller.events] == [("end_of_plan", 1.0)]
+    times = [1e-3 * k for k in range(8)] + [0.0095, 0.0105, 0.0115]  # one call 2.5 ms late
+    for t in times:
+        controller.update(t, q, qd)
     controller.reset(q, qd)
-    assert controller.events == [] and controller.mode == "track"
+    with pytest.raises(ControlClockError, match=r"every 2 ms on average \(500 Hz\), but the "
+                       r"controller's period is 1 ms \(1000 Hz\); make the controller with "
+                       r"period=0.002"):  # fmt: skip
+        for k in range(20):
+            controller.update(2e-3 * k, q, qd)
 
 
-def test_mass_error_is_reported_as_a_singularity_event(rrr, plan) -> None:  # type: ignore[no-untyped-def]
+def test_mass_error_is_reported_as_a_singularity_event(rrr, plan) -> None:
     controller = make_controller(plan, "flat", period=1e-3)
     result = track(
         plan, TRACKING_START, control_period=1e-3, t_end=1.5, plant=make_plant(rrr, mass_scale=1.1)
@@ -100,14 +129,14 @@ def test_mass_error_is_reported_as_a_singularity_event(rrr, plan) -> None:  # ty
         ([0.0, np.nan, 0.0], [0.0] * 3, NonFiniteInputError, "must be finite numbers"),
     ],
 )
-def test_bad_measurements(plan, q, qd, error, message) -> None:  # type: ignore[no-untyped-def]
+def test_bad_measurements(plan, q, qd, error, message) -> None:
     controller = make_controller(plan, "flat")
     controller.reset(*initial_joints(plan, TRACKING_START))
     with pytest.raises(error, match=message):
         controller.update(0.0, q, qd)
 
 
-def test_bad_construction_and_order(plan) -> None:  # type: ignore[no-untyped-def]
+def test_bad_construction_and_order(plan) -> None:
     with pytest.raises(
         UnknownControllerError, match="unknown controller kind 'pid'; kinds are flat"
     ):
@@ -124,7 +153,7 @@ def test_bad_construction_and_order(plan) -> None:  # type: ignore[no-untyped-de
         make_controller(plan, "flat", xi0=0.5).reset(q, qd)
 
 
-def test_the_paper_case_ends_alike_on_both_engines(rrr, plan) -> None:  # type: ignore[no-untyped-def]
+def test_the_paper_case_ends_alike_on_both_engines(rrr, plan) -> None:
     pytest.importorskip("mujoco")
     errors = [
         track(plan, TRACKING_START, control_period=1e-3, plant=make_plant(rrr, engine=e)).error_at(
@@ -137,7 +166,7 @@ def test_the_paper_case_ends_alike_on_both_engines(rrr, plan) -> None:  # type: 
 
 
 @pytest.mark.parametrize("kind", ["flat", "tvlqr"])
-def test_every_kind_refuses_a_period_the_plan_cannot_hold(plan, kind) -> None:  # type: ignore[no-untyped-def]
+def test_every_kind_refuses_a_period_the_plan_cannot_hold(plan, kind) -> None:
     from passive_arm import PlanTooShortError
 
     with pytest.raises(PlanTooShortError, match="fewer than 10 control periods of 20 s"):
@@ -145,7 +174,7 @@ def test_every_kind_refuses_a_period_the_plan_cannot_hold(plan, kind) -> None:  
 
 
 @pytest.mark.parametrize("t", [-1.0, float("nan"), float("inf"), "0", None, True])
-def test_update_refuses_a_time_that_is_not_one(plan, t) -> None:  # type: ignore[no-untyped-def]
+def test_update_refuses_a_time_that_is_not_one(plan, t) -> None:
     from passive_arm import InvalidControlTimeError
 
     controller = make_controller(plan, "flat")
@@ -155,7 +184,7 @@ def test_update_refuses_a_time_that_is_not_one(plan, t) -> None:  # type: ignore
         controller.update(t, q, qd)
 
 
-def test_gains_are_checked_and_exclusive_with_poles(plan) -> None:  # type: ignore[no-untyped-def]
+def test_gains_are_checked_and_exclusive_with_poles(plan) -> None:
     from passive_arm import Gains, InvalidGainsError
 
     with pytest.raises(InvalidGainsError, match="four finite numbers"):
@@ -165,4 +194,4 @@ def test_gains_are_checked_and_exclusive_with_poles(plan) -> None:  # type: igno
     with pytest.raises(InvalidGainsError, match="poles or gains, not both"):
         make_controller(plan, "flat", poles=[-2.0], gains=Gains.from_poles([-3.0]))
     stepped = make_controller(plan, "flat", gains=Gains.from_poles([-3.0]))
-    assert np.allclose(stepped.law.gains.F, np.poly([-3.0] * 4)[1:])  # type: ignore[attr-defined]
+    assert np.allclose(stepped.gains.F, np.poly([-3.0] * 4)[1:])

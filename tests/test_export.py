@@ -26,7 +26,7 @@ def _disk_full_after_one_block(monkeypatch: pytest.MonkeyPatch) -> None:
     write_rows = export._write_rows
     calls = {"n": 0}
 
-    def failing(handle, table):  # type: ignore[no-untyped-def]
+    def failing(handle, table):
         calls["n"] += 1
         if calls["n"] > 1:
             raise OSError(errno.ENOSPC, "No space left on device")
@@ -81,7 +81,7 @@ def test_a_failed_figure_leaves_the_old_png(
     target.write_bytes(b"old png")
     fig = Figure()
 
-    def failing(handle, **_options):  # type: ignore[no-untyped-def]
+    def failing(handle, **_options):
         handle.write(b"\x89PNG half")
         raise OSError(errno.ENOSPC, "No space left on device")
 
@@ -116,7 +116,7 @@ def test_an_absurd_number_of_samples_is_refused_before_allocating(
         with pytest.raises(InvalidSamplesError, match=f"samples must be at most {MAX_SAMPLES}"):
             plan.times(samples)
     with pytest.raises(InvalidSamplesError, match=r"samples must be an integer, got 10\.5"):
-        plan.times(10.5)  # type: ignore[arg-type]
+        plan.times(10.5)
     with pytest.raises(SystemExit):
         main(["plan", "--samples", "1000000000000", "--out", "x.csv"])
     assert f"samples must be at most {MAX_SAMPLES}" in capsys.readouterr().err

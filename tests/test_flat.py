@@ -27,7 +27,7 @@ gravities = st.sampled_from([(0.0, 0.0), (0.0, -9.81), (3.0, -4.0)])
 
 @settings(max_examples=200, deadline=None)
 @given(state=states, xi=finite, eta=finite, alpha=st.tuples(finite, finite), g=gravities)
-def test_round_trip(state, xi, eta, alpha, g) -> None:  # type: ignore[no-untyped-def]
+def test_round_trip(state, xi, eta, alpha, g) -> None:
     gam = gamma(xi, state[5], K)
     if abs(gam) < 1e-3:
         return  # the singularity: the inverse map does not exist
@@ -72,7 +72,7 @@ def test_base_acceleration_is_eq_6() -> None:
 
 @settings(max_examples=50, deadline=None)
 @given(state=states, xi=st.floats(-3.0, -0.2), eta=finite, v=st.tuples(finite, finite))
-def test_float_formulas_equal_the_array_ones(state, xi, eta, v) -> None:  # type: ignore[no-untyped-def]
+def test_float_formulas_equal_the_array_ones(state, xi, eta, v) -> None:
     """The controller runs the component formulas on floats with the math module: same numbers."""
     g = (0.3, -9.81)
     flags = flat_outputs(state, xi, eta, 0.7, g)

@@ -4,21 +4,15 @@ a frictional plant's motion, and without friction it is the paper's law."""
 from __future__ import annotations
 
 import numpy as np
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from passive_arm import REST_TO_REST, PinocchioPlant, simulate_open_loop
+from passive_arm import PinocchioPlant, simulate_open_loop
 from passive_arm.linearization import measure
 from passive_arm.plants import PlantErrors
 
 
-@pytest.fixture(scope="module")
-def plan(rrr):  # type: ignore[no-untyped-def]
-    return REST_TO_REST.plan(rrr)
-
-
-def test_cp_derivatives_with_friction_follow_d10(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_cp_derivatives_with_friction_follow_d10(rrr) -> None:
     """Along an open-loop motion with b = 0.05 N m s/rad, by finite differences:
     K thetadd = delta - alpha2, y'' - g = gamma e + delta n and
     y^(3) = (eta - 3 thetad delta) e + (gamma thetad + delta') n, which the friction-free
@@ -26,7 +20,7 @@ def test_cp_derivatives_with_friction_follow_d10(rrr) -> None:  # type: ignore[n
     b, h = 0.05, 1e-4
     plant = PinocchioPlant(rrr, PlantErrors(passive_damping=b))
 
-    def torques(t, q, qd):  # type: ignore[no-untyped-def]
+    def torques(t, q, qd):
         return np.array([20.0 * np.sin(2.0 * t) + 5.0, 4.0 * np.cos(3.0 * t)])
 
     q0, qd0 = np.array([0.3, 1.2, 0.4]), np.array([0.2, -0.3, 0.5])
@@ -38,7 +32,7 @@ def test_cp_derivatives_with_friction_follow_d10(rrr) -> None:  # type: ignore[n
     e, n = np.stack([np.cos(th), np.sin(th)], 1), np.stack([-np.sin(th), np.cos(th)], 1)
     cp = np.stack([x, y], 1) + K * e
 
-    def D(f):  # type: ignore[no-untyped-def]
+    def D(f):
         return np.gradient(f, h, axis=0)
 
     a = D(np.stack([xd, yd], 1))
@@ -63,20 +57,21 @@ def test_cp_derivatives_with_friction_follow_d10(rrr) -> None:  # type: ignore[n
     xi=st.floats(-3.0, -0.05),
     eta=st.floats(-1.0, 1.0),
 )
-def test_frictional_law_without_friction_is_the_papers_law(plan, theta, rates, xi, eta) -> None:  # type: ignore[no-untyped-def]
-    """With delta = 0 the inversion of controllers/frictional.py is eq. (12) (D7)."""
-    from passive_arm.controllers.flat import DEFAULT_POLES, Gains, feedback
-    from passive_arm.controllers.frictional import frictional_feedback
-    from passive_arm.flat import MATH_TRIG, cp_derivatives
+def test_the_law_without_friction_is_the_inverse_flat_map(plan, theta, rates, xi, eta) -> None:
+    """With delta = 0, flat_law's inversion is the paper's: the inverse flat map (Section 3,
+    docs/errata.md E2-E4) of the measured CP derivatives 0..3 and y^(4) = v (eq. (12), D7)."""
+    from passive_arm.controllers import DEFAULT_POLES, Gains, LinkMeasurement, flat_law
+    from passive_arm.flat import cp_derivatives, gamma, link_from_flat
 
     gains, K = Gains.from_poles(DEFAULT_POLES), plan.arm.K
-    link = (0.7, 1.1, theta, rates[0], rates[1], rates[2])
     c, s = np.cos(theta), np.sin(theta)
     desired = plan.flat_at(3.0)
-    ours = frictional_feedback(
-        gains, desired.T.tolist(), link, c, s, (xi, eta), K, (0.0, 0.0), (0.0, 0.0)
-    )
-    flags = cp_derivatives(0.7, 1.1, c, s, rates[0], rates[1], rates[2], xi, eta, K)
-    _, paper = feedback(gains, desired, flags, K, -1.0, 0.0, 0.0, MATH_TRIG)
-    expected = (paper.ax, paper.ay, paper.alpha1, paper.alpha2)
+    link = LinkMeasurement(0.7, 1.1, c, s, rates[0], rates[1], rates[2])
+    g = gamma(xi, rates[2], K)
+    ours = flat_law(gains, desired.T.tolist(), link, xi, eta, g, K, (0.0, 0.0))
+    flags = np.array(cp_derivatives(0.7, 1.1, c, s, rates[0], rates[1], rates[2], xi, eta, K))
+    v = [gains.law(desired[:, i].tolist(), flags[i::2].tolist()) for i in range(2)]
+    paper = link_from_flat(np.vstack([flags.reshape(4, 2), v]), K, -1.0)
+    expected = (*paper.base_acceleration, paper.alpha1, paper.alpha2)
     assert np.allclose(ours[:4], expected, rtol=1e-9, atol=1e-9)
+    assert np.allclose(ours[4:], desired[0] - flags[:2], rtol=1e-12)

@@ -141,7 +141,7 @@ def test_mujoco_applies_the_same_friction(damped: Arm) -> None:
 @pytest.mark.parametrize("value", ["off", 0, None])
 def test_the_switch_takes_only_true_or_false(damped: Arm, value: object) -> None:
     with pytest.raises(InvalidPlantError, match="urdf_friction must be True or False, got"):
-        PinocchioPlant(damped, urdf_friction=value)  # type: ignore[arg-type]
+        PinocchioPlant(damped, urdf_friction=value)
 
 
 def test_track_names_the_friction_it_applies(

@@ -21,7 +21,7 @@ triple = st.lists(st.floats(-1.2, 1.2), min_size=3, max_size=3).map(np.array)
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
 @settings(max_examples=30, deadline=None)
 @given(q=triple, qd=triple)
-def test_closed_form_matches_pinocchio(arms, name, q, qd) -> None:  # type: ignore[no-untyped-def]
+def test_closed_form_matches_pinocchio(arms, name, q, qd) -> None:
     arm = arms[name]
     base, theta = arm.link_pose(q)
     base_velocity, thetad = arm.link_velocity(q, qd)
@@ -45,7 +45,7 @@ def test_closed_form_matches_pinocchio(arms, name, q, qd) -> None:  # type: igno
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
 @settings(max_examples=30, deadline=None)
 @given(q=triple)
-def test_inverse_kinematics_recovers_the_configuration(arms, name, q) -> None:  # type: ignore[no-untyped-def]
+def test_inverse_kinematics_recovers_the_configuration(arms, name, q) -> None:
     arm = arms[name]
     J = kin.jacobian(arm, q[None, :2])[0]
     assume(abs(np.linalg.det(J)) > 1e-3 * np.prod(np.linalg.norm(J, axis=0)))  # not singular
@@ -61,12 +61,12 @@ def test_inverse_kinematics_recovers_the_configuration(arms, name, q) -> None:  
     assert np.min(np.max(np.abs(error), axis=1)) < 1e-7
 
 
-def test_unreachable_point_is_flagged(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_unreachable_point_is_flagged(rrr) -> None:
     ik = kin.solve_positions(rrr, np.array([[3.5, 0.0], [1.0, 1.0]]))
     assert ik.reachable.tolist() == [False, True]
 
 
-def test_rates_invert_the_jacobian(arms) -> None:  # type: ignore[no-untyped-def]
+def test_rates_invert_the_jacobian(arms) -> None:
     rng = np.random.default_rng(1)
     for arm in arms.values():
         qa = rng.uniform(0.2, 1.0, (50, 2))
@@ -79,7 +79,7 @@ def test_rates_invert_the_jacobian(arms) -> None:  # type: ignore[no-untyped-def
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
-def test_centre_of_percussion_from_frame_kinematics(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_centre_of_percussion_from_frame_kinematics(arms, name) -> None:
     """cp_position: the point at K from the passive joint towards the link's centre of mass."""
     arm = arms[name]
     q = np.random.default_rng(2).uniform(-1.0, 1.0, (5, 3))
@@ -90,7 +90,7 @@ def test_centre_of_percussion_from_frame_kinematics(arms, name) -> None:  # type
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
-def test_inverse_kinematics_determinants_are_the_jacobians(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_inverse_kinematics_determinants_are_the_jacobians(arms, name) -> None:
     """The IK's closed-form det and conditioning equal those of the Jacobian at each root."""
     arm = arms[name]
     q = np.random.default_rng(4).uniform(-1.2, 1.2, (50, 2)) + np.array([0.3, 0.6])
@@ -104,7 +104,7 @@ def test_inverse_kinematics_determinants_are_the_jacobians(arms, name) -> None: 
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
-def test_one_branch_alone_is_the_root_with_that_sign(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_one_branch_alone_is_the_root_with_that_sign(arms, name) -> None:
     arm = arms[name]
     q = np.random.default_rng(6).uniform(-1.2, 1.2, (60, 2)) + np.array([0.3, 0.6])
     p = kin.base_position(arm, q)
@@ -120,7 +120,7 @@ def test_one_branch_alone_is_the_root_with_that_sign(arms, name) -> None:  # typ
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
-def test_solve_point_is_a_root_on_its_branch(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_solve_point_is_a_root_on_its_branch(arms, name) -> None:
     arm = arms[name]
     solution = kin.solve_point(arm, 0.5, 1.0)
     assert np.allclose(kin.base_position(arm, solution.qa[None])[0], [0.5, 1.0], atol=1e-12)
@@ -134,14 +134,14 @@ def test_solve_point_is_a_root_on_its_branch(arms, name) -> None:  # type: ignor
     )
 
 
-def test_solve_point_prefers_the_positive_branch(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_solve_point_prefers_the_positive_branch(rrr) -> None:
     assert kin.solve_point(rrr, 0.5, 1.0).branch == 1
     assert kin.solve_point(rrr, 0.5, 1.0, branch=-1).branch == -1
     with pytest.raises(InvalidBranchError, match="branch must be"):
         kin.solve_point(rrr, 0.5, 1.0, branch=0)
 
 
-def test_solve_point_refuses_what_it_cannot_use(arms) -> None:  # type: ignore[no-untyped-def]
+def test_solve_point_refuses_what_it_cannot_use(arms) -> None:
     rrr, ppr = arms["rrr"], arms["ppr"]
     with pytest.raises(
         WorkspaceError, match=r"^here: .*\(beyond the reach of the actuated joints\)"
@@ -160,7 +160,7 @@ def test_solve_point_refuses_what_it_cannot_use(arms) -> None:  # type: ignore[n
         kin.solve_point(rrr, x, y)
 
 
-def test_solve_point_compares_revolute_limits_modulo_two_pi(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_solve_point_compares_revolute_limits_modulo_two_pi(rrr) -> None:
     """Limits [2 pi - 0.5, 2 pi + 1.5] on joint 1: the root q1 = -0.08 lies in them one turn up."""
     lower, upper = rrr.lower_limits.copy(), rrr.upper_limits.copy()
     lower[0], upper[0] = 2.0 * math.pi - 0.5, 2.0 * math.pi + 1.5

@@ -20,7 +20,7 @@ pair = st.lists(st.floats(-5.0, 5.0), min_size=2, max_size=2).map(np.array)
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
 @settings(max_examples=30, deadline=None)
 @given(q=triple, qd=triple, a=pair)
-def test_torques_produce_the_wanted_acceleration(arms, name, q, qd, a) -> None:  # type: ignore[no-untyped-def]
+def test_torques_produce_the_wanted_acceleration(arms, name, q, qd, a) -> None:
     arm = arms[name]
     q = q + np.array([0.3, 0.6, 0.0])  # away from the stretched 3R arm
     result = linearizing_torques(arm, q, qd, a)
@@ -35,7 +35,7 @@ def test_torques_produce_the_wanted_acceleration(arms, name, q, qd, a) -> None: 
     assert arm.K * thetadd == pytest.approx(np.sin(theta) * a[0] - np.cos(theta) * a[1], abs=1e-9)
 
 
-def test_rrr_matches_the_paper_schur_complement(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_rrr_matches_the_paper_schur_complement(rrr) -> None:
     """Independent check: eq. (2) in (x, y, theta) coordinates with the reduced inertia B_a-hat."""
     rng = np.random.default_rng(0)
     m3, d3, I3 = 1.0, 0.5, 1.0 / 12.0
@@ -69,7 +69,7 @@ def test_rrr_matches_the_paper_schur_complement(rrr) -> None:  # type: ignore[no
 
 
 @pytest.mark.parametrize("name", [*BUNDLED_ROBOTS, "ur5"])
-def test_one_pinocchio_pass_equals_the_separate_calls(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_one_pinocchio_pass_equals_the_separate_calls(arms, name) -> None:
     """measure() (one computeAllTerms pass, plane by SE3) against frame kinematics, the PoE
     Jacobian, CRBA and RNEA called one by one; the UR5 sub-arm's plane is not the world's xy."""
     arm = load_ur5_subarm(gravity=True) if name == "ur5" else arms[name]

@@ -56,7 +56,7 @@ def test_urdf_has_visual_geometry_for_every_link(path: Path) -> None:
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
 @settings(max_examples=25, deadline=None)
 @given(q=coordinates, qd=coordinates, qdd=coordinates)
-def test_mass_matrix_and_rnea_laws(arms, name, q, qd, qdd) -> None:  # type: ignore[no-untyped-def]
+def test_mass_matrix_and_rnea_laws(arms, name, q, qd, qdd) -> None:
     arm = arms[name]
     M = arm.mass_matrix(q)
     assert np.allclose(M, M.T)
@@ -66,7 +66,7 @@ def test_mass_matrix_and_rnea_laws(arms, name, q, qd, qdd) -> None:  # type: ign
     assert np.allclose(tau, M @ qdd + arm.nonlinear_effects(q, qd), atol=1e-10)
 
 
-def test_configuration_round_trip(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_configuration_round_trip(rrr) -> None:
     q = np.array([[0.3, -2.0, 3.0], [1.0, 2.0, -3.1]])
     assert rrr.configuration(q).shape == (2, rrr.model.nq)
     assert np.allclose(rrr.joint_coordinates(rrr.configuration(q)), q)
@@ -136,7 +136,7 @@ def test_axes_not_parallel(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
-def test_one_state_configuration_equals_the_vectorized_one(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_one_state_configuration_equals_the_vectorized_one(arms, name) -> None:
     arm = arms[name]
     q = np.random.default_rng(1).uniform(-3.0, 3.0, (4, 3))
     rows = arm.configuration(q)
@@ -146,7 +146,7 @@ def test_one_state_configuration_equals_the_vectorized_one(arms, name) -> None: 
         assert np.array_equal(arm.configuration_of(*q[k].tolist()), rows[k])
 
 
-def test_perturbed_arm_scales_masses_and_K(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_perturbed_arm_scales_masses_and_K(rrr) -> None:
     heavy = perturbed(rrr, mass_scale=1.1, K_scale=1.05)
     assert heavy.name == "rrr-perturbed" and rrr.name == "rrr"
     assert heavy.m3 == pytest.approx(1.1 * rrr.m3) and heavy.d3 == pytest.approx(rrr.d3)
@@ -178,14 +178,14 @@ def test_perturbed_arm_keeps_the_locked_joints() -> None:
         ((1.0, 0.01), "K would need a passive-link inertia I3"),
     ],
 )
-def test_perturbed_arm_refuses_unphysical_scales(rrr, scales, message) -> None:  # type: ignore[no-untyped-def]
+def test_perturbed_arm_refuses_unphysical_scales(rrr, scales, message) -> None:
     with pytest.raises(InvalidPlantError, match=message) as info:
         perturbed(rrr, *scales)
     assert (info.value.mass_scale, info.value.K_scale) == scales
     assert isinstance(info.value, ValueError)
 
 
-def test_model_pools_are_per_thread(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_model_pools_are_per_thread(rrr) -> None:
     """A batched call writes into its pool's Data: two threads never share one."""
     mine = rrr.model_pool(2)
     assert rrr.model_pool(2) is mine
@@ -196,7 +196,7 @@ def test_model_pools_are_per_thread(rrr) -> None:  # type: ignore[no-untyped-def
     assert theirs[0] is not mine
 
 
-def test_dynamics_from_several_threads_at_once(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_dynamics_from_several_threads_at_once(rrr) -> None:
     from passive_arm.dynamics import inverse_dynamics
 
     rng = np.random.default_rng(3)

@@ -38,7 +38,7 @@ def _angle_difference(a: float, b: float) -> float:
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
 @pytest.mark.parametrize("task", PAPER_TASKS, ids=lambda t: t.name)
-def test_paper_examples_have_zero_passive_torque(arms, name, task) -> None:  # type: ignore[no-untyped-def]
+def test_paper_examples_have_zero_passive_torque(arms, name, task) -> None:
     plan = task.plan(arms[name])
     sample = plan.sample(plan.times(2001))
     assert np.max(np.abs(sample.tau[:, 2])) < PASSIVE_TORQUE_BOUND
@@ -47,7 +47,7 @@ def test_paper_examples_have_zero_passive_torque(arms, name, task) -> None:  # t
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
 @pytest.mark.parametrize("task", PAPER_TASKS, ids=lambda t: t.name)
-def test_boundary_conditions(arms, name, task) -> None:  # type: ignore[no-untyped-def]
+def test_boundary_conditions(arms, name, task) -> None:
     plan = task.plan(arms[name])
     link = plan.link([0.0, task.duration])
     for k, (state, xi, eta) in enumerate(
@@ -77,7 +77,7 @@ def test_boundary_conditions(arms, name, task) -> None:  # type: ignore[no-untyp
         assert thetad == pytest.approx(link.thetad[k], abs=1e-9)
 
 
-def test_rest_to_rest_singularity_index_and_torque_peak_near_six_seconds(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_rest_to_rest_singularity_index_and_torque_peak_near_six_seconds(rrr) -> None:
     """Section 4: the link spins about its CP near t = 6 s, |gamma| dips and the torques peak."""
     plan = REST_TO_REST.plan(rrr)
     t_min, gamma_min = plan.min_gamma
@@ -92,7 +92,7 @@ def test_rest_to_rest_singularity_index_and_torque_peak_near_six_seconds(rrr) ->
     assert abs(fast - t_min) < 0.3
 
 
-def test_rrr_default_branch_has_positive_elbow_and_the_other_branch_works(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_rrr_default_branch_has_positive_elbow_and_the_other_branch_works(rrr) -> None:
     plan = REST_TO_REST.plan(rrr)
     assert plan.joints([0.0]).q[0, 1] > 0.0
     other = REST_TO_REST.plan(rrr, branch=-1)
@@ -103,7 +103,7 @@ def test_rrr_default_branch_has_positive_elbow_and_the_other_branch_works(rrr) -
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
-def test_joint_motion_is_continuous_and_consistent(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_joint_motion_is_continuous_and_consistent(arms, name) -> None:
     """q, qd, qdd are derivatives of each other (no jump in any unwrapped angle)."""
     plan = REST_TO_REST.plan(arms[name])
     t = plan.times(20001)
@@ -115,7 +115,7 @@ def test_joint_motion_is_continuous_and_consistent(arms, name) -> None:  # type:
     assert np.allclose(np.gradient(link.theta, dt)[1:-1], link.thetad[1:-1], atol=2e-3)
 
 
-def test_evaluation_does_not_depend_on_the_sampling(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_evaluation_does_not_depend_on_the_sampling(rrr) -> None:
     plan = REST_TO_REST.plan(rrr)
     t = np.array([7.3, 0.0, 5.97, 10.0, 2.5])
     together = plan.sample(t)
@@ -161,7 +161,7 @@ def test_evaluation_does_not_depend_on_the_sampling(rrr) -> None:  # type: ignor
     eta=st.floats(-0.2, 0.2),
     duration=st.floats(3.0, 15.0),
 )
-def test_random_reachable_tasks_have_zero_passive_torque(  # type: ignore[no-untyped-def]
+def test_random_reachable_tasks_have_zero_passive_torque(
     arms, name, xs, ys, ths, xg, yg, thg, rate, xi, xi_sign, eta, duration
 ) -> None:
     arm = arms[name]
@@ -186,14 +186,14 @@ def test_random_reachable_tasks_have_zero_passive_torque(  # type: ignore[no-unt
 # --- bad requests --------------------------------------------------------------------------
 
 
-def test_non_positive_duration(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_non_positive_duration(rrr) -> None:
     for duration in (0.0, -1.0):
         with pytest.raises(InvalidDurationError, match="duration T must be positive"):
             plan_motion(rrr, REST_TO_REST.start, REST_TO_REST.goal, duration)
 
 
 @pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
-def test_non_finite_numbers(rrr, bad) -> None:  # type: ignore[no-untyped-def]
+def test_non_finite_numbers(rrr, bad) -> None:
     with pytest.raises(NonFiniteInputError, match="start state must be finite numbers"):
         plan_motion(rrr, LinkState(bad, 1.0, 0.0), REST_TO_REST.goal, 10.0)
     with pytest.raises(NonFiniteInputError, match="duration must be finite"):
@@ -202,7 +202,7 @@ def test_non_finite_numbers(rrr, bad) -> None:  # type: ignore[no-untyped-def]
         plan_motion(rrr, REST_TO_REST.start, REST_TO_REST.goal, 10.0, xi=(bad, -0.1))
 
 
-def test_start_and_goal_outside_the_workspace(arms) -> None:  # type: ignore[no-untyped-def]
+def test_start_and_goal_outside_the_workspace(arms) -> None:
     with pytest.raises(
         WorkspaceError, match=r"^start: the passive joint 'joint3' at \(3.5, 0\) m .* is outside"
     ):
@@ -211,14 +211,14 @@ def test_start_and_goal_outside_the_workspace(arms) -> None:  # type: ignore[no-
         plan_motion(arms["ppr"], REST_TO_REST.start, LinkState(3.0, 1.0, 0.0), 10.0)
 
 
-def test_path_leaving_the_workspace_names_the_time(arms) -> None:  # type: ignore[no-untyped-def]
+def test_path_leaving_the_workspace_names_the_time(arms) -> None:
     """Start and goal inside the PPR strokes, but the swing of a short plan leaves them."""
     start, goal = LinkState(0.1, 0.1, 0.0), LinkState(2.4, 0.1, 3.0)
     with pytest.raises(WorkspaceError, match=r"^at t = [0-9.]+ s: .*outside its limits"):
         plan_motion(arms["ppr"], start, goal, 3.0, xi=(1.0, 1.0))
 
 
-def test_path_through_an_arm_singularity(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_path_through_an_arm_singularity(rrr) -> None:
     """Start and goal inside the reach, but the motion overshoots the stretched arm."""
     start, goal = LinkState(2.1, 2.1, 0.0, 0.5, 0.5, 0.0), LinkState(2.1, 2.1, 0.0)
     with pytest.raises((ArmSingularityError, WorkspaceError), match=r"^at t = "):
@@ -226,12 +226,12 @@ def test_path_through_an_arm_singularity(rrr) -> None:  # type: ignore[no-untype
 
 
 @pytest.mark.parametrize("xi", [(0.0, -0.1), (-0.1, 0.0), (-0.1, 0.1), (0.2, -0.3)])
-def test_compensator_values_of_opposite_sign_or_zero(rrr, xi) -> None:  # type: ignore[no-untyped-def]
+def test_compensator_values_of_opposite_sign_or_zero(rrr, xi) -> None:
     with pytest.raises(CompensatorSignError, match="both must be nonzero and of the same sign"):
         plan_motion(rrr, REST_TO_REST.start, REST_TO_REST.goal, 10.0, xi=xi)
 
 
-def test_pure_translation_crosses_gamma_zero(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_pure_translation_crosses_gamma_zero(rrr) -> None:
     """Section 4: a pure translation along the link needs xi to change sign: refused."""
     with pytest.raises(SingularityError, match=r"gamma = 0 at t = [0-9.]+ s") as info:
         plan_motion(rrr, LinkState(0.5, 1.0, 0.0), LinkState(1.5, 1.0, 0.0), 10.0)
@@ -240,13 +240,13 @@ def test_pure_translation_crosses_gamma_zero(rrr) -> None:  # type: ignore[no-un
     assert "split the motion in two phases" in str(info.value)
 
 
-def test_too_few_samples(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_too_few_samples(rrr) -> None:
     plan = MOTION_TO_REST.plan(rrr)
     with pytest.raises(InvalidSamplesError, match="samples must be at least 2"):
         plan.times(1)
 
 
-def test_times_outside_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_times_outside_the_plan(rrr) -> None:
     plan = MOTION_TO_REST.plan(rrr)
     with pytest.raises(ValueError, match=r"times must lie in \[0, T\]"):
         plan.sample([11.0])
@@ -254,7 +254,7 @@ def test_times_outside_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
         plan.joints([0.0, math.nan])
 
 
-def test_bad_branch_and_pair(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_bad_branch_and_pair(rrr) -> None:
     start, goal = REST_TO_REST.start, REST_TO_REST.goal
     with pytest.raises(InvalidBranchError, match=r"^branch must be \+1, -1 or None \(automatic\)"):
         plan_motion(rrr, start, goal, 10.0, branch=2)
@@ -275,7 +275,7 @@ def test_every_error_is_a_passive_arm_error() -> None:
         assert issubclass(error, PassiveArmError) and issubclass(error, ValueError)
 
 
-def test_inverse_kinematics_branch_is_the_jacobian_sign(arms) -> None:  # type: ignore[no-untyped-def]
+def test_inverse_kinematics_branch_is_the_jacobian_sign(arms) -> None:
     for arm in arms.values():
         plan = REST_TO_REST.plan(arm)
         q = plan.joints(plan.times(101)).q
@@ -283,7 +283,7 @@ def test_inverse_kinematics_branch_is_the_jacobian_sign(arms) -> None:  # type: 
         assert np.all(np.sign(det) == plan.branch)
 
 
-def test_raw_motion_is_the_plans_motion_before_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_raw_motion_is_the_plans_motion_before_the_plan(rrr) -> None:
     """The planner's building block needs only the polynomials: it agrees with the finished plan
     up to whole turns of theta."""
     from passive_arm.trajectory import raw_motion

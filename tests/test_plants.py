@@ -31,7 +31,7 @@ def _states(rng: np.random.Generator, n: int) -> tuple[np.ndarray, np.ndarray, n
 
 
 @pytest.mark.parametrize("name", ["rrr", "rpr", "prr", "ppr"])
-def test_accelerations_solve_the_dynamics_with_a_free_passive_joint(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_accelerations_solve_the_dynamics_with_a_free_passive_joint(arms, name) -> None:
     arm = arms[name]
     plant = PinocchioPlant(arm, PlantErrors(passive_damping=0.02))
     q, qd, tau = _states(np.random.default_rng(1), 10)
@@ -50,7 +50,7 @@ def test_accelerations_solve_the_dynamics_with_a_free_passive_joint(arms, name) 
 
 
 @pytest.mark.parametrize("name", ["rrr", "prr"])
-def test_per_run_model_errors_equal_the_perturbed_models(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_per_run_model_errors_equal_the_perturbed_models(arms, name) -> None:
     """One nominal model with per-run mass, K and friction errors (docs/derivations.md, D8) gives
     each perturbed model's own ABA."""
     arm = arms[name]
@@ -70,13 +70,13 @@ def test_per_run_model_errors_equal_the_perturbed_models(arms, name) -> None:  #
     assert pytest.approx(k_scale[-1] * arm.K) == one.arm.K
 
 
-def test_per_run_plants_refuse_single_steps(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_per_run_plants_refuse_single_steps(rrr) -> None:
     plant = PinocchioPlant(rrr, PlantErrors(mass_scale=[1.0, 1.1]))
     with pytest.raises(InvalidPlantError, match="one model error per run"):
         plant.accelerations([0.0] * 3, [0.0] * 3, [0.0] * 2)
 
 
-def test_torque_limits_clip_and_noise_restarts_with_its_seed(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_torque_limits_clip_and_noise_restarts_with_its_seed(rrr) -> None:
     plant = MeasurementNoise(TorqueLimits(PinocchioPlant(rrr), (2.0, 1.0)), 1e-3, 1e-2, seed=7)
     assert plant.actuate(np.array([5.0, -0.5]), 0.25).tolist() == [2.0, -0.5]
     [saturation] = plant.events()
@@ -92,7 +92,7 @@ def test_torque_limits_clip_and_noise_restarts_with_its_seed(rrr) -> None:  # ty
     assert "clipped at [2.0, 1.0]" in plant.describe() and "noise 0.001" in plant.describe()
 
 
-def test_make_plant_composes_the_options(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_make_plant_composes_the_options(rrr) -> None:
     plant = make_plant(rrr, mass_scale=1.1, K_scale=1.05, passive_damping=0.01)
     heavy = perturbed(rrr, 1.1, 1.05)
     assert pytest.approx(heavy.K) == plant.arm.K and plant.arm.m3 == pytest.approx(heavy.m3)
@@ -114,13 +114,13 @@ def test_make_plant_composes_the_options(rrr) -> None:  # type: ignore[no-untype
         ({"engine": "bullet"}, "unknown engine 'bullet'; engines are pinocchio, mujoco"),
     ],
 )
-def test_bad_plant_options(rrr, options, message) -> None:  # type: ignore[no-untyped-def]
+def test_bad_plant_options(rrr, options, message) -> None:
     with pytest.raises(InvalidPlantError) as info:
         make_plant(rrr, **options)
     assert message in str(info.value)
 
 
-def _engines(arm):  # type: ignore[no-untyped-def]
+def _engines(arm):
     plants = [PinocchioPlant(arm)]
     if importlib.util.find_spec("mujoco") is not None:
         plants.append(make_plant(arm, "mujoco"))
@@ -136,7 +136,7 @@ def _engines(arm):  # type: ignore[no-untyped-def]
         ("abc", [0.0] * 3, [1.0] * 2, "got q a str, qd (3,), tau (2,)"),
     ],
 )
-def test_a_plant_refuses_joint_values_of_the_wrong_shape(rrr, q, qd, tau, shapes) -> None:  # type: ignore[no-untyped-def]
+def test_a_plant_refuses_joint_values_of_the_wrong_shape(rrr, q, qd, tau, shapes) -> None:
     for plant in _engines(rrr):
         with pytest.raises(PlantInputError) as caught:
             plant.accelerations(q, qd, tau)
@@ -146,7 +146,7 @@ def test_a_plant_refuses_joint_values_of_the_wrong_shape(rrr, q, qd, tau, shapes
         )
 
 
-def test_a_plant_refuses_a_non_finite_state_and_a_batch_marks_its_run(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_a_plant_refuses_a_non_finite_state_and_a_batch_marks_its_run(rrr) -> None:
     for plant in _engines(rrr):
         with pytest.raises(NonFiniteStateError, match=r"not finite at q = \[0.0, 0.0, nan\]"):
             plant.accelerations([0.0, 0.0, float("nan")], [0.0] * 3, [1.0, 1.0])
@@ -177,7 +177,7 @@ class _Failing(PlantWrapper):
         return tau if self.calls <= self.after else np.full(2, np.nan)
 
 
-def test_a_simulation_reports_non_finite_accelerations_as_divergence(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_a_simulation_reports_non_finite_accelerations_as_divergence(rrr) -> None:
     plan = REST_TO_REST.plan(rrr)
     controller = make_controller(plan, "flat", 1e-3)
     q0, qd0 = plan.joints([0.0]).q[0], plan.joints([0.0]).qd[0]
@@ -187,7 +187,7 @@ def test_a_simulation_reports_non_finite_accelerations_as_divergence(rrr) -> Non
     assert result.t[-1] == pytest.approx(0.1, abs=2e-3)
 
 
-def test_encoders_round_positions_to_whole_counts(arms) -> None:  # type: ignore[no-untyped-def]
+def test_encoders_round_positions_to_whole_counts(arms) -> None:
     """Revolute joints in counts of 2 pi / N, prismatic ones in the resolution; velocities pass."""
     for name in ("rrr", "prr"):
         arm = arms[name]
@@ -201,7 +201,7 @@ def test_encoders_round_positions_to_whole_counts(arms) -> None:  # type: ignore
         assert measured[3:] == truth[3:] and not plant.exact_sensors
 
 
-def test_actuators_delay_lag_add_noise_and_push_in_order(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_actuators_delay_lag_add_noise_and_push_in_order(rrr) -> None:
     command = [np.array([float(k), -2.0 * k]) for k in range(1, 8)]
     late = make_plant(rrr, delay=3)
     out = [late.actuate(tau, 1e-3 * k) for k, tau in enumerate(command)]
@@ -224,7 +224,7 @@ def test_actuators_delay_lag_add_noise_and_push_in_order(rrr) -> None:  # type: 
     assert not (late.stateless_actuators or lag.stateless_actuators or pushed.stateless_actuators)
 
 
-def test_dry_friction_and_rotor_inertia_enter_the_dynamics(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_dry_friction_and_rotor_inertia_enter_the_dynamics(rrr) -> None:
     """ABA of the plant = the nominal M(q) + diag(rotor inertia) solved against tau - friction."""
     friction, rotor = (0.3, 0.2, 0.05), (0.04, 0.02)
     plant = make_plant(rrr, friction=friction, rotor_inertia=rotor)
@@ -239,7 +239,7 @@ def test_dry_friction_and_rotor_inertia_enter_the_dynamics(rrr) -> None:  # type
     assert "dry friction" in plant.describe() and "rotor inertia" in plant.describe()
 
 
-def test_the_continuous_loop_refuses_actuators_with_state(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_the_continuous_loop_refuses_actuators_with_state(rrr) -> None:
     plan = REST_TO_REST.plan(rrr)
     with pytest.raises(InvalidPlantError, match="give a control period"):
         track(plan, t_end=0.1, plant=make_plant(rrr, delay=1))

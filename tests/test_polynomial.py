@@ -13,7 +13,7 @@ values = st.lists(st.floats(-3.0, 3.0), min_size=4, max_size=4).map(np.array)
 
 @settings(max_examples=100, deadline=None)
 @given(start=values, goal=values, duration=st.floats(0.5, 20.0))
-def test_closed_form_equals_linear_solve(start, goal, duration) -> None:  # type: ignore[no-untyped-def]
+def test_closed_form_equals_linear_solve(start, goal, duration) -> None:
     closed = polynomial.septic_coefficients(start, goal, duration)
     solved = np.linalg.solve(polynomial.boundary_matrix(duration), np.r_[start, goal])
     assert np.allclose(closed, solved, atol=1e-9 * (1.0 + np.abs(solved).max()))
@@ -32,7 +32,7 @@ def test_fourth_derivative_is_the_papers_open_loop_command() -> None:
 
 @settings(max_examples=50, deadline=None)
 @given(a=st.lists(st.floats(-3.0, 3.0), min_size=8, max_size=8), duration=st.floats(0.5, 20.0))
-def test_derivatives_match_numpys_polynomial(a, duration) -> None:  # type: ignore[no-untyped-def]
+def test_derivatives_match_numpys_polynomial(a, duration) -> None:
     """evaluate (one product with the derivative table) against numpy's Polynomial.deriv."""
     p = np.polynomial.Polynomial(np.array(a) / duration ** np.arange(8))  # in t, not lambda
     t = np.linspace(0.0, duration, 7)

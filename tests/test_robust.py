@@ -7,7 +7,6 @@ import numpy as np
 import pytest
 
 from passive_arm import (
-    REST_TO_REST,
     TRACKING_START,
     InvalidControllerOptionError,
     InvalidControllerSettingError,
@@ -21,31 +20,26 @@ from passive_arm.tracking import initial_joints
 
 
 @pytest.fixture(scope="module")
-def plan(rrr):  # type: ignore[no-untyped-def]
-    return REST_TO_REST.plan(rrr)
-
-
-@pytest.fixture(scope="module")
-def robust(plan) -> RobustController:  # type: ignore[no-untyped-def]
+def robust(plan) -> RobustController:
     controller = make_controller(plan, "robust", period=1e-3)
     assert isinstance(controller, RobustController)
     return controller
 
 
-def _run(controller, plan, t_end, **plant_options):  # type: ignore[no-untyped-def]
+def _run(controller, plan, t_end, **plant_options):
     q0, qd0 = initial_joints(plan, TRACKING_START)
     plant = make_plant(plan.arm, **plant_options)
     return simulate(controller, q0, qd0, t_end, plant=plant, dt=1e-3)
 
 
-def _model_cp_error(result, plan) -> float:  # type: ignore[no-untyped-def]
+def _model_cp_error(result, plan) -> float:
     """|goal CP - CP| at the end of the run, the CP of the controller's (nominal) model."""
     cp = kinematics.cp_position(plan.arm, result.q[-1:])[0]
     return float(np.linalg.norm(plan.flat([plan.duration])[0, 0] - cp))
 
 
 @pytest.mark.parametrize("error", [{"mass_scale": 1.1}, {"K_scale": 1.05}])
-def test_reaches_the_goal_where_the_flat_controller_stops(plan, robust, error) -> None:  # type: ignore[no-untyped-def]
+def test_reaches_the_goal_where_the_flat_controller_stops(plan, robust, error) -> None:
     flat = _run(make_controller(plan, "flat"), plan, 2.0, **error)
     assert "singularity" in [e.kind for e in flat.events]
     result = _run(robust, plan, plan.duration, **error)
@@ -55,7 +49,7 @@ def test_reaches_the_goal_where_the_flat_controller_stops(plan, robust, error) -
     assert _model_cp_error(result, plan) < 0.01
 
 
-def test_estimators_find_the_plant(plan, robust) -> None:  # type: ignore[no-untyped-def]
+def test_estimators_find_the_plant(plan, robust) -> None:
     """K from the passive-link equation (D1), friction with D9's sign, mass scale from the
     energy balance (D8), within 3 % on a plant with all three errors."""
     result = _run(robust, plan, 6.0, mass_scale=1.1, K_scale=1.05, passive_damping=0.01)
@@ -66,16 +60,17 @@ def test_estimators_find_the_plant(plan, robust) -> None:  # type: ignore[no-unt
         assert abs(estimate / value - 1.0) < 0.03
 
 
-def test_chosen_compensator_values_widen_the_margin(plan, robust) -> None:  # type: ignore[no-untyped-def]
+def test_chosen_compensator_values_widen_the_margin(plan, robust) -> None:
     """The boundary values (xi_s, eta_s, xi_g, eta_g) keep |gamma| at least twice as far from
     the singularity as the plan's own, with lower torques."""
     from passive_arm import plan_motion
 
-    xi_s, eta_s, xi_g, eta_g = robust.boundary
+    xi_s, eta_s, xi_g, eta_g, kept = robust.boundary
     chosen = plan_motion(
         plan.arm, plan.start, plan.goal, plan.duration, (xi_s, xi_g), (eta_s, eta_g)
     )
     assert abs(chosen.min_gamma[1]) >= 1.9 * abs(plan.min_gamma[1])
+    assert kept == pytest.approx(abs(chosen.min_gamma[1]), rel=1e-9)
     times = plan.times(2001)
     peak = np.abs(chosen.torques(times)[:, :2]).max(axis=0)
     assert np.all(peak < 0.8 * np.abs(plan.torques(times)[:, :2]).max(axis=0))
@@ -93,19 +88,19 @@ def test_chosen_compensator_values_widen_the_margin(plan, robust) -> None:  # ty
         ({"torque_limits": (80.0, -1.0)}, r"torque_limits must be two positive numbers \(\|tau1"),
     ],
 )
-def test_bad_options(plan, options, message) -> None:  # type: ignore[no-untyped-def]
+def test_bad_options(plan, options, message) -> None:
     with pytest.raises(InvalidControllerSettingError, match=message):
         make_controller(plan, "robust", **options)
 
 
-def test_unknown_option_lists_the_robust_options(plan) -> None:  # type: ignore[no-untyped-def]
+def test_unknown_option_lists_the_robust_options(plan) -> None:
     with pytest.raises(
         InvalidControllerOptionError, match=r"takes no option gain; .*replan_period"
     ):
         make_controller(plan, "robust", gain=2.0)
 
 
-def test_a_replan_from_the_plan_is_the_rest_of_the_plan(plan) -> None:  # type: ignore[no-untyped-def]
+def test_a_replan_from_the_plan_is_the_rest_of_the_plan(plan) -> None:
     """A degree-7 polynomial restricted to [t, T] meets the same eight boundary conditions, so
     re-planning from a state on the plan, with the plan's compensator there, changes nothing."""
     from passive_arm import LinkState
@@ -124,7 +119,7 @@ def test_a_replan_from_the_plan_is_the_rest_of_the_plan(plan) -> None:  # type: 
     assert np.allclose(rest.flat(s), plan.flat(t + s), rtol=1e-7, atol=1e-9)
 
 
-def test_the_rescue_keeps_a_frictional_run_going(plan) -> None:  # type: ignore[no-untyped-def]
+def test_the_rescue_keeps_a_frictional_run_going(plan) -> None:
     """With a friction of 0.01 it does not estimate, gamma comes within the rescue margin in the
     link's first spin: the compensator is restarted and the run reaches the goal, never holding
     before T."""
@@ -136,12 +131,15 @@ def test_the_rescue_keeps_a_frictional_run_going(plan) -> None:  # type: ignore[
     assert _model_cp_error(result, plan) < 0.01
 
 
-def test_a_plan_shorter_than_the_estimation_window_is_refused(rrr) -> None:  # type: ignore[no-untyped-def]
-    from passive_arm import LinkState, PlanTooShortError, plan_motion
+def test_a_plan_shorter_than_the_estimation_window_is_refused(rrr) -> None:
+    from passive_arm import InvalidControllerSettingError, LinkState, plan_motion
 
     short = plan_motion(
         rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 0.05, (-0.2, -0.2),
         allow_over_limits=True,
     )  # fmt: skip
-    with pytest.raises(PlanTooShortError, match=r"fewer than 100 control periods of 0\.001 s"):
+    with pytest.raises(
+        InvalidControllerSettingError,
+        match=r"estimation_window must be at most the plan's duration, 0\.05 s, got 0\.1",
+    ):
         make_controller(short, "robust", period=1e-3)

@@ -31,7 +31,7 @@ def test_wilson_interval_contains_the_rate_and_shrinks() -> None:
     ):
         wilson_interval(11, 10)
     with pytest.raises(InvalidCountError, match=r"the number of successes .* got 2.5 \(float\)"):
-        wilson_interval(2.5, 10)  # type: ignore[arg-type]
+        wilson_interval(2.5, 10)
 
 
 def test_each_run_draws_its_own_plant() -> None:
@@ -42,15 +42,15 @@ def test_each_run_draws_its_own_plant() -> None:
     assert len({row[3] for row in many}) == 50
 
 
-def test_the_exact_plant_always_succeeds(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_the_exact_plant_always_succeeds(rrr) -> None:
     plan = REST_TO_REST.plan(rrr)
     result = monte_carlo(
-        plan, TRACKING_START, "flat", runs=2, mass_error=0.0, K_error=0.0, friction_max=0.0,
+        plan, TRACKING_START, "flat", runs=2, mass_spread=0.0, K_spread=0.0, damping_max=0.0,
         noise=None,
     )  # fmt: skip
     assert result.successes == 2 and result.rate == 1.0
-    assert all(not r.stopped and r.final_error < 2e-3 for r in result.runs)
-    assert "2/2 runs within 1 cm" in result.summary()
+    assert all(not r.stopped and r.final_error < 2e-3 for r in result.rows)
+    assert "2/2 runs within 1 cm" in result.lines()[0]
     with pytest.raises(
         InvalidCountError, match=r"the number of runs must be a whole number >= 1, got 0"
     ) as caught:
@@ -60,7 +60,7 @@ def test_the_exact_plant_always_succeeds(rrr) -> None:  # type: ignore[no-untype
         monte_carlo(plan, TRACKING_START, runs=True)
 
 
-def test_robust_beats_flat_on_every_perturbed_scenario(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_robust_beats_flat_on_every_perturbed_scenario(rrr) -> None:
     """On each model error of the table, and all of them at once, the robust controller ends
     nearer the goal than the paper's controller, and never stops; flat stops on the model errors
     (its singularity guard) and is beaten even where it does not."""

@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from passive_arm import REST_TO_REST, load_arm, make_plant, plan_motion, track
+from passive_arm import REST_TO_REST, InvalidCountError, load_arm, make_plant, plan_motion, track
 from passive_arm.cli import main
 from passive_arm.exceptions import (
     InvalidPairError,
@@ -51,63 +51,68 @@ def plan() -> Plan:
 
 @pytest.fixture(scope="module")
 def cases() -> tuple[RobustnessCase, ...]:
-    return robustness_cases(6, seed=3, mass_error=0.05, K_error=0.02, initial_error=0.01)
+    return robustness_cases(6, seed=3, mass_spread=0.05, K_spread=0.02, initial_error=0.01)
 
 
 @pytest.fixture(scope="module")
-def in_process(plan: Plan, cases: tuple[RobustnessCase, ...]) -> SweepTable:  # type: ignore[type-arg]
+def in_process(plan: Plan, cases: tuple[RobustnessCase, ...]) -> SweepTable:
     return run_robustness_sweep(plan, cases, chunk_size=CHUNK)
 
 
-def _same(a: SweepTable, b: SweepTable) -> bool:  # type: ignore[type-arg]
+def _same(a: SweepTable, b: SweepTable) -> bool:
     """Equal rows, NaN equal to NaN."""
     return repr(a.rows) == repr(b.rows)
 
 
-def test_rows_are_sorted_and_carry_the_cases(in_process, cases) -> None:  # type: ignore[no-untyped-def]
-    assert [row.index for row in in_process.rows] == list(range(len(cases)))
+def test_rows_are_sorted_and_carry_the_cases(in_process, cases) -> None:
+    assert [row.case.index for row in in_process.rows] == list(range(len(cases)))
     for row, case in zip(in_process.rows, cases, strict=True):
-        assert (row.mass_scale, row.K_scale, row.friction) == (
-            case.mass_scale, case.K_scale, case.friction,
-        )  # fmt: skip
-        assert math.hypot(row.offset_x, row.offset_y) == pytest.approx(0.01)
-    assert in_process.columns[:13] == (
-        "index", "run", "mass_scale", "K_scale", "friction", "offset_x", "offset_y",
+        assert row.case == case
+        assert math.hypot(case.offset_x, case.offset_y) == pytest.approx(0.01)
+    assert in_process.columns[:16] == (
+        "index", "run", "mass_scale", "K_scale", "passive_damping", "offset_x", "offset_y",
         "controller", "seed", "final_error", "max_error", "first_event", "first_event_time",
+        "stopped", "peak_tau1", "peak_tau2",
     )  # fmt: skip
+    assert in_process.column("passive_damping").tolist() == [c.passive_damping for c in cases]
 
 
-def test_a_row_is_the_single_track_run(plan, cases, in_process) -> None:  # type: ignore[no-untyped-def]
+def test_a_row_is_the_single_track_run(plan, cases, in_process) -> None:
     for k in (0, 3):
         case, row = cases[k], in_process.rows[k]
-        dx, dy = case.initial_offset
-        initial = dataclasses.replace(plan.start, x=plan.start.x + dx, y=plan.start.y + dy)
+        initial = dataclasses.replace(
+            plan.start, x=plan.start.x + case.offset_x, y=plan.start.y + case.offset_y
+        )
         plant = make_plant(
             plan.arm, mass_scale=case.mass_scale, K_scale=case.K_scale,
-            passive_damping=case.friction, seed=case.seed,
+            passive_damping=case.passive_damping, seed=case.seed,
         )  # fmt: skip
         single = track(plan, initial, controller="flat", control_period=1e-3, plant=plant)
-        assert row.first_event == "none"
+        first = single.events[0]
+        assert (row.first_event, row.first_event_time) == (first.kind, first.time)
+        assert row.first_event == "end_of_plan" and not row.stopped
         assert row.final_error == pytest.approx(single.error_at(plan.duration), abs=1e-9)
         largest = float(np.linalg.norm(single.cp_error, axis=1).max())
         assert row.max_error == pytest.approx(largest, abs=1e-9)
+        assert row.peak_tau1 == pytest.approx(float(np.abs(single.tau[:, 0]).max()), rel=1e-9)
 
 
-def test_noisy_rows_run_one_by_one_with_their_seed(plan, cases) -> None:  # type: ignore[no-untyped-def]
+def test_noisy_rows_run_one_by_one_with_their_seed(plan, cases) -> None:
     noise = (1e-5, 1e-4)
     table = run_robustness_sweep(plan, cases[:1], noise=noise)
     case = cases[0]
-    dx, dy = case.initial_offset
-    initial = dataclasses.replace(plan.start, x=plan.start.x + dx, y=plan.start.y + dy)
+    initial = dataclasses.replace(
+        plan.start, x=plan.start.x + case.offset_x, y=plan.start.y + case.offset_y
+    )
     plant = make_plant(
         plan.arm, mass_scale=case.mass_scale, K_scale=case.K_scale,
-        passive_damping=case.friction, noise=noise, seed=case.seed,
+        passive_damping=case.passive_damping, noise=noise, seed=case.seed,
     )  # fmt: skip
     single = track(plan, initial, control_period=1e-3, plant=plant)
     assert table.rows[0].final_error == pytest.approx(single.error_at(1.0), abs=1e-12)
 
 
-def test_local_cluster_gives_the_same_table(plan, cases, in_process) -> None:  # type: ignore[no-untyped-def]
+def test_local_cluster_gives_the_same_table(plan, cases, in_process) -> None:
     seen: list[int] = []
     table = run_robustness_sweep(
         plan, cases, chunk_size=CHUNK, workers=2, progress=lambda done, total: seen.append(done)
@@ -153,12 +158,12 @@ def scheduler() -> Iterator[str]:
             process.wait(timeout=30)
 
 
-def test_running_scheduler_gives_the_same_table(plan, cases, in_process, scheduler) -> None:  # type: ignore[no-untyped-def]
+def test_running_scheduler_gives_the_same_table(plan, cases, in_process, scheduler) -> None:
     table = run_robustness_sweep(plan, cases, chunk_size=CHUNK, scheduler=scheduler)
     assert _same(table, in_process)
 
 
-def test_unreachable_scheduler_is_a_clear_error_within_the_timeout(plan, cases) -> None:  # type: ignore[no-untyped-def]
+def test_unreachable_scheduler_is_a_clear_error_within_the_timeout(plan, cases) -> None:
     address = f"tcp://127.0.0.1:{_free_port()}"
     begin = time.monotonic()
     with pytest.raises(SchedulerUnreachableError) as info:
@@ -170,21 +175,21 @@ def test_unreachable_scheduler_is_a_clear_error_within_the_timeout(plan, cases) 
 @pytest.mark.parametrize(
     ("options", "message"),
     [
-        ({"runs": 0}, "the number of runs must be a positive whole number, got 0"),
-        ({"runs": -3}, "the number of runs must be a positive whole number, got -3"),
-        ({"runs": 2, "mass_error": 1.5}, "the mass error must be in [0, 1) (a relative error)"),
-        ({"runs": 2, "K_error": -0.1}, "the K error must be in [0, 1) (a relative error), got"),
-        ({"runs": 2, "friction_max": -1.0}, "friction_max must be a finite number >= 0, got -1"),
+        ({"runs": 0}, "the number of runs must be a whole number >= 1, got 0"),
+        ({"runs": -3}, "the number of runs must be a whole number >= 1, got -3"),
+        ({"runs": 2, "mass_spread": 1.5}, "the mass spread must be in [0, 1) (a relative"),
+        ({"runs": 2, "K_spread": -0.1}, "the K spread must be in [0, 1) (a relative half-width)"),
+        ({"runs": 2, "damping_max": -1.0}, "damping_max must be a finite number >= 0, got -1"),
         ({"runs": 2, "initial_error": math.nan}, "the initial error must be a finite number >="),
     ],
 )
-def test_bad_sweep_settings_are_refused(options, message) -> None:  # type: ignore[no-untyped-def]
-    with pytest.raises(InvalidSweepError) as info:
+def test_bad_sweep_settings_are_refused(options, message) -> None:
+    with pytest.raises((InvalidSweepError, InvalidCountError)) as info:
         robustness_cases(**options)
     assert str(info.value).startswith(message)
 
 
-def test_bad_places_to_run_are_refused(plan, cases) -> None:  # type: ignore[no-untyped-def]
+def test_bad_places_to_run_are_refused(plan, cases) -> None:
     with pytest.raises(UnknownControllerError):
         robustness_cases(2, controllers=("pid",))
     with pytest.raises(InvalidSweepError, match="the chunk size must be a positive whole number"):
@@ -195,18 +200,18 @@ def test_bad_places_to_run_are_refused(plan, cases) -> None:  # type: ignore[no-
         run_robustness_sweep(plan, cases, workers=1, scheduler="tcp://127.0.0.1:1")
 
 
-def test_failing_cases_are_rows(plan, cases) -> None:  # type: ignore[no-untyped-def]
+def test_failing_cases_are_rows(plan, cases) -> None:
     bad_plant = dataclasses.replace(cases[1], mass_scale=-1.0)
-    out_of_reach = dataclasses.replace(cases[2], initial_offset=(5.0, 0.0))
+    out_of_reach = dataclasses.replace(cases[2], offset_x=5.0, offset_y=0.0)
     table = run_robustness_sweep(plan, [cases[0], bad_plant, out_of_reach], chunk_size=3)
     good, plant_row, reach_row = table.rows
-    assert good.error == "" and good.first_event == "none"
+    assert good.error == "" and good.first_event == "end_of_plan"
     assert plant_row.error == "InvalidPlantError" and "mass_scale must be positive" in (
         plant_row.message
     )
     assert reach_row.error == "WorkspaceError" and math.isnan(reach_row.final_error)
     (summary,) = summarize_robustness(table)
-    assert summary.runs == 3 and summary.worst[0].error
+    assert summary.runs == 3 and summary.worst()[0].error
 
 
 def test_workspace_rows_are_the_planner_answers() -> None:
@@ -223,22 +228,22 @@ def test_workspace_rows_are_the_planner_answers() -> None:
     assert feasible.min_gamma == pytest.approx(abs(direct.min_gamma[1]), rel=1e-12)
 
 
-def test_cli_robustness_writes_the_table_and_the_summary(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+def test_cli_robustness_writes_the_table_and_the_summary(tmp_path, capsys) -> None:
     out, picture = tmp_path / "runs.csv", tmp_path / "runs.png"
     argv = ["sweep", "robustness", "--robot", "panda", "--duration", "1", "--runs", "3"]
-    argv += ["--mass-error", "0.02", "--initial-error", "0.001", "--out", str(out)]
+    argv += ["--mass-spread", "0.02", "--initial-error", "0.001", "--out", str(out)]
     assert main([*argv, "--plot", str(picture)]) == 0
     printed = capsys.readouterr().out
     assert "flat: " in printed and "95 % interval" in printed and "worst: run" in printed
     header = out.read_text().splitlines()[0]
     assert header.startswith(
-        "index,run,mass_scale,K_scale,friction,offset_x,offset_y,controller,seed,final_error,"
-        "max_error,first_event,first_event_time"
+        "index,run,mass_scale,K_scale,passive_damping,offset_x,offset_y,controller,seed,"
+        "final_error,max_error,first_event,first_event_time,stopped,peak_tau1,peak_tau2"
     )
     assert picture.stat().st_size > 10_000
 
 
-def test_cli_workspace_map(tmp_path, capsys) -> None:  # type: ignore[no-untyped-def]
+def test_cli_workspace_map(tmp_path, capsys) -> None:
     out, picture = tmp_path / "map.csv", tmp_path / "map.png"
     argv = ["sweep", "workspace", "--robot", "rrr", "--grid", "4", "3", "--out", str(out)]
     assert main([*argv, "--plot", str(picture), "--value", "peak_tau1"]) == 0
@@ -247,10 +252,10 @@ def test_cli_workspace_map(tmp_path, capsys) -> None:  # type: ignore[no-untyped
     assert picture.stat().st_size > 10_000
 
 
-def test_cli_bad_runs_and_ctrl_c(tmp_path, capsys, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+def test_cli_bad_runs_and_ctrl_c(tmp_path, capsys, monkeypatch) -> None:
     out = str(tmp_path / "x.csv")
     assert main(["sweep", "robustness", "--runs", "0", "--out", out]) == 2
-    assert "the number of runs must be a positive whole number, got 0" in capsys.readouterr().err
+    assert "the number of runs must be a whole number >= 1, got 0" in capsys.readouterr().err
 
     def interrupted(*args: object, **kwargs: object) -> None:
         raise KeyboardInterrupt
@@ -261,7 +266,7 @@ def test_cli_bad_runs_and_ctrl_c(tmp_path, capsys, monkeypatch) -> None:  # type
     assert "interrupted" in capsys.readouterr().err
 
 
-def test_dask_missing_is_a_missing_extra(plan, cases, monkeypatch) -> None:  # type: ignore[no-untyped-def]
+def test_dask_missing_is_a_missing_extra(plan, cases, monkeypatch) -> None:
     monkeypatch.setitem(sys.modules, "distributed", None)
     with pytest.raises(MissingExtraError, match=r'pip install "passive-arm\[sweeps\]"'):
         run_robustness_sweep(plan, cases[:1], workers=1)
@@ -281,4 +286,4 @@ def test_a_workspace_grid_takes_the_gravity_default_xi_per_goal() -> None:
     rows = [run_workspace_sweep(arm, cases).rows[0] for cases in (default, paper)]
     assert rows[0].feasible and rows[1].refusal == "WorkspaceError"
     with pytest.raises(InvalidPairError, match=r"xi must be a pair \(start, goal\), got 'ab'"):
-        workspace_grid(task.start, x, y, xi="ab")  # type: ignore[arg-type]
+        workspace_grid(task.start, x, y, xi="ab")

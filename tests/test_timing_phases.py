@@ -13,9 +13,11 @@ from passive_arm.timing import check_limits, scale_to_limits, shortest_duration,
 TORQUE, VELOCITY = (100.0, 30.0), 3.0
 
 
-def test_shortest_duration_meets_the_limits_and_nothing_shorter_does(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_shortest_duration_meets_the_limits_and_nothing_shorter_does(rrr) -> None:
     task = REST_TO_REST
-    timed = shortest_duration(rrr, task.start, task.goal, TORQUE, VELOCITY)
+    timed = shortest_duration(
+        rrr, task.start, task.goal, torque_limit=TORQUE, velocity_limit=VELOCITY
+    )
     T = timed.plan.duration
     sample = timed.plan.sample(timed.plan.times(4001))  # denser than the routine's own check
     assert np.all(np.abs(sample.tau[:, :2]) <= np.array(TORQUE) * (1 + 1e-3))
@@ -28,14 +30,14 @@ def test_shortest_duration_meets_the_limits_and_nothing_shorter_does(rrr) -> Non
         assert not check_limits(plan, TORQUE, VELOCITY, 1001)[0], duration
 
 
-def test_impossible_limits(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_impossible_limits(rrr) -> None:
     with pytest.raises(InfeasibleTimingError, match="no duration up to 12 s meets the limits"):
         shortest_duration(
             rrr, REST_TO_REST.start, REST_TO_REST.goal, torque_limit=(0.01, 0.01), longest=12.0
         )
 
 
-def test_pure_translation_needs_two_phases(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_pure_translation_needs_two_phases(rrr) -> None:
     start, goal = LinkState(0.5, 1.0, 0.0), LinkState(1.5, 1.0, 0.0)
     with pytest.raises(SingularityError, match="split the motion in two phases"):
         plan_motion(rrr, start, goal, 10.0)
@@ -55,7 +57,7 @@ def test_pure_translation_needs_two_phases(rrr) -> None:  # type: ignore[no-unty
     assert np.sign(phased.plans[0].xi[1]) == -np.sign(phased.plans[1].xi[0])
 
 
-def test_via_point_on_a_plan_reproduces_it(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_via_point_on_a_plan_reproduces_it(rrr) -> None:
     """Split at t = 5 s with the plan's own state and (xi, eta) there, the two degree-7 segments
     meet the same boundary conditions as the plan's restrictions, so they are the same curves."""
     plan = REST_TO_REST.plan(rrr)
@@ -81,14 +83,14 @@ def test_via_point_on_a_plan_reproduces_it(rrr) -> None:  # type: ignore[no-unty
     assert np.allclose(tau, whole.tau, atol=1e-6)
 
 
-def test_pure_translation_must_be_along_the_link(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_pure_translation_must_be_along_the_link(rrr) -> None:
     with pytest.raises(ValueError, match="along its own axis") as info:
         pure_translation(rrr, LinkState(0.5, 1.0, 0.0), LinkState(0.5, 2.0, 0.0), 10.0)
     assert isinstance(info.value, NotATranslationError)
     assert info.value.goal[:2] == (0.5, 2.0)
 
 
-def test_time_scaling_keeps_the_path_and_scales_torques_by_k_squared(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_time_scaling_keeps_the_path_and_scales_torques_by_k_squared(rrr) -> None:
     plan = REST_TO_REST.plan(rrr)
     scaled = time_scaled(plan, 14.0)
     k = 10.0 / 14.0
@@ -100,7 +102,7 @@ def test_time_scaling_keeps_the_path_and_scales_torques_by_k_squared(rrr) -> Non
     assert np.allclose(after.link.gamma, k**2 * before.link.gamma, atol=1e-12)
 
 
-def test_scale_to_limits_makes_the_binding_limit_tight(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_scale_to_limits_makes_the_binding_limit_tight(rrr) -> None:
     timed = scale_to_limits(REST_TO_REST.plan(rrr), TORQUE, VELOCITY)
     sample = timed.plan.sample(timed.plan.times(4001))
     speed = np.max(np.abs(sample.joints.qd))
@@ -111,12 +113,16 @@ def test_scale_to_limits_makes_the_binding_limit_tight(rrr) -> None:  # type: ig
     assert (
         timed.plan.duration
         < shortest_duration(
-            rrr, REST_TO_REST.start, REST_TO_REST.goal, TORQUE, VELOCITY
+            rrr,
+            REST_TO_REST.start,
+            REST_TO_REST.goal,
+            torque_limit=TORQUE,
+            velocity_limit=VELOCITY,
         ).plan.duration
     )
 
 
-def test_time_scaling_refuses_gravity(tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_time_scaling_refuses_gravity(tmp_path) -> None:
     from pathlib import Path
 
     from passive_arm import TimingOptionsError, load_arm

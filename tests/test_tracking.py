@@ -21,18 +21,13 @@ from passive_arm import (
 )
 from passive_arm.controllers import compensator_step
 from passive_arm.plants import make_plant, perturbed
+from passive_arm.results import BASE_COLUMNS
 from passive_arm.robustness import robustness_scenarios
-from passive_arm.simulation import TRACK_COLUMNS
 from passive_arm.tasks import TRACKING_START
 from passive_arm.tracking import initial_joints, track
 
 
-@pytest.fixture(scope="module")
-def plan(rrr):  # type: ignore[no-untyped-def]
-    return REST_TO_REST.plan(rrr)
-
-
-def test_sampled_data_error_shrinks_with_the_control_period(plan) -> None:  # type: ignore[no-untyped-def]
+def test_sampled_data_error_shrinks_with_the_control_period(plan) -> None:
     """Starting on the plan, only the zero-order hold makes an error: first order in the period."""
     errors = []
     for period in (4e-3, 2e-3, 1e-3):
@@ -60,7 +55,7 @@ def test_compensator_step_integrates_the_held_inputs() -> None:
     assert np.allclose(arrays[0], exact_xi) and np.allclose(arrays[1], exact_eta)
 
 
-def test_hold_mode_keeps_the_arm_at_rest_after_the_plan(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_hold_mode_keeps_the_arm_at_rest_after_the_plan(rrr) -> None:
     short = plan_motion(rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 3.0, (-0.2, -0.2))
     result = track(short, dt=2e-3, t_end=4.0)
     assert [(e.kind, e.time) for e in result.events] == [("end_of_plan", 3.0)]
@@ -71,7 +66,7 @@ def test_hold_mode_keeps_the_arm_at_rest_after_the_plan(rrr) -> None:  # type: i
     assert result.error_at(4.0) < 1e-5
 
 
-def test_singularity_guard_holds_instead_of_dividing(rrr, plan) -> None:  # type: ignore[no-untyped-def]
+def test_singularity_guard_holds_instead_of_dividing(rrr, plan) -> None:
     """With 10 % heavier links than modelled, gamma reaches zero: an event, a hold, no NaN."""
     plant = make_plant(rrr, mass_scale=1.1)
     result = track(plan, TRACKING_START, dt=2e-3, t_end=1.5, plant=plant)
@@ -80,11 +75,12 @@ def test_singularity_guard_holds_instead_of_dividing(rrr, plan) -> None:  # type
     k = int(np.searchsorted(result.t, result.events[0].time))
     assert set(result.mode[k:]) == {"hold"} and set(result.mode[:k]) == {"track"}
     # gamma keeps its sign while tracking, and is near zero where the guard acted
-    assert np.all(result.gamma[:k] * plan.sign > 0.0)
-    assert abs(result.gamma[k]) < 0.05
+    gamma = result.channel("gamma")
+    assert np.all(gamma[:k] * plan.sign > 0.0)
+    assert abs(gamma[k]) < 0.05
 
 
-def test_robustness_scenarios_stay_bounded_or_report(rrr, plan) -> None:  # type: ignore[no-untyped-def]
+def test_robustness_scenarios_stay_bounded_or_report(rrr, plan) -> None:
     """(s+2)^4 takes a pure position error down to 0.15 of itself in 3 s: exact and noisy
     measurements must get below 0.25; the others must shrink the error or report why not."""
     peaks = np.abs(plan.torques(plan.times(501))[:, :2]).max(axis=0)
@@ -101,7 +97,7 @@ def test_robustness_scenarios_stay_bounded_or_report(rrr, plan) -> None:  # type
             assert bounded or kinds & {"singularity", "diverged"}, scenario.name
 
 
-def test_perturbed_arm_changes_what_it_says(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_perturbed_arm_changes_what_it_says(rrr) -> None:
     heavy = perturbed(rrr, mass_scale=1.1, K_scale=1.05)
     assert heavy.m3 == pytest.approx(1.1 * rrr.m3)
     assert pytest.approx(1.05 * rrr.K) == heavy.K
@@ -110,20 +106,20 @@ def test_perturbed_arm_changes_what_it_says(rrr) -> None:  # type: ignore[no-unt
     assert M_heavy[0, 0] > 1.05 * M[0, 0]
 
 
-def test_tracking_csv(plan, tmp_path) -> None:  # type: ignore[no-untyped-def]
+def test_tracking_csv(plan, tmp_path) -> None:
     result = track(plan, dt=5e-3, t_end=0.1)
     path = tmp_path / "track.csv"
     result.write_csv(str(path))
     lines = path.read_text().splitlines()
     assert (
         lines[0]
-        == ",".join(TRACK_COLUMNS)
+        == ",".join((*BASE_COLUMNS, "gamma", "xi", "eta"))
         == ("t,q1,q2,q3,qd1,qd2,qd3,tau1,tau2,cp_x,cp_y,cp_x_ref,cp_y_ref,gamma,xi,eta")
     )
     assert len(lines) == 1 + 21
 
 
-def test_initial_state_outside_the_workspace(plan) -> None:  # type: ignore[no-untyped-def]
+def test_initial_state_outside_the_workspace(plan) -> None:
     with pytest.raises(
         WorkspaceError,
         match=r"^initial state: the passive joint 'joint3' at \(4, 0\) m in the plane frame",
@@ -131,7 +127,7 @@ def test_initial_state_outside_the_workspace(plan) -> None:  # type: ignore[no-u
         track(plan, LinkState(4.0, 0.0, 0.0))
 
 
-def test_initial_joints_follow_the_planners_limit_rule(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_initial_joints_follow_the_planners_limit_rule(rrr) -> None:
     """Joint 1 limited to [2 pi - 0.5, 2 pi + 1.5]: the plan and the initial joints agree on the
     turn, rather than the tracking set-up refusing a start the planner accepted."""
     lower, upper = rrr.lower_limits.copy(), rrr.upper_limits.copy()
@@ -152,19 +148,19 @@ def test_initial_joints_follow_the_planners_limit_rule(rrr) -> None:  # type: ig
         ({"t_end": 0.0}, "t_end must be a positive number of seconds"),
     ],
 )
-def test_bad_steps(plan, kwargs, message) -> None:  # type: ignore[no-untyped-def]
+def test_bad_steps(plan, kwargs, message) -> None:
     with pytest.raises(InvalidTimeStepError) as info:
         track(plan, **kwargs)
     assert message in str(info.value)
 
 
 @pytest.mark.parametrize("poles", [[0.0], [1.0], [-1.0, -2.0, 0.5, -1.0]])
-def test_unstable_poles(plan, poles) -> None:  # type: ignore[no-untyped-def]
+def test_unstable_poles(plan, poles) -> None:
     with pytest.raises(InvalidGainsError, match="open left half-plane"):
         track(plan, poles=poles)
 
 
 @pytest.mark.parametrize("xi0", [0.0, 0.1, -1e-4])
-def test_initial_xi_at_the_singularity(plan, xi0) -> None:  # type: ignore[no-untyped-def]
+def test_initial_xi_at_the_singularity(plan, xi0) -> None:
     with pytest.raises(InitialStateError, match="must have the plan's sign"):
         track(plan, xi0=xi0)

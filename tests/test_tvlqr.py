@@ -35,31 +35,26 @@ from passive_arm.tracking import initial_joints
 
 
 @pytest.fixture(scope="module")
-def plan(rrr):  # type: ignore[no-untyped-def]
-    return REST_TO_REST.plan(rrr)
-
-
-@pytest.fixture(scope="module")
-def controller(plan):  # type: ignore[no-untyped-def]
+def controller(plan):
     return make_controller(plan, "tvlqr")
 
 
 @pytest.fixture(scope="module")
-def short_plan(rrr):  # type: ignore[no-untyped-def]
+def short_plan(rrr):
     return plan_motion(
         rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 1.0, (-0.2, -0.2),
         allow_over_limits=True,  # a fast motion: the controller's mechanics, not the URDF's limits
     )  # fmt: skip
 
 
-def _state_error(plan, result) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _state_error(plan, result) -> np.ndarray:
     """|x - x_plan| along a run, revolute position errors wrapped [rad, rad/s]."""
     reference = plan.sample(np.minimum(result.t, plan.duration)).joints
     error = np.hstack((wrap_angle(result.q - reference.q), result.qd - reference.qd))
     return np.asarray(np.linalg.norm(error, axis=1))
 
 
-def test_error_from_the_papers_off_path_start_decays(plan, controller) -> None:  # type: ignore[no-untyped-def]
+def test_error_from_the_papers_off_path_start_decays(plan, controller) -> None:
     q0, qd0 = initial_joints(plan, TRACKING_START)
     result = simulate(controller, q0, qd0, plan.duration)
     error = _state_error(plan, result)
@@ -72,7 +67,7 @@ def test_error_from_the_papers_off_path_start_decays(plan, controller) -> None: 
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
-def test_linearization_is_the_derivative_of_aba(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_linearization_is_the_derivative_of_aba(arms, name) -> None:
     arm = arms[name]
     rng = np.random.default_rng(3)
     q, qd, tau = rng.uniform(-1.0, 1.0, (3, 4, 3))
@@ -93,7 +88,7 @@ def test_linearization_is_the_derivative_of_aba(arms, name) -> None:  # type: ig
         assert not np.any(model.B[k, :3])
 
 
-def _flow_jacobian(arm, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _flow_jacobian(arm, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
     """d x(h) / d (x(0), u) (6, 8) of the plant under torques u held over h [s], by central
     differences of a fine RK4 run."""
     eps = 1e-5
@@ -106,7 +101,7 @@ def _flow_jacobian(arm, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:  
     return np.array([(flow(z + d) - flow(z - d)) / (2 * eps) for d in np.eye(8) * eps]).T
 
 
-def test_discrete_model_is_one_period_of_the_plant_to_second_order(plan) -> None:  # type: ignore[no-untyped-def]
+def test_discrete_model_is_one_period_of_the_plant_to_second_order(plan) -> None:
     """Linearized mid-period under the plan's torque there, held: the local error of [A_d B_d]
     shrinks like h^3 (8 times per halving); Euler's at the knot only like h^2."""
     ours, euler = [], []
@@ -125,7 +120,7 @@ def test_discrete_model_is_one_period_of_the_plant_to_second_order(plan) -> None
     assert ours[-1] < 0.01 * euler[-1]
 
 
-def test_on_the_plan_update_is_the_torque_mid_period_and_wraps_angles(plan, controller) -> None:  # type: ignore[no-untyped-def]
+def test_on_the_plan_update_is_the_torque_mid_period_and_wraps_angles(plan, controller) -> None:
     sample = plan.sample([2.0])
     q, qd = sample.joints.q[0], sample.joints.qd[0]
     controller.reset(q, qd)
@@ -133,11 +128,12 @@ def test_on_the_plan_update_is_the_torque_mid_period_and_wraps_angles(plan, cont
     assert np.allclose(controller.update(2.0, q, qd), middle, atol=1e-12)
     off = q + np.array([0.01, -0.02, 0.03])
     turned = off + 2.0 * math.pi * np.array([1.0, -1.0, 3.0])
-    assert np.allclose(controller.update(2.0, turned, qd), controller.update(2.0, off, qd))
+    # the law at one time (evaluate: no period passes, the clock is not stepped)
+    assert np.allclose(controller.evaluate(2.0, turned, qd), controller.evaluate(2.0, off, qd))
     assert controller.events == [] and controller.mode == Mode.TRACK
 
 
-def test_after_the_plan_it_holds_the_goal_at_rest_with_the_last_gain(plan, controller) -> None:  # type: ignore[no-untyped-def]
+def test_after_the_plan_it_holds_the_goal_at_rest_with_the_last_gain(plan, controller) -> None:
     goal = plan.sample([plan.duration]).joints
     q, rest = goal.q[0], np.zeros(3)
     static = inverse_dynamics(plan.arm, q, rest, rest)[0, :2]  # not the plan's torque at T
@@ -152,7 +148,7 @@ def test_after_the_plan_it_holds_the_goal_at_rest_with_the_last_gain(plan, contr
     assert controller.events == [] and controller.mode == Mode.TRACK
 
 
-def test_the_hold_keeps_the_arm_near_the_goal(plan, controller) -> None:  # type: ignore[no-untyped-def]
+def test_the_hold_keeps_the_arm_near_the_goal(plan, controller) -> None:
     """At rest the arm holds still: the torques after T are those of rest at the goal, which
     the plan's torques at T (an acceleration along link 3, xi_g) are not."""
     q0, qd0 = initial_joints(plan, TRACKING_START)
@@ -163,7 +159,7 @@ def test_the_hold_keeps_the_arm_near_the_goal(plan, controller) -> None:  # type
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
-def test_from_the_plans_start_the_loop_stays_on_the_plan_to_second_order(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_from_the_plans_start_the_loop_stays_on_the_plan_to_second_order(arms, name) -> None:
     """Held over a period, the plan's torques at mid-period leave the plan by O(h^3) a period:
     the CP error of the whole run is O(h^2), 4 times smaller per halving of the period."""
     plan = REST_TO_REST.plan(arms[name])
@@ -175,14 +171,14 @@ def test_from_the_plans_start_the_loop_stays_on_the_plan_to_second_order(arms, n
     assert 3.5 < errors[0] / errors[1] < 4.6, errors
 
 
-def test_with_a_heavier_arm_it_tracks_without_stopping(rrr, plan) -> None:  # type: ignore[no-untyped-def]
+def test_with_a_heavier_arm_it_tracks_without_stopping(rrr, plan) -> None:
     q0, qd0 = initial_joints(plan, TRACKING_START)
     controller = make_controller(plan, "tvlqr", period=1e-3)
     result = simulate(controller, q0, qd0, plan.duration, plant=make_plant(rrr, mass_scale=1.1))
     assert [e.kind for e in result.events] == [EventKind.END_OF_PLAN]
     assert all(mode == Mode.TRACK for mode in result.mode[:-1])
     assert result.error_at(plan.duration) < 0.8 * result.error_at(0.0)
-    assert np.all(np.isnan(result.xi))  # no compensator
+    assert "xi" not in result.channels and result.channels == {}  # no compensator
 
 
 @pytest.mark.parametrize(
@@ -205,14 +201,14 @@ def test_with_a_heavier_arm_it_tracks_without_stopping(rrr, plan) -> None:  # ty
         ({"torque_weight": "0.1"}, "torque_weight must be a finite number > 0, got '0.1'"),
     ],
 )  # fmt: skip
-def test_bad_weights(short_plan, options, message) -> None:  # type: ignore[no-untyped-def]
+def test_bad_weights(short_plan, options, message) -> None:
     with pytest.raises(InvalidWeightsError, match=message) as caught:
         make_controller(short_plan, "tvlqr", period=0.01, **options)
     assert caught.value.name in ("Q", "R", *options)
     assert "give diagonal weights (position_weight, velocity_weight >= 0" in str(caught.value)
 
 
-def test_semi_definite_state_weight_is_accepted(short_plan) -> None:  # type: ignore[no-untyped-def]
+def test_semi_definite_state_weight_is_accepted(short_plan) -> None:
     Q = np.diag([1.0, 1.0, 0.0, 1.0, 1.0, 0.0])
     controller = TVLQRController(short_plan, 0.01, Q=Q, R=np.eye(2), final_weight=10.0)
     assert np.array_equal(controller.weights.Q, Q)
@@ -220,7 +216,7 @@ def test_semi_definite_state_weight_is_accepted(short_plan) -> None:  # type: ig
     assert controller.gains.shape == (101, 2, 6) and np.all(np.isfinite(controller.gains))
 
 
-def test_too_short_plan_and_bad_periods(short_plan) -> None:  # type: ignore[no-untyped-def]
+def test_too_short_plan_and_bad_periods(short_plan) -> None:
     with pytest.raises(
         PlanTooShortError,
         match=r"the plan lasts 1 s, fewer than 10 control periods of 0.2 s; use a period of at "
@@ -235,7 +231,7 @@ def test_too_short_plan_and_bad_periods(short_plan) -> None:  # type: ignore[no-
             make_controller(short_plan, "tvlqr", period=period)
 
 
-def test_order_and_measurements(short_plan) -> None:  # type: ignore[no-untyped-def]
+def test_order_and_measurements(short_plan) -> None:
     controller = make_controller(short_plan, "tvlqr", period=0.01)
     q, qd = initial_joints(short_plan, short_plan.start)
     with pytest.raises(ControllerStateError, match="call reset"):

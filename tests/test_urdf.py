@@ -98,7 +98,7 @@ def planar_urdf(
     theta=st.tuples(st.floats(-math.pi, math.pi), st.floats(-math.pi, math.pi)),
     xi=st.floats(0.1, 2.0),
 )
-def test_generated_planar_arms_have_zero_passive_torque(  # type: ignore[no-untyped-def]
+def test_generated_planar_arms_have_zero_passive_torque(
     tmp_path_factory, kinds, lengths, masses, com, vertical, q_start, q_goal, theta, xi
 ) -> None:
     """Random lengths, masses and off-axis centres of mass; with gravity in the plane or not."""
@@ -123,7 +123,7 @@ def test_generated_planar_arms_have_zero_passive_torque(  # type: ignore[no-unty
     assert np.max(np.abs(sample.tau[:, 2])) < PASSIVE_TORQUE_BOUND * scale
 
 
-def test_generic_path_gives_the_bundled_plan(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_generic_path_gives_the_bundled_plan(rrr) -> None:
     generic = load_arm(URDF_FILES[-1], actuated=("joint1", "joint2"), passive="joint3")
     a = REST_TO_REST.plan(rrr).sample(np.linspace(0.0, 10.0, 101))
     b = REST_TO_REST.plan(generic).sample(np.linspace(0.0, 10.0, 101))
@@ -147,7 +147,7 @@ def test_vertical_rrr_with_gravity(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("gravity", "make_task"), [(True, rest_to_rest_task), (False, braking_task)]
 )
-def test_ur5_subarm(gravity, make_task) -> None:  # type: ignore[no-untyped-def]
+def test_ur5_subarm(gravity, make_task) -> None:
     arm = load_ur5_subarm(gravity)
     assert arm.joint_names == ("shoulder_lift_joint", "elbow_joint", "wrist_1_joint")
     assert arm.kind == "RRR" and not arm.missing_meshes

@@ -58,7 +58,7 @@ def _render(page: Path, budget_ms: int, folder: Path) -> tuple[np.ndarray, list[
 
 
 @pytest.fixture(scope="module")
-def pages(tmp_path_factory):  # type: ignore[no-untyped-def]
+def pages(tmp_path_factory):
     folder = tmp_path_factory.mktemp("scene")
     arm = load_arm("rrr")
     plan = REST_TO_REST.plan(arm)
@@ -70,14 +70,14 @@ def pages(tmp_path_factory):  # type: ignore[no-untyped-def]
     return folder, scene, empty
 
 
-def test_export_is_self_contained(pages) -> None:  # type: ignore[no-untyped-def]
+def test_export_is_self_contained(pages) -> None:
     _, scene, _ = pages
     html = scene.read_text()
     assert len(html) > 100_000  # meshcat's viewer script is inside
     assert not re.findall(r"""(?:src|href)\s*=\s*["']https?:""", html)
 
 
-def test_browser_draws_and_animates_the_arm_offline(pages) -> None:  # type: ignore[no-untyped-def]
+def test_browser_draws_and_animates_the_arm_offline(pages) -> None:
     folder, scene, empty = pages
     early, requests_early = _render(scene, 500, folder)
     late, requests_late = _render(scene, 6000, folder)
@@ -97,7 +97,7 @@ def test_the_network_check_can_fail(tmp_path: Path) -> None:
     assert requested == ["http://127.0.0.1:9/pixel.png"]
 
 
-def test_missing_meshcat_gives_the_install_hint(monkeypatch, rrr) -> None:  # type: ignore[no-untyped-def]
+def test_missing_meshcat_gives_the_install_hint(monkeypatch, rrr) -> None:
     monkeypatch.setitem(sys.modules, "meshcat", None)
     with pytest.raises(ViewerUnavailableError, match="pip install meshcat"):
         ArmViewer(rrr)

@@ -6,11 +6,9 @@ polynomials) -> :class:`Plan` (link motion, joint trajectory, RNEA torques) -> :
 -> CSV and figures.
 """
 
-from passive_arm.batch import BatchResult, simulate_batch
 from passive_arm.controllers import (
     Controller,
     FlatController,
-    FlatTrackingController,
     Gains,
     Guard,
     RobustController,
@@ -24,6 +22,7 @@ from passive_arm.exceptions import (
     ArmStructureError,
     BaselineTaskError,
     CompensatorSignError,
+    ControlClockError,
     ControllerStateError,
     IgnoredOptionError,
     InertiaError,
@@ -102,6 +101,7 @@ from passive_arm.robots import BUNDLED_ROBOTS
 from passive_arm.simulation import (
     TrackingResult,
     simulate,
+    simulate_batch,
     simulate_continuous,
     simulate_open_loop,
 )
@@ -128,14 +128,13 @@ __all__ = [
     "ArmSingularityError",
     "ArmStructureError",
     "BaselineTaskError",
-    "BatchResult",
     "CompensatorSignError",
+    "ControlClockError",
     "Controller",
     "ControllerStateError",
     "Event",
     "EventKind",
     "FlatController",
-    "FlatTrackingController",
     "Gains",
     "Guard",
     "IgnoredOptionError",

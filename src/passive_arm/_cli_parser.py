@@ -173,8 +173,9 @@ def _add_demo(commands: argparse._SubParsersAction[Parser]) -> None:
     )
 
 
-FLAT_OPTIONS = ("--initial-xi", "--initial-eta", "--poles")
-"""Options of the flat controller only."""
+CONTROLLER_FLAGS = {"--initial-xi": "xi0", "--initial-eta": "eta0", "--poles": "poles"}
+"""The track command's controller flags and the controller option each sets; a flag is passed to
+every kind that takes the option (:func:`~passive_arm.controllers.controller_options`)."""
 
 
 def _add_sweep(commands: argparse._SubParsersAction[Parser]) -> None:
@@ -192,9 +193,9 @@ def _add_sweep(commands: argparse._SubParsersAction[Parser]) -> None:
     for flag, kind, default, help_text in (
         ("--runs", int, 100, "random plants (default: 100)"),
         ("--seed", int, 0, "seed of the whole sweep; each run has its own (default: 0)"),
-        ("--mass-error", float, 0.1, "masses and inertias x U(1-E, 1+E) (default: 0.1)"),
-        ("--K-error", float, 0.05, "K x U(1-E, 1+E) (default: 0.05)"),
-        ("--friction-max", float, 0.01, "passive friction U(0, B) [N m s/rad] (default: 0.01)"),
+        ("--mass-spread", float, 0.1, "masses and inertias x U(1-S, 1+S) (default: 0.1)"),
+        ("--K-spread", float, 0.05, "K x U(1-S, 1+S) (default: 0.05)"),
+        ("--damping-max", float, 0.01, "passive damping U(0, B) [N m s/rad] (default: 0.01)"),
         ("--initial-error", float, 0.0, "initial offset of the link-3 base [m] (default: 0)"),
         ("--tolerance", float, 0.01, "success: CP error at T within this [m] (default: 0.01)"),
         ("--duration", float, None, "the task's duration T [s] (default: the task's)"),

@@ -82,11 +82,12 @@ def _robustness(args: argparse.Namespace) -> None:
         task = dataclasses.replace(task, duration=args.duration)
     plan = task.plan(arm)
     cases = sweeps.robustness_cases(
-        args.runs, args.seed, args.mass_error, args.K_error, args.friction_max,
-        args.initial_error, args.controller,
+        args.runs, args.seed, mass_spread=args.mass_spread, K_spread=args.K_spread,
+        damping_max=args.damping_max, initial_error=args.initial_error,
+        controllers=args.controller,
     )  # fmt: skip
     noise = None if args.noise is None else (args.noise[0], args.noise[1])
-    table = sweeps.run_robustness_sweep(plan, cases, noise, **_where(args))
+    table = sweeps.run_robustness_sweep(plan, cases, noise=noise, **_where(args))
     table.write_csv(args.out)
     print(f"wrote {len(table.rows)} runs to {args.out}")
     print(f"{arm.name}: {plan.duration:g} s plan, initial error {args.initial_error:g} m")

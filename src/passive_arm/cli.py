@@ -10,7 +10,8 @@ import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from passive_arm._cli_parser import EXIT_USAGE, FLAT_OPTIONS, PLAN_OPTIONS, build_parser
+from passive_arm._cli_parser import CONTROLLER_FLAGS, EXIT_USAGE, PLAN_OPTIONS, build_parser
+from passive_arm.controllers import controller_options
 from passive_arm.events import EventKind
 from passive_arm.exceptions import (
     IgnoredOptionError,
@@ -73,8 +74,9 @@ def _plan(args: argparse.Namespace) -> Plan:
             timed = scale_to_limits(base, args.torque_limit, args.velocity_limit)
         else:
             timed = shortest_duration(
-                arm, start, goal, args.torque_limit, args.velocity_limit, args.xi, args.eta
-            )
+                arm, start, goal, torque_limit=args.torque_limit,
+                velocity_limit=args.velocity_limit, xi=args.xi, eta=args.eta,
+            )  # fmt: skip
         _say(args)(
             f"shortest duration within the limits: T = {timed.plan.duration:.4g} s "
             f"({timed.evaluations} plans tried)"
@@ -83,8 +85,9 @@ def _plan(args: argparse.Namespace) -> Plan:
     if args.optimize is None:
         return _plan_motion(args, arm, start, goal, duration, branch)
     found = optimize_compensator(
-        arm, start, goal, duration, args.xi, args.eta, args.optimize, args.margin, branch
-    )
+        arm, start, goal, duration, xi=args.xi, eta=args.eta, objective=args.optimize,
+        margin=args.margin, branch=branch,
+    )  # fmt: skip
     _say(args)(
         f"optimized for {args.optimize}: xi = ({found.plan.xi[0]:.4g}, {found.plan.xi[1]:.4g}) "
         f"m/s^2, eta = ({found.plan.eta[0]:.4g}, {found.plan.eta[1]:.4g}) m/s^3; min |gamma| "
@@ -180,7 +183,11 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
     )
     flat = args.controller == "flat"
     period = args.control_period if flat or args.control_period else 1e-3
-    options = {"xi0": args.initial_xi, "eta0": args.initial_eta, "poles": [args.poles]}
+    values = {"xi0": args.initial_xi, "eta0": args.initial_eta, "poles": [args.poles]}
+    accepted = controller_options(args.controller)
+    options = {name: value for name, value in values.items() if name in accepted}
+    if "xi0" in options and options["xi0"] is None:
+        del options["xi0"]  # the kind's default: the plan's xi_s
     result = track(
         plan,
         initial,
@@ -191,7 +198,7 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
         plant=plant,
         integrator=args.integrator,
         progress=_progress_bar("simulating"),
-        **(options if flat else {}),
+        **options,
     )
     say = _say(args)
     if args.out is not None:
@@ -343,11 +350,12 @@ def _check_combinations(args: argparse.Namespace, given: set[str]) -> None:
         )
     if args.command == "plan" and "--samples" in given and args.out is None and args.html is None:
         raise IgnoredOptionError("--samples", "sets the samples of --out or --html only")
-    if args.command == "track" and args.controller != "flat":
-        for option in FLAT_OPTIONS:
-            if option in given:
+    if args.command == "track":
+        accepted = controller_options(args.controller)
+        for flag, option in CONTROLLER_FLAGS.items():
+            if flag in given and option not in accepted:
                 raise IgnoredOptionError(
-                    option, f"is an option of the flat controller, not of {args.controller}"
+                    flag, f"is not an option of the {args.controller} controller"
                 )
 
 

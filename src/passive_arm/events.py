@@ -1,8 +1,8 @@
 """What happens during a closed-loop run: controller modes and events, as enumerations.
 
-Both are ``str`` enumerations, so ``event.kind == "singularity"`` and CSV or summary text read as
-before; :class:`Event` is shared by the controllers (mode changes) and the simulator (what the
-plant did: saturation, divergence).
+Both are ``str`` enumerations, so ``event.kind == "singularity"`` holds and CSV or summary text
+shows the plain names; :class:`Event` is shared by the controllers (mode changes) and the
+simulator and plants (what the plant did: saturation, divergence).
 """
 
 from __future__ import annotations
@@ -23,6 +23,15 @@ class Mode(str, Enum):
 
     __hash__ = str.__hash__  # equal to its value, in sets and dicts too
 
+    @property
+    def code(self) -> int:
+        """The mode's index in :data:`MODES` (a run's modes are stored as these small ints)."""
+        return MODES.index(self)
+
+
+MODES: tuple[Mode, ...] = tuple(Mode)
+"""Every mode, in the order of their codes."""
+
 
 class EventKind(str, Enum):
     """The kinds of :class:`Event`."""
@@ -39,11 +48,16 @@ class EventKind(str, Enum):
     __hash__ = str.__hash__  # equal to its value, in sets and dicts too
 
 
+STOPS: frozenset[EventKind] = frozenset({EventKind.SINGULARITY, EventKind.DIVERGED})
+"""The events after which a run no longer tracks its plan."""
+
+
 @dataclass(frozen=True)
 class Event:
     """Something that happened during a run: ``kind``; ``time`` [s]; ``detail`` a sentence for
-    the user."""
+    the user; ``run`` the run of a batch it concerns (None: the one run, or every run)."""
 
     time: float
     kind: EventKind
     detail: str
+    run: int | None = None

@@ -69,13 +69,20 @@ class LinkMotion:
 
     @property
     def xid(self) -> Array:
-        """Compensator rate xi_dot = eta - 2 thetad alpha2 [m/s^3] (docs/errata.md, E7)."""
-        return np.asarray(self.eta - 2.0 * self.thetad * self.alpha2)
+        """Compensator rate xi_dot [m/s^3] (:func:`xi_rate`)."""
+        return np.asarray(xi_rate(self.eta, self.thetad, self.alpha2))
 
 
-def gamma(xi: ArrayLike, thetad: ArrayLike, K: float) -> Array:
-    """Singularity index gamma = xi - K thetad^2 [m/s^2], eq. (8)."""
-    return np.asarray(np.asarray(xi) - K * np.asarray(thetad) ** 2)
+def gamma(xi: Real, thetad: Real, K: float) -> Real:
+    """Singularity index gamma = xi - K thetad^2 [m/s^2], eq. (8): the CP acceleration along
+    the link (less gravity's share); floats or arrays."""
+    return xi - K * thetad * thetad
+
+
+def xi_rate(eta: Real, thetad: Real, alpha2: Real) -> Real:
+    """The compensator's xi_dot = eta - 2 thetad alpha2 [m/s^3] (docs/errata.md, E7); floats or
+    arrays."""
+    return eta - 2.0 * thetad * alpha2
 
 
 def cp_derivatives(
@@ -86,7 +93,7 @@ def cp_derivatives(
 
     (c, s) = (cos theta, sin theta); returns the x and y components of y, y_dot, y_ddot, y^(3).
     """
-    g = xi - K * thetad * thetad
+    g = gamma(xi, thetad, K)
     return (
         x + K * c, y + K * s,
         xd - K * thetad * s, yd + K * thetad * c,
@@ -160,7 +167,7 @@ def link_components(
     c, s = trig.cos(theta), trig.sin(theta)
     thetad = (c * y3y - s * y3x) / g
     eta = c * y3x + s * y3y
-    xi = g + K * thetad * thetad
+    xi = g + K * thetad * thetad  # gamma's definition solved for xi
     alpha1 = c * y4x + s * y4y + g * thetad * thetad
     alpha2 = K * (2.0 * eta * thetad - (c * y4y - s * y4x)) / g
     return LinkComponents(
@@ -205,7 +212,7 @@ def fourth_derivative(
     s = np.asarray(state, dtype=float)
     a = np.asarray(alpha, dtype=float)
     theta, thetad = s[..., 2], s[..., 5]
-    g = gamma(xi, thetad, K)
+    g = gamma(np.asarray(xi, dtype=float), thetad, K)
     along = a[..., 0] - g * thetad**2
     across = -(g / K) * a[..., 1] + 2.0 * np.asarray(eta) * thetad
     c, sn = np.cos(theta), np.sin(theta)

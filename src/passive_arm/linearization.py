@@ -10,13 +10,16 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import pinocchio as pin
 from numpy.typing import ArrayLike, NDArray
 
+from passive_arm import kinematics
 from passive_arm._numbers import arm_of, vector
+from passive_arm.dynamics import default_threads
+from passive_arm.flat import Real
 from passive_arm.kinematics import solve_jacobian
 from passive_arm.model import Arm
 
@@ -108,11 +111,11 @@ def measure(arm: Arm, q: ArrayLike, qd: ArrayLike, data: pin.Data | None = None)
     data = data if data is not None else model.createData()
     try:
         velocity = np.array(qd, dtype=float)
-        pin.computeAllTerms(model, data, arm.configuration(q), velocity)
-    except (TypeError, ValueError):  # three entries that are not numbers
-        vector("q", q, 3)
-        vector("qd", qd, 3)
-        raise
+        configuration = arm.configuration(q)
+    except (TypeError, ValueError):  # three entries that are not numbers: the checked error
+        q, qd = vector("q", q, 3), vector("qd", qd, 3)
+        velocity, configuration = qd, arm.configuration(q)
+    pin.computeAllTerms(model, data, configuration, velocity)
     joint_id, plane = arm.passive_joint_id, arm.plane
     placement = plane.frame.actInv(data.oMi[joint_id])  # the passive joint in plane coordinates
     x, y, _ = placement.translation.tolist()
@@ -150,10 +153,84 @@ def partial_linearization(m: Measurement, ax: float, ay: float) -> tuple[float, 
     # one destructuring in the fields' order (cheaper than 16 attribute reads at every step)
     _, _, _, _, _, _, j11, j12, _, j21, j22, _, bx, by, m11, m12, m13, m22, m23, m33, h1, h2, h3 = m
     qdd1, qdd2 = solve_jacobian(j11, j12, j21, j22, ax - bx, ay - by)
-    qdd3 = -(m13 * qdd1 + m23 * qdd2 + h3) / m33
-    tau1 = m11 * qdd1 + m12 * qdd2 + m13 * qdd3 + h1
-    tau2 = m12 * qdd1 + m22 * qdd2 + m23 * qdd3 + h2
+    r1, r2, r3 = (
+        m11 * qdd1 + m12 * qdd2 + h1,
+        m12 * qdd1 + m22 * qdd2 + h2,
+        m13 * qdd1 + m23 * qdd2 + h3,
+    )
+    tau1, tau2, qdd3 = passive_row(r1, r2, r3, m13, m23, m33)
     return tau1, tau2, qdd1, qdd2, qdd3
+
+
+def passive_row(r1: Real, r2: Real, r3: Real, c1: Real, c2: Real, c3: Real) -> tuple[Real, ...]:
+    """(tau1, tau2, qdd3) with zero passive torque, from r = M(q) (qdd1, qdd2, 0) + h(q, qd) and
+    c = M's third column: qdd3 solves the passive row r3 + c3 qdd3 = 0 and the actuated rows give
+    tau = (r1, r2) + (c1, c2) qdd3 (D2). Floats (one run, from CRBA) or arrays (a batch, from
+    RNEA)."""
+    qdd3 = -r3 / c3
+    return r1 + c1 * qdd3, r2 + c2 * qdd3, qdd3
+
+
+class BatchLinearization:
+    """The measurement and the partial linearization (D2) of B runs at once: the link's state from
+    the planar kinematics (:mod:`passive_arm.kinematics`), and the torques from one batched RNEA
+    over 2B samples: r = M (qdd1, qdd2, 0) + h and r + M's third column (RNEA is affine in the
+    acceleration), which :func:`passive_row` solves."""
+
+    def __init__(self, arm: Arm, runs: int, threads: int | None = None) -> None:
+        self.arm = arm
+        self.threads = default_threads(runs * 10) if threads is None else threads
+        self.pool = arm.model_pool(self.threads)
+        self._accelerations = np.zeros((2 * runs, 3))
+        self._accelerations[runs:, 2] = 1.0
+        self._configurations = np.zeros((2 * runs, arm.model.nq))
+        self._velocities = np.zeros((2 * runs, 3))
+
+    def measure(self, q: Array, qd: Array) -> tuple[kinematics.BaseFrame, Any]:
+        """The base frame and the :class:`~passive_arm.controllers.law.LinkMeasurement` fields
+        (x, y, cos, sin of theta, xd, yd, thetad) of the runs (arrays (B,))."""
+        arm = self.arm
+        q1, q2, qd1, qd2 = q[:, 0], q[:, 1], qd[:, 0], qd[:, 1]
+        frame = kinematics.base_frame(arm, q1, q2)
+        theta = kinematics.link_angle(arm, q)
+        link = LinkArrays(
+            frame.px, frame.py, np.cos(theta), np.sin(theta),
+            frame.j11 * qd1 + frame.j12 * qd2, frame.j21 * qd1 + frame.j22 * qd2,
+            kinematics.link_rate(arm, qd),
+        )  # fmt: skip
+        return frame, link
+
+    def torques(
+        self, q: Array, qd: Array, frame: kinematics.BaseFrame, ax: Array, ay: Array
+    ) -> Array:
+        """The actuated torques (B, 2) giving base accelerations (ax, ay) with zero passive
+        torque."""
+        n = len(q)
+        qdd1, qdd2 = kinematics.actuated_accelerations(self.arm, frame, qd[:, 0], qd[:, 1], ax, ay)
+        self._accelerations[:n, 0] = self._accelerations[n:, 0] = qdd1
+        self._accelerations[:n, 1] = self._accelerations[n:, 1] = qdd2
+        self._configurations[:n] = self._configurations[n:] = self.arm.configuration(q)
+        self._velocities[:n] = self._velocities[n:] = qd
+        out = pin.rneaInParallel(
+            self.threads, self.pool, self._configurations.T, self._velocities.T,
+            self._accelerations.T,
+        )  # fmt: skip
+        rows = np.asarray(out).reshape(3, -1)
+        r, column = rows[:, :n], rows[:, n:] - rows[:, :n]
+        tau1, tau2, _ = passive_row(r[0], r[1], r[2], column[0], column[1], column[2])
+        return np.stack([tau1, tau2], axis=-1)
+
+
+class LinkArrays(NamedTuple):
+    """The passive link's state of B runs (the fields of the law's ``LinkMeasurement``)."""
+
+    x: Array
+    y: Array
+    c: Array
+    s: Array
+    xd: Array
+    yd: Array
+    thetad: Array
 
 
 def base_jacobian(arm: Arm, q: ArrayLike, qd: ArrayLike) -> tuple[Array, Array]:

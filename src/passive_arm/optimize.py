@@ -55,6 +55,7 @@ def optimize_compensator(
     start: LinkState,
     goal: LinkState,
     duration: float,
+    *,
     xi: Sequence[float] | None = None,
     eta: Sequence[float] = DEFAULT_ETA,
     objective: Objective = "margin",
@@ -76,9 +77,9 @@ def optimize_compensator(
     xi = default_xi(arm, start, goal) if xi is None else xi
     if not (math.isfinite(margin) and margin > 0.0):
         raise InvalidMarginError(margin)
-    sign = math.copysign(1.0, float(gamma(xi[0], start.thetad, arm.K)) or -1.0)
+    sign = math.copysign(1.0, float(gamma(float(xi[0]), float(start.thetad), arm.K)) or -1.0)
     search = _Search(arm, start, goal, duration, branch, sign, objective, margin, samples)
-    gamma_s = abs(float(gamma(xi[0], start.thetad, arm.K))) or 0.1
+    gamma_s = abs(float(gamma(float(xi[0]), float(start.thetad), arm.K))) or 0.1
     gamma_g = abs(float(gamma(xi[1], goal.thetad, arm.K))) or 0.1
     x0 = np.array([math.log(gamma_s), math.log(gamma_g), float(eta[0]), float(eta[1])])
     initial = search.build(x0)

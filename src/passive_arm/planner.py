@@ -179,7 +179,7 @@ def _gamma_sign(
 ) -> float:
     """The sign of gamma = xi - K thetad^2 (eq. (8)), which must be the same at both ends, with
     |gamma| above ``minimum`` [m/s^2] (else :class:`CompensatorSignError` with ``hint``)."""
-    gamma_s = float(gamma(xi_s, start.thetad, arm.K))
+    gamma_s = gamma(float(xi_s), float(start.thetad), arm.K)
     gamma_g = float(gamma(xi_g, goal.thetad, arm.K))
     if min(abs(gamma_s), abs(gamma_g)) <= minimum or (gamma_s > 0.0) != (gamma_g > 0.0):
         raise CompensatorSignError(gamma_s, gamma_g, minimum, hint)

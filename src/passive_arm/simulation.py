@@ -1,101 +1,70 @@
 """Closed-loop simulation: a plant driven by a controller, and the plant alone.
 
-The plant (:mod:`passive_arm.plants`: Pinocchio's ABA by default, MuJoCo, or either behind
-torque limits and noisy sensors) receives the actuated torques and no passive torque but its own
-passive friction. Three loops:
+The plant (:mod:`passive_arm.plants`: Pinocchio's ABA by default, MuJoCo, or either behind the
+wrappers of a real arm's actuators and sensors) receives the actuated torques and no passive
+torque but its own friction. One sampled-data loop, exactly as on a real arm: the controller is
+stepped once per control period with what the sensors report, its torques pass the actuators and
+are held over the period (zero-order hold) while the plant is integrated. Two drivers run it:
 
-* :func:`simulate`, sampled data: any :class:`~passive_arm.controllers.base.Controller` is
-  stepped once per control period with the measured joints, exactly as on a real arm, and its
-  torques are held over the period (zero-order hold) while RK4 integrates the plant;
-* :func:`simulate_continuous`, the paper's simulations: the flat law is evaluated inside every
-  integrator stage and its compensator (xi, eta) is integrated with the joints;
-* :func:`simulate_open_loop`: the plant under a given torque function, for checks.
+* :func:`simulate`, one run, its state a list of floats (see :mod:`passive_arm.integrators`);
+* :func:`simulate_batch`, B runs at once: one vectorized loop where the controller kind and the
+  plant allow it (arrays of runs, batched Pinocchio calls), else the same loop run by run; the
+  result is the same :class:`TrackingResult` with a leading run axis either way.
 
-The single-run loops keep one arm's state as a list of floats (see
-:mod:`passive_arm.integrators`). A run whose state blows up stops with a ``diverged`` event.
+:func:`simulate_continuous` is the paper's simulation, for a controller with a continuous-time
+law (:class:`~passive_arm.controllers.base.ContinuousLaw`): the law inside every integrator stage,
+its own state integrated with the joints; :func:`simulate_open_loop` the plant under a given
+torque function. A run whose state blows up stops with a ``diverged`` event.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
-from passive_arm import kinematics
 from passive_arm._numbers import FRACTION, callback
-from passive_arm.controllers.base import Controller
-from passive_arm.controllers.flat import FlatController
-from passive_arm.events import Event, EventKind, Mode
-from passive_arm.exceptions import (
-    InvalidPlantError,
-    InvalidTimeStepError,
-    InvalidTypeError,
-    NonFiniteStateError,
-)
-from passive_arm.export import write_csv
-from passive_arm.integrators import Integrator, advance, check_integrator
+from passive_arm.controllers.base import ContinuousLaw, Controller
+from passive_arm.events import Event, EventKind
+from passive_arm.exceptions import InvalidPlantError, InvalidTypeError, NonFiniteStateError
+from passive_arm.integrators import Integrator, advance, check_integrator, rk4_step
 from passive_arm.model import Arm
 from passive_arm.plants import PinocchioPlant, Plant
+from passive_arm.results import DIVERGED_RATE, Array, Recorder, TrackingResult, stack
+from passive_arm.timesteps import check_steps, samples_per_period
 
-Array = NDArray[np.float64]
+__all__ = [
+    "DIVERGED_RATE",
+    "TrackingResult",
+    "check_steps",
+    "samples_per_period",
+    "simulate",
+    "simulate_batch",
+    "simulate_continuous",
+    "simulate_open_loop",
+]
 
-TRACK_COLUMNS: tuple[str, ...] = (
-    "t", "q1", "q2", "q3", "qd1", "qd2", "qd3", "tau1", "tau2",
-    "cp_x", "cp_y", "cp_x_ref", "cp_y_ref", "gamma", "xi", "eta",
-)  # fmt: skip
-"""Columns of a tracking CSV, SI units and radians."""
 
-DIVERGED_RATE = 1e4
-"""Joint speed [rad/s or m/s] beyond which a run is stopped as diverged."""
-
-
-@dataclass(frozen=True)
-class TrackingResult:
-    """A closed-loop run, sampled at every output step.
-
-    ``q``, ``qd`` (N, 3) joint coordinates and velocities (true, not measured); ``tau`` (N, 2) the
-    applied actuated torques; ``cp`` (N, 2) the CP of the controller's model (its K) at the true
-    joints, which is what the plan and its goal are stated in, and ``cp_reference`` the desired
-    CP; ``gamma``, ``xi``, ``eta`` (N,) the singularity index (model's K) and compensator state
-    (NaN for a controller without a compensator); ``mode`` (N,) track or hold; ``events`` in
-    time order.
-    """
-
-    t: Array
-    q: Array
-    qd: Array
-    tau: Array
-    cp: Array
-    cp_reference: Array
-    gamma: Array
-    xi: Array
-    eta: Array
-    mode: tuple[Mode, ...] = field(repr=False)
-    events: tuple[Event, ...]
-
-    @property
-    def cp_error(self) -> Array:
-        """Desired minus actual CP position (N, 2) [m]."""
-        return np.asarray(self.cp_reference - self.cp)
-
-    def error_at(self, time: float) -> float:
-        """|CP error| [m] at the output step nearest to ``time`` [s]."""
-        k = int(np.argmin(np.abs(self.t - time)))
-        return float(np.linalg.norm(self.cp_error[k]))
-
-    def table(self) -> Array:
-        """The columns of :data:`TRACK_COLUMNS` as an array (N, 16)."""
-        columns = [self.t, self.q, self.qd, self.tau, self.cp, self.cp_reference]
-        return np.column_stack([*columns, self.gamma, self.xi, self.eta])
-
-    def write_csv(self, path: str | Path) -> Path:
-        """Write the run as CSV with the columns of :data:`TRACK_COLUMNS` (atomically; ``"-"``
-        for standard output)."""
-        return write_csv(path, TRACK_COLUMNS, self.table())
+def plant_for(controller: Controller, plant: object) -> Plant:
+    """The plant to drive ``controller``'s plan: ``plant``, or Pinocchio's ABA of the plan's arm;
+    refused unless it is a :class:`Plant` of the plan's arm (the same URDF and joints)."""
+    arm = controller.plan.arm
+    if plant is None:
+        return PinocchioPlant(arm)
+    if not isinstance(plant, Plant):
+        raise InvalidTypeError(
+            "plant", plant, "a Plant", "make one with passive_arm.make_plant(plan.arm, ...)"
+        )
+    simulated = plant.nominal_arm
+    if simulated.urdf_path != arm.urdf_path or simulated.joint_names != arm.joint_names:
+        raise InvalidPlantError(
+            f"the plant simulates '{simulated.name}' (joints {list(simulated.joint_names)}) but "
+            f"the plan is for '{arm.name}' (joints {list(arm.joint_names)}); make the plant "
+            "with make_plant(plan.arm, ...)"
+        )
+    return plant
 
 
 def simulate(
@@ -104,6 +73,7 @@ def simulate(
     qd0: ArrayLike,
     t_end: float,
     plant: Plant | None = None,
+    *,
     dt: float = 1e-3,
     integrator: Integrator = "rk4",
     progress: Callable[[float], None] | None = None,
@@ -111,56 +81,257 @@ def simulate(
     """Sampled-data run of ``controller`` on ``plant`` (default: Pinocchio's ABA of the plan's
     arm) from (q0, qd0) up to ``t_end`` [s].
 
-    The controller is reset with the initial state, then updated every ``controller.period``
-    (a multiple of ``dt``) with the measured joints; its torques are held in between, where the
-    plant is integrated with steps of ``dt`` [s] (RK4, or adaptive Dormand-Prince with
-    ``integrator="rk45"``). ``progress`` is called with the fraction done, about a hundred times.
+    The controller is reset with the initial state as the sensors report it, then updated every
+    ``controller.period`` (a multiple of ``dt``); its torques pass the plant's actuators and are
+    held in between, where the plant is integrated with steps of ``dt`` [s] (RK4, or adaptive
+    Dormand-Prince with ``integrator="rk45"``). ``progress`` is called with the fraction done,
+    about a hundred times.
     """
     check_integrator(integrator)
-    plant = plant or PinocchioPlant(controller.plan.arm)
-    per_sample = _samples_per_period(dt, t_end, controller.period)
-    run = _Run(plant, q0, qd0, round(t_end / dt), progress)
-    controller.reset(run.x[:3], run.x[3:6])
-    held = np.zeros(2)
-    compensator = controller.compensator
-    update, measure, record, rates = (
-        controller.update,
-        plant.measure,
-        run.record,
-        run.held_rates,
-    )  # bound once: the loop runs at every step (benchmarks/README.md, the single-run rows)
-    for k in range(run.steps + 1):
-        if k % per_sample == 0:
-            measured = measure(run.x)
-            compensator = controller.compensator
-            held = run.actuate(update(k * dt, measured[:3], measured[3:6]), k * dt)
-            run.hold(held)
-        if not record(k, held, controller.mode, compensator):
-            break
-        run.x = _advance(rates, k * dt, run.x, dt, integrator)
-        if run.diverged(k, dt):
-            break
-    return run.result(controller, dt)
+    plant = plant_for(controller, plant)
+    per_sample = samples_per_period(dt, t_end, controller.period)
+    callback("progress", progress, FRACTION)
+    run = _Run(plant, q0, qd0, round(t_end / dt), progress, controller)
+    return _sampled(controller, run, per_sample, dt, integrator)
 
 
-def simulate_continuous(
-    controller: FlatController,
+def simulate_batch(
+    controller: Controller,
     q0: ArrayLike,
     qd0: ArrayLike,
     t_end: float,
     plant: Plant | None = None,
+    *,
+    dt: float = 1e-3,
+    progress: Callable[[float], None] | None = None,
+) -> TrackingResult:
+    """B runs of ``controller`` from the initial states q0, qd0 (B, 3) on ``plant`` (its errors
+    a number or one per run, see :class:`~passive_arm.plants.PlantErrors`), RK4 at ``dt``.
+
+    One vectorized loop where the controller kind is vectorized and the plant's sensors are
+    exact; otherwise each run goes through :func:`simulate` with a copy of the controller and its
+    own plant (:meth:`~passive_arm.plants.Plant.run`). Either way the same loop, the same events,
+    and a :class:`TrackingResult` whose arrays have a leading run axis.
+    """
+    plant = plant_for(controller, plant)
+    per_sample = samples_per_period(dt, t_end, controller.period)
+    callback("progress", progress, FRACTION)
+    Q0, QD0 = _initial_batch(q0, qd0, plant.runs)
+    if controller.vectorized and plant.exact_sensors:
+        run = _BatchRun(plant, Q0, QD0, round(t_end / dt), progress, controller)
+        return _sampled(controller, run, per_sample, dt, "rk4")
+    results = []
+    for b in range(len(Q0)):
+        one = _Run(plant.run(b), Q0[b], QD0[b], round(t_end / dt), None, controller.copy_for_run())
+        results.append(_sampled(one.controller, one, per_sample, dt, "rk4"))
+        if progress is not None:
+            progress((b + 1) / len(Q0))
+    return stack(results, round(t_end / dt) + 1)
+
+
+def _sampled(
+    controller: Controller, run: _Run | _BatchRun, per_sample: int, dt: float, method: Integrator
+) -> TrackingResult:
+    """The sampled-data loop, once for both drivers: sense, update, actuate and hold at each
+    control instant; record; integrate one step; stop where the state blew up."""
+    held = run.start()
+    update, actuate, record, step, diverged = (
+        controller.update, run.plant.actuate, run.record, run.step, run.diverged,
+    )  # fmt: skip  # bound once: the loop runs at every step (benchmarks/README.md)
+    for k in range(run.steps + 1):
+        t = k * dt
+        if k % per_sample == 0:
+            q, qd = run.sensed()
+            held = run.hold(actuate(update(t, q, qd), t))
+        if not record(k, held):
+            break
+        step(t, dt, method)
+        if diverged(k, dt):
+            break
+    return run.result(dt)
+
+
+def _initial_batch(q0: ArrayLike, qd0: ArrayLike, runs: int | None) -> tuple[Array, Array]:
+    """The initial states (B, 3) of a batch, B matching the plant's per-run errors if it has
+    them."""
+    Q0 = np.atleast_2d(np.asarray(q0, dtype=float))
+    QD0 = np.atleast_2d(np.asarray(qd0, dtype=float))
+    if Q0.ndim != 2 or Q0.shape[1] != 3 or QD0.shape != Q0.shape:
+        raise InvalidPlantError(
+            f"a batch starts from q0 and qd0 of shape (B, 3) each, got {Q0.shape} and {QD0.shape}"
+        )
+    if runs is not None and len(Q0) != runs:
+        raise InvalidPlantError(
+            f"the plant has errors for {runs} runs but the batch starts {len(Q0)}; give one "
+            "initial state per run"
+        )
+    if not (np.all(np.isfinite(Q0)) and np.all(np.isfinite(QD0))):
+        raise InvalidPlantError("the batch's initial states must be finite numbers")
+    return Q0.copy(), QD0.copy()
+
+
+class _Run(Recorder):
+    """One run's plant side: its state as six floats, sensing, the held torques' rates, the
+    integration step and divergence; the record of :class:`~passive_arm.results.Recorder`."""
+
+    def __init__(
+        self,
+        plant: Plant,
+        q0: ArrayLike,
+        qd0: ArrayLike,
+        steps: int,
+        progress: Callable[[float], None] | None,
+        controller: Controller,
+    ) -> None:
+        super().__init__(plant, controller, steps, None, progress)
+        self.x: list[float] = [*np.asarray(q0, float).tolist(), *np.asarray(qd0, float).tolist()]
+        self._held = [0.0, 0.0]
+        self._accelerations = plant.accelerations
+
+    def start(self) -> Array:
+        self.plant.reset()
+        q, qd = self.sensed()
+        self.controller.reset(q, qd)
+        return np.zeros(2)
+
+    def sensed(self) -> tuple[list[float], list[float]]:
+        measured = self.plant.measure(self.x)
+        return measured[:3], measured[3:6]
+
+    def hold(self, tau: Array) -> Array:
+        self._held = tau.tolist()
+        return tau
+
+    def rates(self, t: float, state: list[float]) -> list[float]:
+        """Rates of the joint state (q, qd) (6) under the held torques."""
+        q1, q2, q3, v1, v2, v3 = state
+        return [v1, v2, v3, *self._accelerations([q1, q2, q3], [v1, v2, v3], self._held)]
+
+    def step(self, t: float, dt: float, method: Integrator) -> None:
+        self.x = _advance(self.rates, t, self.x, dt, method)
+
+    def record(self, k: int, tau: Array) -> bool:
+        return self.store(k, self.x, tau, self.controller.mode.code, self.controller.recorded)
+
+    def diverged(self, k: int, dt: float, x: list[float] | None = None) -> bool:
+        """Whether the state (the joints, or ``x`` with the controller's own) blew up after step
+        k; a ``diverged`` event if so."""
+        x = self.x if x is None else x
+        if math.isfinite(sum(x)) and max(map(abs, x[3:6])) <= DIVERGED_RATE:
+            return False
+        self.events.append(
+            Event((k + 1) * dt, EventKind.DIVERGED, "the state blew up: run stopped")
+        )
+        return True
+
+    def result(self, dt: float) -> TrackingResult:
+        events = [*self.controller.events, *self.plant.events(), *self.events]
+        return self.finish(dt, tuple(sorted(events, key=lambda e: e.time)))
+
+
+class _BatchRun(Recorder):
+    """B runs' plant side as arrays: the state [Q, QD] (B, 3) each, one batched plant call per
+    RK4 stage; a run that blew up keeps its last finite state (its records are NaN from then on)
+    so that the controller never sees a non-finite measurement."""
+
+    def __init__(
+        self,
+        plant: Plant,
+        q0: Array,
+        qd0: Array,
+        steps: int,
+        progress: Callable[[float], None] | None,
+        controller: Controller,
+    ) -> None:
+        super().__init__(plant, controller, steps, len(q0), progress)
+        self.x = [q0, qd0]
+        self.alive = np.ones(len(q0), dtype=bool)
+        self._all_alive = True
+        self._newly: Array | None = None
+        self.blown = np.full(len(q0), math.nan)
+        self._held = np.zeros((len(q0), 2))
+
+    def start(self) -> Array:
+        self.plant.reset()
+        self.controller.reset(*self.x)
+        return self._held
+
+    def sensed(self) -> tuple[Array, Array]:
+        return self.x[0], self.x[1]
+
+    def hold(self, tau: Array) -> Array:
+        self._held = np.where(self.alive[:, None], tau, 0.0)
+        return self._held
+
+    def step(self, t: float, dt: float, method: Integrator) -> None:
+        plant, held = self.plant, self._held
+
+        def rates(t: float, x: list[Array]) -> list[Array]:
+            return [x[1], plant.accelerations_batch(x[0], x[1], held)]
+
+        with np.errstate(invalid="ignore", over="ignore"):
+            q, qd = rk4_step(rates, t, self.x, dt)
+        fine = np.all(np.isfinite(q), axis=1) & np.all(np.isfinite(qd), axis=1)
+        fine &= np.max(np.abs(qd), axis=1, initial=0.0) <= DIVERGED_RATE
+        self._newly = self.alive & ~fine
+        self.alive &= fine
+        self.x = [
+            np.where(self.alive[:, None], q, self.x[0]),
+            np.where(self.alive[:, None], qd, self.x[1]),
+        ]
+
+    def record(self, k: int, tau: Array) -> bool:
+        state = np.concatenate(self.x, axis=1)
+        state[~self.alive] = math.nan
+        return self.store(k, state, tau, self.controller.modes, self.controller.recorded)
+
+    def diverged(self, k: int, dt: float) -> bool:
+        if self._newly is None:
+            return False
+        for run in np.flatnonzero(self._newly).tolist():
+            self.blown[run] = (k + 1) * dt
+        return not self.alive.any()
+
+    def result(self, dt: float) -> TrackingResult:
+        plant_events = self.plant.events()
+        runs: list[tuple[Event, ...]] = []
+        for b, own in enumerate(self.controller.run_events):
+            events = [*own, *(e for e in plant_events if e.run in (None, b))]
+            if math.isfinite(self.blown[b]):
+                events.append(
+                    Event(
+                        float(self.blown[b]), EventKind.DIVERGED, "the state blew up: run stopped"
+                    )
+                )
+            runs.append(tuple(sorted(events, key=lambda e: e.time)))
+        return self.finish(dt, tuple(runs))
+
+
+def simulate_continuous(
+    controller: Controller,
+    q0: ArrayLike,
+    qd0: ArrayLike,
+    t_end: float,
+    plant: Plant | None = None,
+    *,
     dt: float = 1e-3,
     integrator: Integrator = "rk4",
     progress: Callable[[float], None] | None = None,
 ) -> TrackingResult:
-    """Continuous-time run of the flat controller (the paper's simulations): its law is evaluated
-    inside every integrator stage and its compensator integrated with the joints.
+    """Continuous-time run (the paper's simulations) of a controller with a continuous-time law
+    (:class:`~passive_arm.controllers.base.ContinuousLaw`): its law is evaluated inside every
+    integrator stage and its own state integrated with the joints.
 
-    Mode changes happen at output steps of ``dt`` [s]; measurement noise is drawn once per step.
-    Otherwise as :func:`simulate`.
+    Mode changes happen at output steps of ``dt`` [s], where the sensors are read once (their
+    error kept over the step's stages). Otherwise as :func:`simulate`.
     """
+    if not isinstance(controller, ContinuousLaw):
+        raise InvalidTypeError(
+            "controller", controller, "a controller with a continuous-time law (flat)",
+            "track it sampled: give a control period",
+        )  # fmt: skip
     check_integrator(integrator)
-    plant = plant or PinocchioPlant(controller.plan.arm)
+    plant = plant_for(controller, plant)
     check_steps(dt, t_end)
     if not plant.stateless_actuators:
         raise InvalidPlantError(
@@ -168,32 +339,34 @@ def simulate_continuous(
             f"plant whose actuators keep state or depend on time cannot act ({plant.describe()}); "
             "track it sampled: give a control period"
         )
-    run = _Run(plant, q0, qd0, round(t_end / dt), progress)
-    controller.reset(run.x[:3], run.x[3:6])
-    xi, eta = controller.xi0, controller.eta0
-    x = [*run.x, xi, eta]
-    law = controller.law
+    callback("progress", progress, FRACTION)
+    run = _Run(plant, q0, qd0, round(t_end / dt), progress, controller)
+    run.start()
+    x = [*run.x, *controller.law_state()]
+    size = len(x)
 
     def rates(t: float, state: list[float]) -> list[float]:
         measured = state[:6] if exact else [a + b for a, b in zip(state, error, strict=False)]
-        c = law(t, measured[:3], measured[3:6], state[6], state[7], controller.mode)
-        qdd = plant.accelerations(state[:3], state[3:6], plant.actuate(c.tau, t).tolist())
-        return [*state[3:6], *qdd, c.xid, c.etad]
+        controller.set_law_state(state[6:])
+        tau, own = controller.law_rates(t, measured[:3], measured[3:6])
+        qdd = plant.accelerations(state[:3], state[3:6], plant.actuate(tau, t).tolist())
+        return [*state[3:6], *qdd, *own]
 
     exact = plant.exact_sensors
     for k in range(run.steps + 1):
         measured = plant.measure(x[:6])  # the sensors' error of this step, kept over its stages
         error = [a - b for a, b in zip(measured, x, strict=False)]
-        controller.set_compensator(x[6], x[7])
-        out = controller.evaluate(k * dt, measured[:3], measured[3:6])
+        controller.set_law_state(x[6:])
+        tau = controller.evaluate(k * dt, measured[:3], measured[3:6])
         run.x = x[:6]
-        if not run.record(k, run.actuate(out.tau, k * dt), controller.mode, (x[6], x[7])):
+        if not run.record(k, plant.actuate(tau, k * dt)):
             break
         x = _advance(rates, k * dt, x, dt, integrator)
         run.x = x[:6]
         if run.diverged(k, dt, x):
             break
-    return run.result(controller, dt)
+    controller.set_law_state(x[6:size])
+    return run.result(dt)
 
 
 def _advance(
@@ -244,126 +417,3 @@ def simulate_open_loop(
         states.append(x)
     out = np.array(states)
     return np.arange(steps + 1, dtype=np.float64) * dt, out[:, :3], out[:, 3:]
-
-
-class _Run:
-    """One run's plant side and record: the state, sensing, actuation with its saturation event,
-    divergence, and the arrays the result is made of."""
-
-    def __init__(
-        self,
-        plant: Plant,
-        q0: ArrayLike,
-        qd0: ArrayLike,
-        steps: int,
-        progress: Callable[[float], None] | None,
-    ) -> None:
-        callback("progress", progress, FRACTION)
-        plant.reset()
-        self.plant, self.steps, self.progress = plant, steps, progress
-        self.x: list[float] = [*np.asarray(q0, float).tolist(), *np.asarray(qd0, float).tolist()]
-        self.states = np.empty((steps + 1, 8))
-        self.applied = np.empty((steps + 1, 2))
-        self.modes: list[Mode] = []
-        self.events: list[Event] = []
-        self._held = [0.0, 0.0]
-        self._accelerations = plant.accelerations
-
-    def actuate(self, tau: Array, t: float) -> Array:
-        return self.plant.actuate(tau, t)
-
-    def hold(self, tau: Array) -> None:
-        self._held = tau.tolist()
-
-    def held_rates(self, t: float, state: list[float]) -> list[float]:
-        """Rates of the joint state (q, qd) (6) under the held torques."""
-        q1, q2, q3, v1, v2, v3 = state
-        return [v1, v2, v3, *self._accelerations([q1, q2, q3], [v1, v2, v3], self._held)]
-
-    def record(
-        self, k: int, tau: Array, mode: Mode, compensator: tuple[float, float] | None
-    ) -> bool:
-        """Store step k; False once the last step is stored."""
-        xi, eta = compensator if compensator is not None else (math.nan, math.nan)
-        self.states[k] = [*self.x, xi, eta]
-        self.applied[k] = tau
-        self.modes.append(mode)
-        if k == self.steps:
-            return False
-        if self.progress is not None and k % max(1, self.steps // 100) == 0:
-            self.progress(k / self.steps)
-        return True
-
-    def diverged(self, k: int, dt: float, x: list[float] | None = None) -> bool:
-        """Whether the state (the joints, or ``x`` with the compensator) blew up after step k; a
-        ``diverged`` event if so."""
-        x = self.x if x is None else x
-        if math.isfinite(sum(x)) and max(map(abs, x[3:6])) <= DIVERGED_RATE:
-            return False
-        self.events.append(
-            Event((k + 1) * dt, EventKind.DIVERGED, "the state blew up: run stopped")
-        )
-        return True
-
-    def result(self, controller: Controller, dt: float) -> TrackingResult:
-        if self.progress is not None:
-            self.progress(1.0)
-        count = len(self.modes)
-        t = np.arange(count, dtype=np.float64) * dt
-        states, applied = self.states[:count], self.applied[:count]
-        q, qd = states[:, :3], states[:, 3:6]
-        plan = controller.plan
-        arm = plan.arm  # the controller's model: its CP is the one the plan and the goal name
-        return TrackingResult(
-            t=t,
-            q=q,
-            qd=qd,
-            tau=applied,
-            cp=kinematics.cp_position(arm, q),
-            cp_reference=plan.flat(np.minimum(t, plan.duration))[:, 0],
-            gamma=states[:, 6] - arm.K * kinematics.link_rate(arm, qd) ** 2,
-            xi=states[:, 6],
-            eta=states[:, 7],
-            mode=tuple(self.modes),
-            events=tuple(
-                sorted(
-                    [*controller.events, *self.plant.events(), *self.events], key=lambda e: e.time
-                )
-            ),
-        )
-
-
-def check_steps(dt: float, t_end: float, control_period: float | None = None) -> None:
-    """Refuse a step, horizon or control period that is not a positive number of seconds, a step
-    longer than the run or that does not end it at t_end, or a control period shorter than the
-    step."""
-    for what, value in (("dt", dt), ("t_end", t_end), ("control period", control_period)):
-        if value is not None and not (np.isfinite(value) and value > 0.0):
-            raise InvalidTimeStepError(what, value)
-    if dt > t_end * (1 + 1e-9):
-        raise InvalidTimeStepError("dt", dt, f"at most the run's t_end = {t_end:g} s")
-    steps = round(t_end / dt)
-    if abs(steps * dt - t_end) > 1e-9 * t_end:
-        raise InvalidTimeStepError(
-            "dt",
-            dt,
-            f"a whole fraction of t_end = {t_end:g} s, which would otherwise end at "
-            f"{steps * dt:g} s (e.g. dt = {t_end / max(steps, 1):.6g} s)",
-        )
-    if control_period is not None and control_period < dt * (1 - 1e-9):
-        raise InvalidTimeStepError(
-            f"control period (at least dt = {dt} s, a multiple of it)", control_period
-        )
-
-
-def _samples_per_period(dt: float, t_end: float, period: float) -> int:
-    """Integration steps per control period, which must be a whole number of steps."""
-    check_steps(dt, t_end, period)
-    per_sample = max(1, round(period / dt))
-    if abs(per_sample * dt - period) > 1e-9 * period:
-        raise InvalidTimeStepError(
-            "control period",
-            period,
-            f"a whole multiple of dt = {dt:g} s (e.g. {per_sample * dt:g} s)",
-        )
-    return per_sample

@@ -29,7 +29,7 @@ def success_curves(
     the Wilson 95 % interval as error bars), one curve per controller."""
     fig = Figure(figsize=(6.4, 4.0), layout="constrained")
     ax = fig.add_subplot()
-    for kind in dict.fromkeys(row.controller for row in table.rows):
+    for kind in dict.fromkeys(row.case.controller for row in table.rows):
         size, rate, low, high = success_by_error_size(table, kind, bins, tolerance)
         ax.errorbar(
             100 * size, 100 * rate, yerr=100 * np.array([rate - low, high - rate]),

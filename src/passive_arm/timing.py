@@ -67,6 +67,7 @@ def shortest_duration(
     arm: Arm,
     start: LinkState,
     goal: LinkState,
+    *,
     torque_limit: ArrayLike | None = None,
     velocity_limit: ArrayLike | None = None,
     xi: Sequence[float] | None = None,

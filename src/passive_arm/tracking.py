@@ -1,8 +1,7 @@
 """Track a planned motion in closed loop, in one call (Section 5 of the paper).
 
-:func:`track` puts the arm at an initial link state, builds the
-:class:`~passive_arm.controllers.flat.FlatController` with gains from poles and runs it on a
-plant; the CLI's ``passive-arm track`` is a thin layer over it.
+:func:`track` puts the arm at an initial link state, builds a controller of a kind (or takes one
+built already) and runs it on a plant; the CLI's ``passive-arm track`` is a thin layer over it.
 """
 
 from __future__ import annotations
@@ -15,8 +14,14 @@ import numpy as np
 from passive_arm import kinematics
 from passive_arm._numbers import FRACTION, callback, link_state, real
 from passive_arm.angles import preferred_turn
-from passive_arm.controllers import FlatController, make_controller
-from passive_arm.exceptions import InitialStateError
+from passive_arm.controllers import Controller, make_controller
+from passive_arm.controllers.base import ContinuousLaw
+from passive_arm.exceptions import (
+    IgnoredOptionError,
+    InitialStateError,
+    InvalidControllerSettingError,
+    InvalidTimeStepError,
+)
 from passive_arm.flat import LinkState
 from passive_arm.integrators import Integrator
 from passive_arm.plants import Plant
@@ -42,8 +47,9 @@ def initial_joints(plan: Plan, initial: LinkState) -> tuple[np.ndarray, np.ndarr
 def track(
     plan: Plan,
     initial: LinkState | Sequence[float] | None = None,
-    controller: str = "flat",
+    controller: str | Controller = "flat",
     control_period: float | None = None,
+    *,
     dt: float = 1e-3,
     t_end: float | None = None,
     plant: Plant | None = None,
@@ -52,15 +58,16 @@ def track(
     **options: Any,
 ) -> TrackingResult:
     """Simulate the tracking of ``plan`` from ``initial`` (default: the plan's start, at rest
-    where the plan starts at rest) by a controller of kind ``controller``.
+    where the plan starts at rest) by ``controller``: a kind of
+    :data:`~passive_arm.controllers.CONTROLLERS` (built with ``options``), or a controller
+    already built for this plan (reused: its :meth:`~passive_arm.controllers.Controller.reset`
+    starts the run).
 
-    ``control_period`` [s] selects the sampled-data loop: ``make_controller(plan, controller,
-    control_period, **options)`` is stepped by :func:`~passive_arm.simulation.simulate`. Without
-    it the flat controller's law runs in continuous time (the paper's simulations), and other
-    kinds are sampled at every step ``dt`` [s]. ``options`` go to the controller (for the flat
-    one: ``xi0`` (default xi_s), ``eta0``, ``poles`` [1/s], ``guard``,
-    ``compensator_integrator``). ``t_end`` defaults to T, after which the arm is held; ``plant``
-    to Pinocchio's ABA of the plan's arm.
+    ``control_period`` [s] selects the sampled-data loop (:func:`~passive_arm.simulation.simulate`,
+    a kind built with that period). Without it a controller with a continuous-time law (the flat
+    one) runs in continuous time (the paper's simulations), and the others are sampled at every
+    step ``dt`` [s]. ``t_end`` defaults to T, after which the arm is held; ``plant`` to
+    Pinocchio's ABA of the plan's arm.
     """
     plan = plan_of(plan)
     callback("progress", progress, FRACTION)
@@ -74,11 +81,36 @@ def track(
         )
     check_steps(dt, t_end, control_period)
     q0, qd0 = initial_joints(plan, initial)
-    period = dt if control_period is None else control_period
-    stepped = make_controller(plan, controller, period, **options)
-    if control_period is None and isinstance(stepped, FlatController):
-        return simulate_continuous(stepped, q0, qd0, t_end, plant, dt, integrator, progress)
-    return simulate(stepped, q0, qd0, t_end, plant, dt, integrator, progress)
+    stepped = _controller(plan, controller, dt if control_period is None else control_period,
+                          options)  # fmt: skip
+    if control_period is None and isinstance(stepped, ContinuousLaw):
+        return simulate_continuous(
+            stepped, q0, qd0, t_end, plant, dt=dt, integrator=integrator, progress=progress
+        )
+    return simulate(stepped, q0, qd0, t_end, plant, dt=dt, integrator=integrator, progress=progress)
+
+
+def _controller(
+    plan: Plan, controller: str | Controller, period: float, options: dict[str, Any]
+) -> Controller:
+    """The controller ``track`` runs: one made of a kind, or the given one, checked to be for
+    ``plan`` and stepped at ``period`` [s]."""
+    if not isinstance(controller, Controller):
+        return make_controller(plan, controller, period, **options)
+    if options:
+        raise IgnoredOptionError(
+            ", ".join(sorted(options)), "is for a controller track builds, not a given one"
+        )
+    if controller.plan is not plan:
+        raise InvalidControllerSettingError(
+            controller.kind, "plan", controller.plan, "the plan being tracked (build the "
+            "controller with make_controller(plan, ...))",
+        )  # fmt: skip
+    if abs(controller.period - period) > 1e-12 * period:
+        raise InvalidTimeStepError(
+            f"control period (the given controller steps every {controller.period:g} s)", period
+        )
+    return controller
 
 
 def tracking_summary(result: TrackingResult, plan: Plan) -> list[str]:

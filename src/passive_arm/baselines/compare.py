@@ -70,8 +70,9 @@ def compare(arm: Arm, task: MotionTask, samples: int = 3001) -> list[Comparison]
     for objective in ("torque", "margin"):
         begin = time.perf_counter()
         found = optimize_compensator(
-            arm, task.start, task.goal, task.duration, task.xi, task.eta, objective, 0.05
-        )
+            arm, task.start, task.goal, task.duration, xi=task.xi, eta=task.eta,
+            objective=objective, margin=0.05,
+        )  # fmt: skip
         seconds = time.perf_counter() - begin
         sample = found.plan.sample(found.plan.times(samples))
         name = f"passive-arm, --optimize {objective}" + (" (margin 0.05)" * (objective == "torque"))

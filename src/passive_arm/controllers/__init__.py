@@ -8,25 +8,28 @@ t = 0, then ``update(t, q, qd) -> tau`` (2,) once per control period, ``events``
 from __future__ import annotations
 
 import inspect
+from collections.abc import Sequence
 from typing import Any
 
 from passive_arm.controllers.base import (
     DEFAULT_GUARD,
+    ContinuousLaw,
     Controller,
     Guard,
     compensator_step,
     measured_joints,
 )
-from passive_arm.controllers.flat import (
-    DEFAULT_POLES,
-    ControlOutput,
-    FlatController,
-    FlatTrackingController,
-    Gains,
-)
+from passive_arm.controllers.flat import FlatController, FlatFamily
+from passive_arm.controllers.gains import DEFAULT_POLES, Gains
+from passive_arm.controllers.law import FlatLaw, LinkMeasurement, flat_law
 from passive_arm.controllers.robust import RobustController
 from passive_arm.controllers.tvlqr import LQRWeights, TVLQRController
-from passive_arm.exceptions import InvalidControllerOptionError, UnknownControllerError
+from passive_arm.exceptions import (
+    InvalidControllerOptionError,
+    InvalidControllerSettingError,
+    InvalidTypeError,
+    UnknownControllerError,
+)
 from passive_arm.trajectory import Plan
 
 CONTROLLERS: dict[str, type[Controller]] = {
@@ -35,6 +38,14 @@ CONTROLLERS: dict[str, type[Controller]] = {
     RobustController.kind: RobustController,
 }
 """The controller classes by kind."""
+
+
+def controller_options(kind: str) -> tuple[str, ...]:
+    """The options the controllers of ``kind`` take (their class's keyword parameters)."""
+    if kind not in CONTROLLERS:
+        raise UnknownControllerError(kind, tuple(CONTROLLERS))
+    parameters = inspect.signature(CONTROLLERS[kind]).parameters
+    return tuple(name for name in parameters if name not in ("plan", "period"))
 
 
 def make_controller(
@@ -46,34 +57,59 @@ def make_controller(
     compensator_integrator, see :class:`~passive_arm.controllers.flat.FlatController`; for
     ``"tvlqr"``: position_weight, velocity_weight, torque_weight, final_weight, Q, R, see
     :class:`~passive_arm.controllers.tvlqr.TVLQRController`; for ``"robust"`` see
-    :class:`~passive_arm.controllers.robust.RobustController`).
+    :class:`~passive_arm.controllers.robust.RobustController`; :func:`controller_options` lists
+    them).
     """
-    if kind not in CONTROLLERS:
-        raise UnknownControllerError(kind, tuple(CONTROLLERS))
+    accepted = controller_options(kind)
     cls = CONTROLLERS[kind]
-    accepted = [
-        name for name in inspect.signature(cls).parameters if name not in ("plan", "period")
-    ]
     unknown = sorted(set(options) - set(accepted))
     if unknown:
         raise InvalidControllerOptionError(kind, unknown, accepted)
     return cls(plan, period, **options)
 
 
+def controllers_for(
+    plan: Plan, controllers: Sequence[str | Controller], period: float
+) -> dict[str, Controller]:
+    """One controller per kind for ``plan`` at ``period`` [s], by kind: each of ``controllers``
+    is a kind (made here) or a controller already made for that plan and period (used as it is:
+    each run resets it, so one controller serves many runs)."""
+    if isinstance(controllers, (str, Controller)) or not isinstance(controllers, Sequence):
+        raise InvalidTypeError(
+            "controllers", controllers, "a sequence of kinds or controllers",
+            f"pass ({controllers!r},) for one",
+        )  # fmt: skip
+    out: dict[str, Controller] = {}
+    for item in controllers:
+        made = item if isinstance(item, Controller) else make_controller(plan, item, period)
+        if made.plan is not plan or abs(made.period - period) > 1e-12 * period:
+            raise InvalidControllerSettingError(
+                made.kind, "plan and period", (made.plan.duration, made.period),
+                f"those being tracked (T = {plan.duration:g} s, period {period:g} s)",
+            )  # fmt: skip
+        out[made.kind] = made
+    return out
+
+
 __all__ = [
     "CONTROLLERS",
     "DEFAULT_GUARD",
     "DEFAULT_POLES",
-    "ControlOutput",
+    "ContinuousLaw",
     "Controller",
     "FlatController",
-    "FlatTrackingController",
+    "FlatFamily",
+    "FlatLaw",
     "Gains",
     "Guard",
     "LQRWeights",
+    "LinkMeasurement",
     "RobustController",
     "TVLQRController",
     "compensator_step",
+    "controller_options",
+    "controllers_for",
+    "flat_law",
     "make_controller",
     "measured_joints",
 ]

@@ -3,26 +3,35 @@
 Whoever runs the loop, the simulator or a real arm's control loop, calls :meth:`Controller.reset`
 once with the arm's measured state at t = 0, then :meth:`Controller.update` once per period with
 the time and the measured joint positions and velocities; ``update`` returns the two actuated
-torques and advances the controller's own state (for the flat controller, its compensator) by
-one period. ``events`` and ``mode`` say what the controller did.
+torques and advances the controller's own state by one period. ``events`` and ``mode`` say what
+the controller did.
 
-The pieces of control law that every loop shares, the compensator step, the hold law and the
+:class:`Controller` is a template: ``reset`` and ``update`` check their input, switch to the hold
+mode at the plan's end, keep the events and advance the controller's state; each kind writes
+``_reset``, ``_track`` (which may give up, e.g. at the singularity), ``_hold`` and ``_advance``,
+and names the ``channels`` it records. A kind that is ``vectorized`` also steps B runs at once
+(``reset`` and ``update`` with (B, 3) arrays, :meth:`Controller._step_batch`); the batch driver
+(:func:`passive_arm.simulation.simulate_batch`) steps the others run by run.
+
+The pieces of control law the kinds share, the compensator step, the hold law and the
 singularity guard, are written here once and serve plain floats (one run) and arrays (a batch).
 """
 
 from __future__ import annotations
 
+import copy
 import math
 import numbers
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Any, ClassVar, Literal, TypeVar
+from typing import Any, ClassVar, Literal, Protocol, TypeVar, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from passive_arm.events import Event, EventKind, Mode
+from passive_arm.events import MODES, Event, EventKind, Mode
 from passive_arm.exceptions import (
+    ControlClockError,
     ControllerStateError,
     InvalidControllerSettingError,
     InvalidControlTimeError,
@@ -33,7 +42,7 @@ from passive_arm.exceptions import (
     PlanTooShortError,
     UnknownChoiceError,
 )
-from passive_arm.flat import Real
+from passive_arm.flat import Real, xi_rate
 from passive_arm.trajectory import Plan
 
 Array = NDArray[np.float64]
@@ -67,6 +76,14 @@ class Guard:
         """The hold law: base acceleration (ax, ay) = -hold_damping (xd, yd) [m/s^2]."""
         return -self.hold_damping * xd, -self.hold_damping * yd
 
+    def singularity(self, gamma: float, sign: float) -> str:
+        """The event's sentence for gamma [m/s^2] found too close to zero or of the wrong sign."""
+        if gamma * sign <= 0.0:
+            how = "has the sign opposite to the plan's (it crossed the singularity gamma = 0)"
+        else:
+            how = f"is within {self.gamma_threshold:g} of the singularity gamma = 0"
+        return f"gamma = {gamma:.3g} m/s^2 {how}: switched to hold"
+
 
 DEFAULT_GUARD = Guard()
 
@@ -86,7 +103,7 @@ def compensator_step(
     With held inputs RK4 integrates this exactly; forward Euler drops the alpha1 h^2 / 2 term.
     Floats or arrays alike.
     """
-    xi_next = xi + (eta - 2.0 * thetad * alpha2) * h
+    xi_next = xi + xi_rate(eta, thetad, alpha2) * h
     if method == "rk4":
         xi_next += 0.5 * alpha1 * h * h
     elif method != "euler":
@@ -100,6 +117,16 @@ MIN_PLAN_PERIODS = 10
 """Fewest control periods a plan must last for any controller. With fewer, the held torques are a
 coarse staircase of the plan's (see the TVLQR controller's discretization)."""
 
+END_TOLERANCE = 1e-12
+"""Time [s] before T at which a controller already holds (the last sample lands on T)."""
+
+CLOCK_CALLS = 10
+"""Updates over which the controller's clock averages the time between calls."""
+CLOCK_TOLERANCE = 0.25
+"""Relative deviation of that average from the period beyond which the loop's rate is refused: a
+real loop jitters, and a late call is integrated over its true elapsed time, but a loop at another
+rate than the controller's period would integrate the controller's state at the wrong rate."""
+
 
 def require_reset(state: _State | None) -> _State:
     """The controller's state set by its reset, refused (the controller was never reset with the
@@ -109,14 +136,16 @@ def require_reset(state: _State | None) -> _State:
     return state
 
 
-def measured_state(t: float, q: ArrayLike, qd: ArrayLike) -> tuple[float, list[float], list[float]]:
-    """The control time [s] (a finite number >= 0) and :func:`measured_joints`, refused with the
-    package's errors otherwise."""
-    real = isinstance(t, numbers.Real) and not isinstance(t, bool)  # type: ignore[unreachable]
-    if not (real and math.isfinite(t) and t >= 0.0):
+def control_time(t: object) -> float:
+    """The control time [s] as a float, refused unless it is a finite number >= 0."""
+    if type(t) is float and t >= 0.0 and t != math.inf:  # the simulator's (NaN fails >= 0)
+        return t
+    if isinstance(t, bool) or not isinstance(t, numbers.Real):
         raise InvalidControlTimeError(t)
-    q_floats, qd_floats = measured_joints(q, qd)
-    return float(t), q_floats, qd_floats
+    value = float(t)
+    if not (math.isfinite(value) and value >= 0.0):
+        raise InvalidControlTimeError(t)
+    return value
 
 
 def measured_joints(q: ArrayLike, qd: ArrayLike) -> tuple[list[float], list[float]]:
@@ -141,10 +170,47 @@ def measured_joints(q: ArrayLike, qd: ArrayLike) -> tuple[list[float], list[floa
     return out[0], out[1]
 
 
+def measured_batch(q: ArrayLike, qd: ArrayLike, runs: int | None = None) -> tuple[Array, Array]:
+    """The measured joints of B runs as float arrays (B, 3) each (``runs`` B if known), refused
+    with the package's error otherwise; a batch keeps non-finite rows (runs that blew up)."""
+    out = []
+    for name, value in (("q", q), ("qd", qd)):
+        try:
+            array = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidMeasurementError(name, value) from None
+        if array.ndim != 2 or array.shape[1] != 3 or (runs is not None and len(array) != runs):
+            raise InvalidMeasurementError(name, value)
+        out.append(array)
+    return out[0], out[1]
+
+
+@runtime_checkable
+class ContinuousLaw(Protocol):
+    """A controller whose law can also run inside every integrator stage, its own state z
+    integrated with the joints (the paper's continuous-time simulations,
+    :func:`passive_arm.simulation.simulate_continuous`)."""
+
+    def law_state(self) -> list[float]:
+        """The controller's own state z, to integrate with the joints."""
+
+    def set_law_state(self, z: list[float]) -> None:
+        """Make z the controller's own state."""
+
+    def law_rates(self, t: float, q: list[float], qd: list[float]) -> tuple[Array, list[float]]:
+        """The torques (2,) and z' at time t for the measured joints and the current z, in the
+        current mode, changing nothing."""
+
+
 class Controller(ABC):
-    """A tracking controller for ``plan``, stepped once per ``period`` [s]."""
+    """A tracking controller for ``plan``, stepped once per ``period`` [s] (the template of the
+    module docstring)."""
 
     kind: ClassVar[str]
+    channels: ClassVar[tuple[str, ...]] = ()
+    """What :attr:`recorded` holds after each update, for the run's record (e.g. gamma, xi, eta)."""
+    vectorized: ClassVar[bool] = False
+    """Whether ``reset``/``update`` also take B runs at once as (B, 3) arrays."""
 
     def __init__(self, plan: Plan, period: float) -> None:
         real = isinstance(period, numbers.Real) and not isinstance(period, bool)  # type: ignore[unreachable]
@@ -157,7 +223,12 @@ class Controller(ABC):
         self.plan = plan
         self.period = float(period)
         self.events: list[Event] = []
+        self.recorded: tuple[Any, ...] = (math.nan,) * len(self.channels)
+        """The channels' values of the last update (see :attr:`channels`)."""
         self._mode = Mode.TRACK
+        self._started = False
+        self._runs: int | None = None
+        self._clock: list[float] = []
 
     @property
     def mode(self) -> Mode:
@@ -165,18 +236,155 @@ class Controller(ABC):
         return self._mode
 
     @property
+    def runs(self) -> int | None:
+        """The number of runs stepped at once (None: one run of floats)."""
+        return self._runs
+
+    @property
     def compensator(self) -> tuple[float, float] | None:
-        """The compensator state (xi [m/s^2], eta [m/s^3]) where the controller has one."""
+        """The compensator state (xi [m/s^2], eta [m/s^3]) of a kind that has one (None
+        otherwise, and before reset)."""
         return None
 
-    @abstractmethod
     def reset(self, q: ArrayLike, qd: ArrayLike) -> None:
-        """Start a run from the arm's measured joint positions and velocities (3,) at t = 0."""
+        """Start a run from the arm's measured joint positions and velocities (3,) at t = 0; a
+        vectorized kind also takes B runs as (B, 3) arrays."""
+        self.events = []
+        self._mode = Mode.TRACK
+        self._clock = []
+        if np.ndim(q) == 2 and self.vectorized:
+            Q, QD = measured_batch(q, qd)
+            self._runs = len(Q)
+            self.run_events: list[list[Event]] = [[] for _ in range(self._runs)]
+            self.modes = np.zeros(self._runs, dtype=np.int8)
+            """Each run's mode code (:data:`~passive_arm.events.MODES`)."""
+            self._reset_batch(Q, QD)
+        else:
+            self._runs = None
+            self._reset(*measured_joints(q, qd))
+        self._started = True
+
+    def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
+        """Actuated torques (2,) [N m or N] for the measured state at time t [s] ((B, 2) for B
+        runs). The controller's own state is first advanced over the time since the last update
+        (about one period: :meth:`_tick` checks the loop's clock), with what it sent then."""
+        t = control_time(t)
+        if not self._started:
+            require_reset(None)
+        if self._runs is None:
+            q, qd = measured_joints(q, qd)
+        else:
+            q, qd = measured_batch(q, qd, self._runs)
+        elapsed = self._tick(t)  # after the checks: a refused update does not count
+        if elapsed is not None:
+            if self._runs is None:
+                self._advance(elapsed)
+            else:
+                self._advance_batch(elapsed)
+        return self._evaluate(t, q, qd)
+
+    def _tick(self, t: float) -> float | None:
+        """The time [s] since the last update (None at the first), refused where time does not
+        advance or where the last :data:`CLOCK_CALLS` calls came at another rate than the
+        period."""
+        clock = self._clock
+        if not clock:
+            clock.append(t)
+            return None
+        elapsed = t - clock[-1]
+        if not elapsed > 0.0:
+            raise ControlClockError(clock[-1], t, self.period, None)
+        clock.append(t)
+        if len(clock) > CLOCK_CALLS:
+            del clock[0]
+            mean = (clock[-1] - clock[0]) / (len(clock) - 1)
+            if abs(mean - self.period) > CLOCK_TOLERANCE * self.period:
+                raise ControlClockError(clock[-2], t, self.period, mean)
+        return elapsed
+
+    def evaluate(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
+        """The torques for the measured state at time t with the mode changes (end of plan, a
+        kind giving up) and their events, without advancing the controller's own state."""
+        return self._evaluate(control_time(t), q, qd)
+
+    def _evaluate(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
+        if not self._started:
+            require_reset(None)
+        if self._runs is not None:
+            return self._evaluate_batch(t, q, qd)
+        q_floats, qd_floats = measured_joints(q, qd)
+        if self._mode == Mode.TRACK and t >= self.plan.duration - END_TOLERANCE:
+            self._switch(t, Mode.HOLD, EventKind.END_OF_PLAN, self._end_detail())
+        if self._mode == Mode.TRACK:
+            tau = self._track(t, q_floats, qd_floats)
+            if tau is not None:
+                return tau
+        return self._hold(t, q_floats, qd_floats)
+
+    def _switch(self, t: float, mode: Mode, kind: EventKind, detail: str) -> None:
+        """Change to ``mode`` with an event (one run)."""
+        self._mode = mode
+        self.events.append(Event(t, kind, detail))
+
+    def _give_up(self, t: float, kind: EventKind, detail: str) -> None:
+        """Stop tracking this period (called from ``_track``): hold from now on, with an event."""
+        self._switch(t, Mode.HOLD, kind, detail)
+
+    def _end_detail(self) -> str:
+        return "plan finished: holding the arm at rest"
+
+    def _evaluate_batch(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
+        """:meth:`evaluate` for B runs: the end of the plan for every run still tracking, then
+        the kind's step, whose ``gave_up`` runs switch to hold with their events."""
+        Q, QD = measured_batch(q, qd, self._runs)
+        track, hold = Mode.TRACK.code, Mode.HOLD.code
+        if t >= self.plan.duration - END_TOLERANCE:
+            for run in np.flatnonzero(self.modes == track).tolist():
+                self.run_events[run].append(Event(t, EventKind.END_OF_PLAN, self._end_detail()))
+            self.modes[self.modes == track] = hold
+        tau, gave_up = self._step_batch(t, Q, QD)
+        for run, detail in gave_up:
+            self.run_events[run].append(Event(t, EventKind.SINGULARITY, detail))
+            self.modes[run] = hold
+        return tau
+
+    def copy_for_run(self) -> Controller:
+        """An independent copy for another run (what the constructor computed shared, the run's
+        state made anew by the next :meth:`reset`)."""
+        twin = copy.copy(self)
+        twin.events = []
+        twin._started = False
+        twin._clock = []
+        return twin
+
+    @property
+    def mode_names(self) -> tuple[Mode, ...]:
+        """Each run's mode of a batch (the modes of :attr:`modes` by name)."""
+        return tuple(MODES[code] for code in self.modes.tolist())
 
     @abstractmethod
-    def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
-        """Actuated torques (2,) [N m or N] for the measured state at time t [s]; advances the
-        controller's own state by one period."""
+    def _reset(self, q: list[float], qd: list[float]) -> None:
+        """Start the kind's own state from the measured joints (checked floats)."""
 
-    def _event(self, time: float, kind: EventKind, detail: str) -> None:
-        self.events.append(Event(time, kind, detail))
+    @abstractmethod
+    def _track(self, t: float, q: list[float], qd: list[float]) -> Array | None:
+        """The tracking torques, or None after :meth:`_give_up` (the hold then acts)."""
+
+    @abstractmethod
+    def _hold(self, t: float, q: list[float], qd: list[float]) -> Array:
+        """The torques that hold the arm (after the plan, or once tracking was given up)."""
+
+    def _advance(self, h: float) -> None:  # noqa: B027 (optional: a kind without state of its own)
+        """Advance the kind's own state over h [s] (about one period) from what the last
+        evaluation sent."""
+
+    def _reset_batch(self, q: Array, qd: Array) -> None:
+        raise NotImplementedError(f"the {self.kind} controller steps one run at a time")
+
+    def _step_batch(self, t: float, q: Array, qd: Array) -> tuple[Array, list[tuple[int, str]]]:
+        """The torques (B, 2) of every run in its mode (:attr:`modes`), and the runs that gave
+        up tracking this period with their events' sentences."""
+        raise NotImplementedError(f"the {self.kind} controller steps one run at a time")
+
+    def _advance_batch(self, h: float) -> None:  # noqa: B027 (optional, as _advance)
+        """:meth:`_advance` for B runs."""

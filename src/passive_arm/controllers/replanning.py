@@ -3,8 +3,8 @@ measured state to the plan's goal.
 
 The paper's rest-to-rest plan keeps |gamma| >= 0.025 m/s^2 only (at t = 5.96 s,
 docs/derivations.md D6) while xi reaches about 10 m/s^2 there, so a 1 % error of the base
-acceleration crosses the singularity. Measured on the first robust prototype: all its failures
-(friction, torque limits, 14 of 50 random plants) stopped at 5.96-6.82 s, in that spin.
+acceleration crosses the singularity. Measured without a margin: every failure (friction, torque
+limits, 14 of 50 random plants) stopped at 5.96-6.82 s, in that spin.
 :func:`boundary_values` therefore picks the compensator's boundary values with
 :func:`~passive_arm.optimize.optimize_compensator`; with the default objective (least peak torque
 at min |gamma| >= 0.05 m/s^2) the paper's case gets twice the margin and a third of the peak
@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Iterator
-from typing import Literal
+from typing import Literal, NamedTuple
 
 from passive_arm import kinematics
 from passive_arm.exceptions import OverLimitWarning, PassiveArmError
@@ -41,30 +41,43 @@ THIN = 0.8
 """A re-plan whose min |gamma| is below THIN times the wanted margin tries other goal values."""
 
 
+DEFAULT_MARGIN = 0.05
+"""The robust controller's default min |gamma| [m/s^2] of its compensator values."""
+
+
+class Boundary(NamedTuple):
+    """Compensator boundary values (xi_s [m/s^2], eta_s [m/s^3], xi_g, eta_g) and the min
+    |gamma| [m/s^2] of the plan they give."""
+
+    xi_s: float
+    eta_s: float
+    xi_g: float
+    eta_g: float
+    margin: float
+
+
 def margin(plan: Plan) -> float:
     """The plan's min |gamma| [m/s^2]."""
     return abs(plan.min_gamma[1])
 
 
-def boundary_values(
-    plan: Plan, choice: CompensatorChoice, wanted: float
-) -> tuple[float, float, float, float]:
-    """(xi_s, eta_s, xi_g, eta_g) for the plan's start, goal and duration: the plan's own
+def boundary_values(plan: Plan, choice: CompensatorChoice, wanted: float) -> Boundary:
+    """The compensator's boundary values for the plan's start, goal and duration: the plan's own
     (``choice="plan"``), or those of :func:`~passive_arm.optimize.optimize_compensator` with
     objective ``choice`` and margin ``wanted`` [m/s^2], unless they keep less margin."""
-    own = (plan.xi[0], plan.eta[0], plan.xi[1], plan.eta[1])
+    own = Boundary(plan.xi[0], plan.eta[0], plan.xi[1], plan.eta[1], margin(plan))
     if choice == "plan":
         return own
     try:
         best = optimize_compensator(
-            plan.arm, plan.start, plan.goal, plan.duration, plan.xi, plan.eta, choice, wanted,
-            plan.branch,
+            plan.arm, plan.start, plan.goal, plan.duration, xi=plan.xi, eta=plan.eta,
+            objective=choice, margin=wanted, branch=plan.branch,
         ).plan  # fmt: skip
     except PassiveArmError:
         return own
-    if margin(best) <= margin(plan):
+    if margin(best) <= own.margin:
         return own
-    return best.xi[0], best.eta[0], best.xi[1], best.eta[1]
+    return Boundary(best.xi[0], best.eta[0], best.xi[1], best.eta[1], margin(best))
 
 
 class Replanner:

@@ -5,24 +5,21 @@ D7) on a model it keeps up to date, and re-plans its reference from the measured
 model errors never accumulate into the singularity gamma = 0:
 
 1. compensator boundary values with margin (:mod:`~.replanning`): the paper's plan keeps
-   |gamma| >= 0.025 m/s^2 only, and every failure of the first prototype stopped in that spin;
+   |gamma| >= 0.025 m/s^2 only, and without a margin the runs that failed stopped in that spin;
 2. a disturbance observer on the base acceleration (:class:`~.estimators.BaseObserver`);
 3. K and the passive friction b from the integral passive-link equation (D1 with D9's
    omega3 sign), the mass scale from the energy balance (D8). The friction enters the passive
-   row of the partial linearization (D2) and the law itself (:mod:`~.frictional`: with friction
+   row of the partial linearization (D2) and the law itself (:mod:`~.law`, delta: with friction
    the CP also accelerates across the link), the mass scale multiplies the torques, K rebuilds
    the model at the next re-plan;
 4. re-planning every ``replan_period`` to the plan's goal at the plan's end time, from the
    measured state and the current compensator;
 5. a rescue instead of a stop when gamma still comes near zero (:meth:`RobustController._guard`).
 
-Measured on the paper's case (1 kHz, RK4 1 ms, T = 10 s; plants with mass x U[0.9, 1.1], K x
-U[0.95, 1.05], friction U[0, 0.01] N m s/rad and sensor noise): the prototype (2-4 with the
-plan's own compensator values and no friction in the law) reached the goal within 1 cm on 36
-of 50 plants, with peak torques up to 1080 N m; this controller on 200 of 200 (Wilson 95 %
-interval 0.981-1), CP error at T at most 3.3 mm, peak |tau1| median 58 N m and at most 154 N m
-(the paper's plan needs 107 N m on the exact arm). The README has the scenario table. After
-T the arm is held as by the flat controller (event ``end_of_plan``).
+Measured on the paper's case (1 kHz, RK4 1 ms, T = 10 s): the README's scenario table and Monte
+Carlo study; with 2-4 only (the plan's own compensator values, no friction in the law) 14 of 50
+random plants failed, with peak torques up to 1080 N m. After T the arm is held as by the flat
+controller (event ``end_of_plan``).
 """
 
 from __future__ import annotations
@@ -31,16 +28,13 @@ import math
 from collections.abc import Sequence
 
 import numpy as np
-from numpy.typing import ArrayLike
 
 from passive_arm.controllers.base import (
     DEFAULT_GUARD,
+    END_TOLERANCE,
     Array,
-    Controller,
     Guard,
     compensator_step,
-    measured_joints,
-    measured_state,
     require_reset,
 )
 from passive_arm.controllers.estimators import (
@@ -49,20 +43,19 @@ from passive_arm.controllers.estimators import (
     MassScaleEstimator,
     PassiveLinkEstimator,
 )
-from passive_arm.controllers.flat import DEFAULT_POLES, Gains
-from passive_arm.controllers.frictional import frictional_feedback
+from passive_arm.controllers.flat import FlatFamily, check_guard
+from passive_arm.controllers.gains import DEFAULT_POLES, Gains
+from passive_arm.controllers.law import LinkMeasurement, flat_law
 from passive_arm.controllers.replanning import (
     COMPENSATOR_CHOICES,
+    DEFAULT_MARGIN,
     CompensatorChoice,
     Replanner,
     boundary_values,
 )
 from passive_arm.events import EventKind, Mode
-from passive_arm.exceptions import (
-    InvalidControllerSettingError,
-    PlanTooShortError,
-)
-from passive_arm.flat import LinkState
+from passive_arm.exceptions import InvalidControllerSettingError
+from passive_arm.flat import LinkState, gamma
 from passive_arm.linearization import Measurement, measure, partial_linearization
 from passive_arm.model import Arm
 from passive_arm.plants.errors import perturbed
@@ -78,7 +71,7 @@ RETRY_PERIODS = 10
 _OPTIONAL = ("observer_bandwidth", "replan_period", "torque_limits")
 
 
-class RobustController(Controller):
+class RobustController(FlatFamily):
     """The flat law with estimation, disturbance observer and re-planning (module docstring).
 
     Options, with what decided the defaults (paper's case, 1 kHz):
@@ -91,8 +84,8 @@ class RobustController(Controller):
       plan's; at 0.07 joint 2 needs more than that and the torque-limited run failed;
     * ``observer_bandwidth`` [rad/s] (None: no observer), ``replan_period`` [s] (None: at t = 0
       only), ``replan_stop`` [s] (no re-plan that close to T), ``forgetting``,
-      ``mass_forgetting`` (per regression row): the prototype's values, where re-planning every
-      0.05 s or 0.2 s made the friction case diverge;
+      ``mass_forgetting`` (per regression row): re-planning every 0.05 s or 0.2 s made the
+      friction case diverge;
     * ``estimate_link`` (K, friction), ``estimate_mass``; ``estimation_window`` [s] per
       regression row (0.1 s: see :mod:`~.estimators`);
     * ``rescue_margin`` [m/s^2]: sign gamma below it restarts the compensator (between the
@@ -109,10 +102,11 @@ class RobustController(Controller):
         self,
         plan: Plan,
         period: float = 1e-3,
+        *,
         poles: Sequence[float] = DEFAULT_POLES,
         guard: Guard = DEFAULT_GUARD,
         compensator: CompensatorChoice = "torque",
-        margin: float = 0.05,
+        margin: float | None = None,
         observer_bandwidth: float | None = 30.0,
         estimate_link: bool = True,
         estimate_mass: bool = True,
@@ -122,24 +116,29 @@ class RobustController(Controller):
         forgetting: float = 0.995,
         mass_forgetting: float = 0.98,
         rescue_margin: float = 0.01,
-        torque_limits: tuple[float, float] | None = None,
+        torque_limits: Sequence[float] | None = None,
     ) -> None:
         super().__init__(plan, period)
-        self._check(locals())
+        wanted = DEFAULT_MARGIN if margin is None else margin
+        self._check({**locals(), "margin": wanted})
         self.gains = Gains.from_poles(poles)
-        self.guard, self.margin, self.rescue_margin = guard, float(margin), float(rescue_margin)
+        self.guard = check_guard(guard)
+        self.margin, self.rescue_margin = float(wanted), float(rescue_margin)
         self.bandwidth = observer_bandwidth
         self.estimate_link, self.estimate_mass = estimate_link, estimate_mass
         self.replan_every = None if replan_period is None else max(1, round(replan_period / period))
         self.replan_stop = float(replan_stop)
         self.window = max(1, round(estimation_window / period))
-        if plan.duration < self.window * self.period * (1.0 - 1e-9):
-            # the estimators need one full window of measurements before the plan ends
-            raise PlanTooShortError(plan.duration, self.period, self.window)
         self.forgetting, self.mass_forgetting = float(forgetting), float(mass_forgetting)
         self.torque_limits = None if torque_limits is None else tuple(map(float, torque_limits))
-        self.boundary = boundary_values(plan, compensator, margin)
-        self._state: tuple[float, float] | None = None
+        self.boundary = boundary_values(plan, compensator, self.margin)
+        kept = self.boundary.margin
+        if margin is not None and compensator != "plan" and kept < self.margin * (1.0 - 1e-6):
+            raise InvalidControllerSettingError(
+                self.kind, "margin", margin,
+                f"a min |gamma| the plan's start, goal and duration allow (the compensator "
+                f"values found keep {kept:.4g} m/s^2)",
+            )  # fmt: skip
         self._qdd3_gain = min(1.0, period / QDD3_TIME_CONSTANT)
 
     def _check(self, options: dict[str, object]) -> None:
@@ -151,30 +150,38 @@ class RobustController(Controller):
                 self.kind, name, options[name], requirement + suffix
             )
 
+        def number(value: object) -> bool:
+            return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
+                value, (bool, np.bool_)
+            )
+
         def positive(value: object) -> bool:
-            return isinstance(value, (int, float)) and math.isfinite(value) and value > 0.0
+            return number(value) and math.isfinite(float(value)) and float(value) > 0.0  # type: ignore[arg-type]
 
         if options["compensator"] not in COMPENSATOR_CHOICES:
             raise bad("compensator", "one of " + ", ".join(map(repr, COMPENSATOR_CHOICES)))
+        for name in ("estimate_link", "estimate_mass"):
+            if not isinstance(options[name], (bool, np.bool_)):
+                raise bad(name, "True or False")
         for name in ("margin", "replan_stop", "estimation_window", "rescue_margin", *_OPTIONAL):
             value = options[name]
             if name == "torque_limits" and value is not None:
-                if not (isinstance(value, (tuple, list)) and len(value) == 2):
-                    raise bad(name, "two positive numbers (|tau1|, |tau2|)")
-                if not all(positive(v) for v in value):
-                    raise bad(name, "two positive numbers (|tau1|, |tau2|)")
+                values = np.asarray(value, dtype=object).reshape(-1)
+                if values.shape != (2,) or not all(positive(v) for v in values):
+                    raise bad(name, "two positive numbers (|tau1|, |tau2|) [N m or N]")
             elif not (positive(value) or (name in _OPTIONAL and value is None)):
                 raise bad(name, "a positive number")
         for name in ("forgetting", "mass_forgetting"):
             value = options[name]
-            if not (isinstance(value, (int, float)) and 0.0 < value <= 1.0):
+            if not (number(value) and 0.0 < value <= 1.0):  # type: ignore[operator]
                 raise bad(name, "a number in (0, 1]")
-        if not options["rescue_margin"] < options["margin"]:  # type: ignore[operator]
+        if not float(options["rescue_margin"]) < float(options["margin"]):  # type: ignore[arg-type]
             raise bad("rescue_margin", f"smaller than margin = {options['margin']}")
-
-    @property
-    def compensator(self) -> tuple[float, float] | None:
-        return self._state
+        window = float(options["estimation_window"])  # type: ignore[arg-type]
+        duration = self.plan.duration
+        if round(window / self.period) * self.period > duration * (1.0 + 1e-9):
+            # the estimators need one full window of measurements before the plan ends
+            raise bad("estimation_window", f"at most the plan's duration, {duration:g} s")
 
     @property
     def estimates(self) -> Estimates:
@@ -187,10 +194,9 @@ class RobustController(Controller):
         """The time [s] the reference being tracked started at, and the reference."""
         return self._t_ref, self._reference
 
-    def reset(self, q: ArrayLike, qd: ArrayLike) -> None:
+    def _reset(self, q: list[float], qd: list[float]) -> None:
         """Start from the measured state: nominal model, fresh estimators, compensator at the
         chosen start values; the first update re-plans from the measured state."""
-        measured_joints(q, qd)
         arm, h = self.plan.arm, self.period
         self._use(arm)
         self._reference, self._t_ref = self.plan, 0.0
@@ -198,51 +204,63 @@ class RobustController(Controller):
         goal = self.boundary[2], self.boundary[3]
         self._replanner = Replanner(self.plan, goal, self.margin, self.guard.gamma_threshold)
         self._K_hat, self._friction, self._k, self._qdd3 = arm.K, 0.0, 0, 0.0
-        self._ended, self._next_rescue = False, 0
-        self._gravity = (float(arm.gravity[0]), float(arm.gravity[1]))
+        self._next_rescue = 0
+        self._inputs: tuple[float, float, float] | None = None
         self._link = PassiveLinkEstimator(
             arm.K, arm.m3 * arm.d3, float(arm.twists[2].omega), self._gravity, h, self.window,
             self.forgetting,
         )  # fmt: skip
         self._mass = MassScaleEstimator(h, self.window, self.mass_forgetting)
         self._observer = None if self.bandwidth is None else BaseObserver(self.bandwidth, h)
-        self.events.clear()
-        self._mode = Mode.TRACK
 
     def _use(self, arm: Arm) -> None:
         """Make ``arm`` the controller's model (kinematics, CP, linearization)."""
         self._arm, self._data = arm, arm.model.createData()
 
-    def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
-        t, q_f, qd_f = measured_state(t, q, qd)
+    def _track(self, t: float, q: list[float], qd: list[float]) -> Array:
+        return self._step(t, q, qd)
+
+    def _hold(self, t: float, q: list[float], qd: list[float]) -> Array:
+        return self._step(t, q, qd)
+
+    def _step(self, t: float, q: list[float], qd: list[float]) -> Array:
+        """One period in any mode: the estimators fed, a re-plan when due, the rescue guard
+        (which may hold the arm and later track again), then the law or the hold."""
         state = require_reset(self._state)
-        if not self._ended and t >= self.plan.duration - 1e-12:
-            self._mode, self._ended = Mode.HOLD, True
-            self._event(t, EventKind.END_OF_PLAN, "plan finished: holding the arm at rest")
-        m = measure(self._arm, q_f, qd_f, self._data)
+        ended = t >= self.plan.duration - END_TOLERANCE
+        m = measure(self._arm, q, qd, self._data)
         c, s = math.cos(m.theta), math.sin(m.theta)
-        dx, dy = self._observe(m, q_f, qd_f, c, s)
+        dx, dy = self._observe(m, q, qd, c, s)
         model = self._arm
         if self._mode == Mode.TRACK and self._replan_due(t):
             self._replan(t, m, state)
-        if not self._ended:
+        if not ended:
             self._guard(t, m)
         if self._arm is not model:  # a re-plan adopted the estimated K
-            m = measure(self._arm, q_f, qd_f, self._data)
+            m = measure(self._arm, q, qd, self._data)
         xi, eta = require_reset(self._state)  # read again: a re-plan may have set it anew
+        g = gamma(xi, m.thetad, self._arm.K)
+        self.recorded = (g, xi, eta)
+        self._inputs = None
         if self._mode == Mode.HOLD:
             ax, ay = self.guard.hold_acceleration(m.xd, m.yd)
         else:
             desired = self._reference.flat_at(t - self._t_ref).T.tolist()
-            ax, ay, alpha1, alpha2, _ = frictional_feedback(
-                self.gains, desired, (m.x, m.y, m.theta, m.xd, m.yd, m.thetad), c, s, (xi, eta),
-                self._arm.K, self._friction_term(qd_f[2]), self._gravity,
+            link = LinkMeasurement(m.x, m.y, c, s, m.xd, m.yd, m.thetad)
+            law = flat_law(
+                self.gains, desired, link, xi, eta, g, self._arm.K, self._gravity,
+                self._friction_term(qd[2]),
             )  # fmt: skip
-            self._state = compensator_step(xi, eta, m.thetad, alpha1, alpha2, self.period)
+            ax, ay = law.ax, law.ay
+            self._inputs = (m.thetad, law.alpha1, law.alpha2)
         ax, ay = ax - dx, ay - dy
         if self._observer is not None:
             self._observer.predict(ax, ay)
-        return self._torques(m, qd_f, ax, ay)
+        return self._torques(m, qd, ax, ay)
+
+    def _advance(self, h: float) -> None:
+        if self._inputs is not None and self._state is not None:
+            self._state = compensator_step(*self._state, *self._inputs, h)
 
     def _observe(
         self, m: Measurement, q: list[float], qd: list[float], c: float, s: float
@@ -332,34 +350,24 @@ class RobustController(Controller):
         the controller never gives up before T."""
         xi = require_reset(self._state)[0]
         sign, K = self.plan.sign, self._arm.K
-        gamma = xi - K * m.thetad * m.thetad
+        g = gamma(xi, m.thetad, K)
         tracking = self._mode == Mode.TRACK
-        if tracking and gamma * sign >= self.rescue_margin:
+        if tracking and g * sign >= self.rescue_margin:
             return
         if self._k >= self._next_rescue:
             for restart in (self.margin, 2.0 * self.margin, 4.0 * self.margin):
                 if self._replan(t, m, (K * m.thetad * m.thetad + sign * restart, 0.0)):
-                    self._mode = Mode.TRACK
-                    self._event(
-                        t, EventKind.REPLAN,
-                        f"gamma = {gamma:.3g} m/s^2 came within {self.rescue_margin:g} of the "
+                    self._switch(
+                        t, Mode.TRACK, EventKind.REPLAN,
+                        f"gamma = {g:.3g} m/s^2 came within {self.rescue_margin:g} of the "
                         f"singularity: compensator restarted at gamma = {sign * restart:.3g}",
                     )  # fmt: skip
                     return
             self._next_rescue = self._k + RETRY_PERIODS
-        if tracking and not self.guard.gamma_ok(gamma, sign):
-            self._mode = Mode.HOLD
-            self._event(
-                t, EventKind.REPLAN,
-                f"gamma = {gamma:.3g} m/s^2 {_singular(gamma, sign)} and no plan from here "
-                f"exists: braking the base, re-planning every {RETRY_PERIODS} periods",
+        if tracking and not self.guard.gamma_ok(g, sign):
+            detail = self.guard.singularity(g, sign).replace(": switched to hold", "")
+            self._switch(
+                t, Mode.HOLD, EventKind.REPLAN,
+                f"{detail}, and no plan from here exists: braking the base, re-planning every "
+                f"{RETRY_PERIODS} periods",
             )  # fmt: skip
-
-
-def _singular(gamma: float, sign: float) -> str:
-    """How gamma met the singularity, for an event: within the threshold, or across it."""
-    return (
-        "crossed the singularity (the plan's gamma is of the other sign)"
-        if gamma * sign < 0
-        else "reached the singularity"
-    )

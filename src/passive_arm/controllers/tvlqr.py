@@ -17,18 +17,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm.angles import wrap_angle
-from passive_arm.controllers.base import (
-    Controller,
-    measured_joints,
-    measured_state,
-    require_reset,
-)
+from passive_arm.controllers.base import Controller
 from passive_arm.dynamics import LinearModel, inverse_dynamics, linearized_dynamics
-from passive_arm.events import EventKind, Mode
-from passive_arm.exceptions import (
-    InvalidWeightsError,
-    NonFiniteInputError,
-)
+from passive_arm.events import Mode
+from passive_arm.exceptions import InvalidWeightsError
 from passive_arm.model import Arm
 from passive_arm.trajectory import Plan
 
@@ -188,11 +180,13 @@ class TVLQRController(Controller):
     """
 
     kind = "tvlqr"
+    vectorized = True
 
     def __init__(
         self,
         plan: Plan,
         period: float = 1e-3,
+        *,
         position_weight: float = 10.0,
         velocity_weight: float = 100.0,
         torque_weight: float = 0.1,
@@ -218,31 +212,46 @@ class TVLQRController(Controller):
         self.tau_reference = _read_only(np.vstack((middle.tau[:, :2], static[:2])))
         """Actuated torques (N, 2) [N m or N] held from each knot: the plan's in the middle of
         the period, where the model is linearized too (D10); the last holds the goal at rest."""
-        self.gains = _read_only(riccati_gains(model, self.weights))
+        gains = riccati_gains(model, self.weights)
+        if not np.all(np.isfinite(gains)):
+            raise InvalidWeightsError(
+                "the weights", self.weights, "weights whose Riccati recursion stays finite",
+                "gains that are not finite (scale the weights closer to 1)",
+            )  # fmt: skip
+        self.gains = _read_only(gains)
         """Gains K_k (N, 2, 6) of tau = tau_k - K_k (x - x_k); the last one holds the goal."""
         self._angles = [i for i, kind in enumerate(plan.arm.joint_types) if kind == "R"]
-        self._start: tuple[list[float], list[float]] | None = None
 
-    def reset(self, q: ArrayLike, qd: ArrayLike) -> None:
-        """Start a run from the measured joints (3,) each (checked; the controller keeps no state
-        but its mode and events)."""
-        self._start = measured_joints(q, qd)
-        self.events.clear()
-        self._mode = Mode.TRACK
+    def _reset(self, q: list[float], qd: list[float]) -> None:
+        """Nothing to start: the controller keeps no state but its mode and events."""
 
-    def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
-        """tau = tau_k - K_k e, with e the joint-state error at the knot k nearest to t [s] (the
-        goal at rest from T on) and revolute joints' position errors wrapped to [-pi, pi) [rad]."""
-        t, q_floats, qd_floats = measured_state(t, q, qd)
-        require_reset(self._start)
-        if not math.isfinite(t):
-            raise NonFiniteInputError("the time t", t)
-        if self._mode == Mode.TRACK and t >= self.plan.duration - 1e-12:
-            self._mode = Mode.HOLD
-            self._event(t, EventKind.END_OF_PLAN, "plan finished: holding the goal (last gain)")
-        last = len(self.gains) - 1
-        k = last if self._mode == Mode.HOLD else min(max(round(t / self.period), 0), last - 1)
-        error = (np.array(q_floats + qd_floats) - self.x_reference[k]).tolist()
+    def _end_detail(self) -> str:
+        return "plan finished: holding the goal (last gain)"
+
+    def _track(self, t: float, q: list[float], qd: list[float]) -> Array:
+        """tau = tau_k - K_k e, with e the joint-state error at the knot k nearest to t [s] and
+        revolute joints' position errors wrapped to [-pi, pi) [rad]."""
+        return self._law(min(max(round(t / self.period), 0), len(self.gains) - 2), q, qd)
+
+    def _hold(self, t: float, q: list[float], qd: list[float]) -> Array:
+        """The goal at rest, with its static torques and the last gain."""
+        return self._law(len(self.gains) - 1, q, qd)
+
+    def _law(self, k: int, q: list[float], qd: list[float]) -> Array:
+        error = (np.array(q + qd) - self.x_reference[k]).tolist()
         for i in self._angles:
             error[i] = wrap_angle(error[i])
         return np.asarray(self.tau_reference[k] - self.gains[k] @ np.array(error))
+
+    def _reset_batch(self, q: Array, qd: Array) -> None:
+        """Nothing to start, as for one run."""
+
+    def _step_batch(self, t: float, q: Array, qd: Array) -> tuple[Array, list[tuple[int, str]]]:
+        last = len(self.gains) - 1
+        k = np.where(
+            self.modes == Mode.TRACK.code, min(max(round(t / self.period), 0), last - 1), last
+        )
+        error = np.concatenate((q, qd), axis=1) - self.x_reference[k]
+        error[:, self._angles] = wrap_angle(error[:, self._angles])
+        tau = self.tau_reference[k] - np.einsum("bij,bj->bi", self.gains[k], error)
+        return tau, []

@@ -27,6 +27,7 @@ from passive_arm.exceptions.base import (
     shown,
 )
 from passive_arm.exceptions.control import (
+    ControlClockError,
     ControllerStateError,
     InitialStateError,
     InvalidControllerOptionError,
@@ -89,6 +90,7 @@ __all__ = [
     "ArmStructureError",
     "BaselineTaskError",
     "CompensatorSignError",
+    "ControlClockError",
     "ControllerStateError",
     "IgnoredOptionError",
     "InertiaError",

@@ -222,6 +222,27 @@ class InvalidControlTimeError(PassiveArmError, ValueError):
         )
 
 
+class ControlClockError(PassiveArmError, ValueError):
+    """A controller's updates whose times do not advance, or advance at another rate than the
+    controller's period."""
+
+    def __init__(self, previous: float, now: float, period: float, mean: float | None) -> None:
+        self.previous, self.now, self.period, self.mean = previous, now, period, mean
+        if mean is None:
+            problem = (
+                f"update at t = {now:g} s follows one at t = {previous:g} s: the control time must "
+                "advance"
+            )
+            remedy = "pass the time since the plan's start, growing by about one period a call"
+        else:
+            problem = (
+                f"updates come every {1e3 * mean:.4g} ms on average ({1.0 / mean:.4g} Hz), but "
+                f"the controller's period is {1e3 * period:.4g} ms ({1.0 / period:.4g} Hz)"
+            )
+            remedy = f"make the controller with period={mean:.4g} (your loop's period)"
+        super().__init__(f"{problem}; {remedy}")
+
+
 class InvalidPlantOptionError(InvalidPlantError):
     """A plant option (the noise pair, the seed) of the right name whose value cannot be used."""
 

@@ -41,23 +41,26 @@ class TorqueLimits(PlantWrapper):
                 f"torque limits must be two positive numbers [N m or N], got {shown(limits)}"
             )
         self.limits = values
-        self._saturated: Event | None = None
+        self._saturated: dict[int | None, Event] = {}
 
     def actuate(self, tau: Array, t: float) -> Array:
         wanted = self.plant.actuate(tau, t)
         applied = np.asarray(np.clip(wanted, -self.limits, self.limits))
-        if self._saturated is None and np.any(applied != wanted):
-            detail = f"torques {np.round(wanted, 3).tolist()} clipped to limits"
-            self._saturated = Event(t, EventKind.TORQUE_SATURATION, detail)
+        if np.any(applied != wanted):
+            clipped = np.any(applied != wanted, axis=-1)
+            for run in [None] if clipped.ndim == 0 else np.flatnonzero(clipped).tolist():
+                if run not in self._saturated:
+                    row = wanted if run is None else wanted[run]
+                    detail = f"torques {np.round(row, 3).tolist()} clipped to limits"
+                    self._saturated[run] = Event(t, EventKind.TORQUE_SATURATION, detail, run)
         return applied
 
     def reset(self) -> None:
         super().reset()
-        self._saturated = None
+        self._saturated = {}
 
     def events(self) -> list[Event]:
-        own = [] if self._saturated is None else [self._saturated]
-        return [*self.plant.events(), *own]
+        return [*self.plant.events(), *self._saturated.values()]
 
     def describe(self) -> str:
         return f"{self.plant.describe()}, torques clipped at {np.round(self.limits, 3).tolist()}"

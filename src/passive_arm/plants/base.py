@@ -22,6 +22,8 @@ passive joint, dry friction on every joint; docs/derivations.md, D12).
 
 from __future__ import annotations
 
+import copy
+import dataclasses
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Sequence
@@ -162,6 +164,20 @@ class Plant(ABC):
         starting at t [s] when ``tau`` is commanded (called once per period)."""
         return tau
 
+    @property
+    def nominal_arm(self) -> Arm:
+        """The arm this plant was made for, before its errors (what a controller's plan names)."""
+        return self.arm
+
+    @property
+    def runs(self) -> int | None:
+        """The number of runs of per-run errors (None: one plant for every run)."""
+        return None
+
+    def run(self, b: int) -> Plant:
+        """The plant of run ``b`` alone (this plant, unless its errors differ per run)."""
+        return self
+
     def measure(self, x: list[float]) -> list[float]:
         """The joint positions and velocities (6) the sensors report for the true ones ``x``."""
         return x
@@ -210,6 +226,22 @@ class PlantWrapper(Plant):
     def actuate(self, tau: Array, t: float) -> Array:
         return self.plant.actuate(tau, t)
 
+    @property
+    def nominal_arm(self) -> Arm:
+        return self.plant.nominal_arm
+
+    @property
+    def runs(self) -> int | None:
+        return self.plant.runs
+
+    def run(self, b: int) -> Plant:
+        inner = self.plant.run(b)
+        if inner is self.plant:
+            return self
+        twin = copy.copy(self)
+        twin.plant = inner
+        return twin
+
     def measure(self, x: list[float]) -> list[float]:
         return self.plant.measure(x)
 
@@ -252,13 +284,34 @@ class EnginePlant(Plant):
             )
         self.nominal = arm_of(arm)
         self.errors = errors if self.PER_RUN else errors.scalar(f"{self.ENGINE}'s plant")
-        self.runs = errors.runs
+        self._runs = errors.runs
         self.urdf_friction = flag_option("urdf_friction", urdf_friction)
         self._friction = friction_law(self.nominal, self.errors, self.urdf_friction)
 
     @property
     def arm(self) -> Arm:
         return self._arm
+
+    @property
+    def nominal_arm(self) -> Arm:
+        return self.nominal
+
+    @property
+    def runs(self) -> int | None:
+        return self._runs
+
+    def run(self, b: int) -> Plant:
+        if self._runs is None:
+            return self
+        errors = self.errors
+        one = dataclasses.replace(
+            errors,
+            **{
+                name: float(np.broadcast_to(getattr(errors, name), (self._runs,))[b])
+                for name in ("mass_scale", "K_scale", "passive_damping")
+            },
+        )
+        return type(self)(self.nominal, one, urdf_friction=self.urdf_friction)
 
     def describe(self) -> str:
         """The engine's name and, in brackets, its model errors away from the nominal ones and

@@ -44,7 +44,7 @@ class PinocchioPlant(EnginePlant):
         super().__init__(arm, errors, urdf_friction)
         arm, errors = self.nominal, self.errors
         self.threads = threads
-        self.per_run = self.runs is not None
+        self.per_run = self._runs is not None
         if self.per_run:
             if any(errors.rotor_inertia):
                 raise InvalidPlantError(
@@ -96,8 +96,8 @@ class PinocchioPlant(EnginePlant):
 
     def accelerations_batch(self, q: Array, qd: Array, tau: Array) -> Array:
         q, qd, tau = checked_batch(q, qd, tau)
-        if self.runs is not None and len(q) != self.runs:
-            raise PlantInputError(q, qd, tau, batch=True, runs=self.runs)
+        if self._runs is not None and len(q) != self._runs:
+            raise PlantInputError(q, qd, tau, batch=True, runs=self._runs)
         applied = np.empty((q.shape[0], 3))
         applied[:, :2] = tau
         applied[:, 2] = 0.0

@@ -7,25 +7,17 @@ split into chunks, each chunk runs where :func:`passive_arm._sweep_runner.run_ch
 (in-process, a local cluster of processes or a running scheduler), and the rows come back as one
 :class:`SweepTable` sorted by case index: the same table whichever way it ran.
 
-A chunk of flat-controller cases on a noiseless plant runs as one vectorized batch
-(:func:`~passive_arm.batch.simulate_batch`, whose per-run model errors are exact); other
-controllers and noisy plants run case by case through :func:`~passive_arm.tracking.track`.
-A case that fails becomes a row naming its error class; it never stops the sweep.
+A chunk's tracking cases run through :func:`~passive_arm.simulation.simulate_batch`, one
+controller per kind: one vectorized loop where the kind and the plant allow it (per-run model
+errors on one Pinocchio model are exact), run by run otherwise; a case that fails becomes a row
+naming its error class, it never stops the sweep.
 """
 
 from __future__ import annotations
 
-from passive_arm.sweeps.robustness import (
-    STOPS,
-    ControllerSummary,
-    RobustnessCase,
-    RobustnessRow,
-    RobustnessSetup,
+from passive_arm.sweeps.summary import (
     SuccessCurve,
-    initial_state,
-    robustness_cases,
-    robustness_chunk,
-    run_robustness_sweep,
+    Summary,
     success_by_error_size,
     summarize_robustness,
 )
@@ -33,6 +25,18 @@ from passive_arm.sweeps.table import (
     DEFAULT_CHUNK_SIZE,
     Row,
     SweepTable,
+)
+from passive_arm.sweeps.tracking import (
+    RobustnessCase,
+    RobustnessRow,
+    RobustnessSetup,
+    check_tolerance,
+    initial_state,
+    random_plant_errors,
+    robustness_cases,
+    robustness_chunk,
+    run_robustness_sweep,
+    wilson_interval,
 )
 from passive_arm.sweeps.workspace import (
     WorkspaceCase,
@@ -45,24 +49,26 @@ from passive_arm.sweeps.workspace import (
 
 __all__ = [
     "DEFAULT_CHUNK_SIZE",
-    "STOPS",
-    "ControllerSummary",
     "RobustnessCase",
     "RobustnessRow",
     "RobustnessSetup",
     "Row",
     "SuccessCurve",
+    "Summary",
     "SweepTable",
     "WorkspaceCase",
     "WorkspaceRow",
     "WorkspaceSetup",
+    "check_tolerance",
     "initial_state",
+    "random_plant_errors",
     "robustness_cases",
     "robustness_chunk",
     "run_robustness_sweep",
     "run_workspace_sweep",
     "success_by_error_size",
     "summarize_robustness",
+    "wilson_interval",
     "workspace_chunk",
     "workspace_grid",
 ]

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Generic, TypeVar
 
 import numpy as np
 
-from passive_arm.exceptions import InvalidTypeError
+from passive_arm.exceptions import InvalidTypeError, UnknownChoiceError
 from passive_arm.export import atomic_write
 
 if TYPE_CHECKING:
@@ -34,11 +34,15 @@ class SweepTable(Generic[Row]):
 
     @property
     def columns(self) -> tuple[str, ...]:
-        return tuple(f.name for f in dataclasses.fields(self.rows[0])) if self.rows else ()
+        """The CSV columns: each row's fields, a field that is itself a dataclass (a row's case)
+        spelled out as its own fields."""
+        return tuple(name for name, _ in flat_fields(self.rows[0])) if self.rows else ()
 
     def column(self, name: str) -> np.ndarray:
         """One column as an array (N,)."""
-        return np.array([getattr(row, name) for row in self.rows])
+        if name not in self.columns:
+            raise UnknownChoiceError("column", name, self.columns)
+        return np.array([dict(flat_fields(row))[name] for row in self.rows])
 
     def write_csv(self, path: str | Path) -> Path:
         """Write the table as CSV, floats in full double precision, through a temporary file
@@ -47,8 +51,20 @@ class SweepTable(Generic[Row]):
             writer = csv.writer(stream)
             writer.writerow(self.columns)
             for row in self.rows:
-                writer.writerow([_cell(v) for v in dataclasses.astuple(row)])
+                writer.writerow([_cell(v) for _, v in flat_fields(row)])
         return Path(path)
+
+
+def flat_fields(row: object) -> list[tuple[str, object]]:
+    """(name, value) of a dataclass's fields in order, a dataclass-valued field spelled out."""
+    out: list[tuple[str, object]] = []
+    for f in dataclasses.fields(row):  # type: ignore[arg-type]
+        value = getattr(row, f.name)
+        if dataclasses.is_dataclass(value) and not isinstance(value, type):
+            out += flat_fields(value)
+        else:
+            out.append((f.name, value))
+    return out
 
 
 def _cell(value: object) -> object:

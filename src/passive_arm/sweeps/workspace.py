@@ -141,8 +141,8 @@ def _workspace_row(setup: WorkspaceSetup, case: WorkspaceCase) -> WorkspaceRow:
     if setup.torque_limit is not None or setup.velocity_limit is not None:
         try:
             shortest = shortest_duration(
-                setup.arm, task.start, task.goal, setup.torque_limit, setup.velocity_limit,
-                task.xi, task.eta,
+                setup.arm, task.start, task.goal, torque_limit=setup.torque_limit,
+                velocity_limit=setup.velocity_limit, xi=task.xi, eta=task.eta,
             ).plan.duration  # fmt: skip
         except Exception:  # no duration within the limits: NaN
             shortest = math.nan
