@@ -162,6 +162,7 @@ def control_table(repeats: int) -> list[Row]:
     stepped = FlatController(plan, 1e-3)
     stepped.reset(q, qd)
     clock = (1.0 + 1e-3 * k for k in itertools.count())  # the controller's clock advances
+    tvlqr_clock = (1.0 + 1e-3 * k for k in itertools.count())
     tvlqr = make_controller(plan, "tvlqr", 1e-3)
     tvlqr.reset(q, qd)
     data = arm.model.createData()
@@ -186,7 +187,10 @@ def control_table(repeats: int) -> list[Row]:
             "make_controller('flat').update, the real-loop interface",
             lambda: (stepped.set_law_state([-0.1, 0.0]), stepped.update(next(clock), q, qd)),
         ),
-        ("make_controller('tvlqr').update, for comparison", lambda: tvlqr.update(1.0, q, qd)),
+        (
+            "make_controller('tvlqr').update, for comparison",
+            lambda: tvlqr.update(next(tvlqr_clock), q, qd),
+        ),
         (
             "Pinocchio: computeAllTerms, frame quantities in the plane",
             lambda: measure(arm, q, qd, data),
