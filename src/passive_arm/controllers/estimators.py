@@ -3,9 +3,9 @@
 Three small recursive estimators, each fed once per control period of ``h`` [s] with plain floats:
 
 * :class:`BaseObserver`, a disturbance observer on the acceleration of the link-3 base;
-* :class:`PassiveLinkEstimator`, K and the passive joint's viscous friction from the integral
-  form of the passive-link equation (docs/derivations.md, D1 with the friction term of D9,
-  integrated in D11);
+* :class:`PassiveLinkEstimator`, K and the passive joint's viscous and dry friction from the
+  integral form of the passive-link equation (docs/derivations.md, D1 with the friction terms of
+  D9 and D12, integrated in D11 and in "Dry friction in the passive-link regression");
 * :class:`MassScaleEstimator`, a uniform mass scale from the energy balance of the whole arm
   (docs/derivations.md, D8: scaling every inertia by s scales the energy by s).
 
@@ -21,6 +21,14 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import NDArray
+
+from passive_arm.plants.base import COULOMB_SPEED
+
+Array = NDArray[np.float64]
 
 MIN_ROWS = 10.0
 """Rows (forgotten) before the passive-link estimator reports anything but its prior."""
@@ -69,67 +77,112 @@ class BaseObserver:
             self.v[1] += self.h * (ay + self.d[1])
 
 
+class LinkEstimate(NamedTuple):
+    """What the passive-link regression believes: ``K`` [m] and the passive joint's friction
+    normalized by the link's m3 d3 [kg m], the form in which the law uses it (D11): the viscous
+    rate ``beta`` = b / (m3 d3) [1/s] and the dry friction ``phi`` = f / (m3 d3) [m/s^2], each
+    with its standard error (infinite while the rows do not determine it). ``m3d3`` converts them
+    back to the model's units (:attr:`damping`, :attr:`friction`)."""
+
+    K: float
+    beta: float
+    phi: float
+    K_error: float
+    beta_error: float
+    phi_error: float
+    m3d3: float
+
+    @property
+    def damping(self) -> float:
+        """The viscous friction b = beta m3 d3 [N m s/rad], model units."""
+        return self.beta * self.m3d3
+
+    @property
+    def friction(self) -> float:
+        """The dry friction f = phi m3 d3 [N m], model units."""
+        return self.phi * self.m3d3
+
+
 class PassiveLinkEstimator:
-    """K [m] and the friction b/s [N m s/rad, model units] by least squares on the passive link.
+    """K [m] and the passive joint's viscous and dry friction by least squares on the passive
+    link (docs/derivations.md, "Dry friction in the passive-link regression").
 
-    D1 with D9's friction reads K thetadd + omega3 beta qd3 = -n.a (beta = b / (m3 d3), g = 0;
-    with gravity a - g). Since d(v.n)/dt = a.n - thetad v.e, over a window [t0, t1]
+    D1 with D9's friction and D12's dry friction reads K thetadd + omega3 (beta qd3 + phi
+    tanh(qd3 / v_s)) = -n.a (beta = b / (m3 d3), phi = f / (m3 d3), g = 0; with gravity a - g).
+    Since d(v.n)/dt = a.n - thetad v.e, over a window [t0, t1]
 
-        K (thetad1 - thetad0) + omega3 beta (q3_1 - q3_0) = -(v_n1 - v_n0) - int thetad v_e dt,
+        K (thetad1 - thetad0) + omega3 beta (q3_1 - q3_0) + omega3 phi int tanh(qd3 / v_s) dt
+            = -(v_n1 - v_n0) - int thetad v_e dt,
 
     all terms measured joint kinematics, nothing differentiated. One row per window, normal
     equations forgotten by ``forgetting`` per row, a weak prior on the nominal K and no friction;
     standard errors from the residuals, so that the controller uses an estimate only once it is
-    significant. Measured on the paper's plan: K of the K x1.05 and x0.95 plants to 1e-4
-    relative, b = 0.01 to 1 %.
+    significant. The friction is regressed in the law's units (beta, phi): the prior, the
+    residuals and the significance test then weigh the acceleration the friction causes, the
+    same on a light link (the UR5's m3 d3 = 0.018 kg m) as on a heavy one (0.5 on ``rrr``).
+    ``coulomb=False`` drops the dry-friction column (the viscous-only regression of D11).
     """
 
     def __init__(
         self, K: float, m3d3: float, omega3: float, gravity: tuple[float, float],
-        h: float, window: int, forgetting: float, prior: float = 1e-6,
+        h: float, window: int, forgetting: float, prior: float = 1e-6, coulomb: bool = True,
     ) -> None:  # fmt: skip
         self.K0, self.m3d3, self.omega3, self.g = K, m3d3, omega3, gravity
-        self.h, self.window, self.lam = h, window, forgetting
-        self.n11, self.n12, self.n22 = prior, 0.0, prior
-        self.z1, self.z2 = prior * K, 0.0
+        self.h, self.window, self.lam, self.coulomb = h, window, forgetting, coulomb
+        size = 3 if coulomb else 2
+        self.normal = np.eye(size) * prior
+        self.z = np.zeros(size)
+        self.z[0] = prior * K
         self.yy, self.rows = prior * K * K, 0.0
-        self.integral, self.k = 0.0, 0
-        self.snapshot: tuple[float, float, float, float] | None = None
+        self.integral, self.dry, self.k = 0.0, 0.0, 0
+        self.snapshot: tuple[float, float, float, float, float] | None = None
 
-    def add(self, thetad: float, q3: float, xd: float, yd: float, c: float, s: float) -> None:
+    def add(self, thetad: float, q3: float, xd: float, yd: float, c: float, s: float,
+            qd3: float = 0.0) -> None:  # fmt: skip
         """One sample: the link rate [rad/s], passive joint [rad], base velocity [m/s], cos and
-        sin of theta; one regression row every ``window`` samples."""
+        sin of theta, the passive joint's rate [rad/s]; one regression row every ``window``
+        samples."""
         ve, vn = xd * c + yd * s, -xd * s + yd * c
         gn = -self.g[0] * s + self.g[1] * c  # n.g: the gravity share of n.a
         self.integral += self.h * (thetad * ve - gn)
+        self.dry += self.h * math.tanh(qd3 / COULOMB_SPEED)
         if self.k % self.window == 0:
             if self.snapshot is not None:
-                thetad0, q30, vn0, integral0 = self.snapshot
-                p1 = thetad - thetad0
-                p2 = self.omega3 * (q3 - q30) / self.m3d3
-                y = -(vn - vn0) - (self.integral - integral0)
-                lam = self.lam
-                self.n11 = lam * self.n11 + p1 * p1
-                self.n12 = lam * self.n12 + p1 * p2
-                self.n22 = lam * self.n22 + p2 * p2
-                self.z1 = lam * self.z1 + p1 * y
-                self.z2 = lam * self.z2 + p2 * y
-                self.yy = lam * self.yy + y * y
-                self.rows = lam * self.rows + 1.0
-            self.snapshot = (thetad, q3, vn, self.integral)
+                thetad0, q30, vn0, integral0, dry0 = self.snapshot
+                p = [thetad - thetad0, self.omega3 * (q3 - q30)]
+                if self.coulomb:
+                    p.append(self.omega3 * (self.dry - dry0))
+                self._row(np.array(p), -(vn - vn0) - (self.integral - integral0))
+            self.snapshot = (thetad, q3, vn, self.integral, self.dry)
         self.k += 1
+
+    def _row(self, p: Array, y: float) -> None:
+        lam = self.lam
+        self.normal = lam * self.normal + np.outer(p, p)
+        self.z = lam * self.z + p * y
+        self.yy = lam * self.yy + y * y
+        self.rows = lam * self.rows + 1.0
+
+    def estimate(self) -> LinkEstimate:
+        """The current :class:`LinkEstimate`; the prior (nominal K, no friction) with infinite
+        errors while the rows do not determine it."""
+        size = len(self.z)
+        if self.rows < MIN_ROWS or np.linalg.det(self.normal) <= 0.0:
+            return LinkEstimate(self.K0, 0.0, 0.0, math.inf, math.inf, math.inf, self.m3d3)
+        inverse = np.linalg.inv(self.normal)
+        theta = inverse @ self.z
+        residual = max(self.yy - float(theta @ self.z), 0.0) / (self.rows - size)
+        errors = np.sqrt(residual * np.diag(inverse)).tolist()
+        K, beta, phi = (*theta.tolist(), 0.0)[:3]
+        phi_error = errors[2] if self.coulomb else math.inf
+        return LinkEstimate(K, beta, phi, errors[0], errors[1], phi_error, self.m3d3)
 
     def solve(self) -> tuple[float, float, float, float]:
         """(K [m], b [N m s/rad] in the model's units: the plant's b over its mass scale) and
-        their standard errors from the rows' residuals; the prior with infinite errors while
-        the rows do not determine them."""
-        det = self.n11 * self.n22 - self.n12 * self.n12
-        if det <= 0.0 or self.rows < MIN_ROWS:
-            return self.K0, 0.0, math.inf, math.inf
-        K = (self.n22 * self.z1 - self.n12 * self.z2) / det
-        b = (self.n11 * self.z2 - self.n12 * self.z1) / det
-        residual = max(self.yy - K * self.z1 - b * self.z2, 0.0) / (self.rows - 2.0)
-        return K, b, math.sqrt(residual * self.n22 / det), math.sqrt(residual * self.n11 / det)
+        their standard errors, from :meth:`estimate` (the dry friction, when regressed, is no
+        longer absorbed into b)."""
+        e = self.estimate()
+        return e.K, e.damping, e.K_error, e.beta_error * self.m3d3
 
 
 class MassScaleEstimator:

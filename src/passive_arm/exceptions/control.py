@@ -230,3 +230,46 @@ class InvalidPlantOptionError(InvalidPlantError):
         self.value = value
         self.expected = expected
         super().__init__(f"the plant's {name} must be {expected}, got {shown(value)}")
+
+
+class InvalidLatencyError(PassiveArmError, ValueError):
+    """A latency that is not a whole number of control periods >= 0, or that lasts as long as
+    the plan (no torque computed would reach the motors before its end)."""
+
+    def __init__(self, value: object, period: float, duration: float | None = None) -> None:
+        self.value = value
+        self.period = period
+        self.duration = duration
+        if duration is None:
+            reason = (
+                f"latency must be a whole number of control periods >= 0 (the torque returned "
+                f"at t_k reaches the motors at t_k+L), got {value!r}; measure it on the bench "
+                f"and round it to periods of {period:g} s"
+            )
+        else:
+            lasting = float(value) * period  # type: ignore[arg-type]
+            reason = (
+                f"a latency of {value!r} periods ({lasting:g} s) is not shorter than the plan "
+                f"({duration:g} s): no torque computed would reach the motors before its end; "
+                "plan a longer motion or reduce the latency"
+            )
+        super().__init__(reason)
+
+
+class MeasurementModeError(PassiveArmError, TypeError):
+    """Velocities given to a front end that measures positions only, or missing where it
+    measures the whole state."""
+
+    def __init__(self, mode: str) -> None:
+        self.mode = mode
+        if mode == "positions":
+            message = (
+                "this sensing front end measures joint positions only (measurements="
+                "'positions'): pass q alone, it estimates the velocities"
+            )
+        else:
+            message = (
+                "this sensing front end measures the whole state (measurements='state'): pass "
+                "q and qd, or build it with measurements='positions'"
+            )
+        super().__init__(message)

@@ -1,0 +1,142 @@
+"""Joint velocities from measured positions: a model-based observer with a disturbance state.
+
+An encoder gives positions only, quantized to 2 pi / counts [rad]; a backward difference of them
+is noise (one count per millisecond is 0.048 rad/s at 2^17 counts). The observer here predicts
+the joints over each period with the controller's model, the torques that reached the motors and
+an estimated acceleration disturbance, and corrects the prediction with the measured positions
+(docs/derivations.md, "The joint observer and the latency predictor"):
+
+* :class:`ModelStep`: one RK4 step of the period of the model's joint dynamics (Pinocchio's ABA
+  with the URDF's friction, :class:`~passive_arm.plants.PinocchioPlant`) under held torques,
+  the same integrator as the simulated plant's, so that on the exact model the prediction is
+  the plant's next state;
+* :func:`observer_gains`: the correction gains that put the error poles of every joint's
+  (position, velocity, disturbance) triple at exp(-bandwidth * period);
+* :class:`JointObserver`: the observer itself, 4 ABA calls per period.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import NamedTuple
+
+import numpy as np
+
+from passive_arm.exceptions import InvalidControllerSettingError
+from passive_arm.integrators import rk4_step
+from passive_arm.model import Arm
+from passive_arm.plants import PinocchioPlant
+
+DEFAULT_BANDWIDTH = 60.0
+"""The observer's error poles [rad/s]: measured on the paper's case with 2^17-count encoders
+(docs/derivations.md, the observer entry's table): 30 rad/s lets the disturbance of a 25 % mass
+error through for too long, above 100 rad/s the quantization noise dominates the velocities."""
+
+Joints = list[float]
+
+
+class ModelStep:
+    """(q, qd) after one period [s] of the model's joint dynamics under held actuated torques and
+    an acceleration disturbance (3) [rad/s^2 or m/s^2] added to each joint: one RK4 step, whose
+    stages call Pinocchio's ABA of ``arm`` with its URDF friction."""
+
+    def __init__(self, arm: Arm, period: float) -> None:
+        self.period = float(period)
+        self._accelerations = PinocchioPlant(arm).accelerations
+
+    def __call__(self, x: Joints, tau: Joints, disturbance: Joints | None = None) -> Joints:
+        """The state x = (q, qd) (6) one period later under torques ``tau`` (2)."""
+        return rk4_step(self._rates(tau, disturbance), 0.0, x, self.period)
+
+    def _rates(self, tau: Joints, disturbance: Joints | None) -> Callable[[float, Joints], Joints]:
+        accelerations = self._accelerations
+        if disturbance is None:
+
+            def rates(t: float, s: Joints) -> Joints:
+                q1, q2, q3, v1, v2, v3 = s
+                return [v1, v2, v3, *accelerations([q1, q2, q3], [v1, v2, v3], tau)]
+
+            return rates
+        d1, d2, d3 = disturbance
+
+        def disturbed(t: float, s: Joints) -> Joints:
+            q1, q2, q3, v1, v2, v3 = s
+            a1, a2, a3 = accelerations([q1, q2, q3], [v1, v2, v3], tau)
+            return [v1, v2, v3, a1 + d1, a2 + d2, a3 + d3]
+
+        return disturbed
+
+
+class ObserverGains(NamedTuple):
+    """Correction of one joint's (position [rad], velocity [rad/s], disturbance [rad/s^2]) by a
+    position innovation r [rad]: (position r, velocity r, disturbance r)."""
+
+    position: float
+    velocity: float
+    disturbance: float
+
+
+def observer_gains(bandwidth: float, period: float) -> ObserverGains:
+    """Gains that place the three error poles of a joint, e+ = (I - L c) A e, at
+    z = exp(-bandwidth * period): A the triple integrator of the period h (position, velocity,
+    constant acceleration disturbance), c = (1, 0, 0) the position measured. The characteristic
+    polynomial is affine in L, so three evaluations and one 3 x 3 solve give L."""
+    if not (isinstance(bandwidth, (int, float)) and math.isfinite(bandwidth) and bandwidth > 0):
+        raise InvalidControllerSettingError(
+            "sensing", "bandwidth", bandwidth, "a positive number [rad/s]"
+        )
+    h = float(period)
+    A = np.array([[1.0, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
+    c = np.array([1.0, 0.0, 0.0])
+
+    def coefficients(L: np.ndarray) -> np.ndarray:
+        return np.poly((np.eye(3) - np.outer(L, c)) @ A)[1:]
+
+    base = coefficients(np.zeros(3))
+    J = np.column_stack([coefficients(e) - base for e in np.eye(3)])
+    z = math.exp(-float(bandwidth) * h)
+    wanted = np.poly([z, z, z])[1:]
+    L = np.linalg.solve(J, wanted - base)
+    return ObserverGains(float(L[0]), float(L[1]), float(L[2]))
+
+
+class JointObserver:
+    """(q, qd) of the three joints from their measured positions and the applied torques.
+
+    Each period: predict (q, qd) with :class:`ModelStep` under the torques that reached the
+    motors and the disturbance estimate d (held), then correct position, velocity and d of each
+    joint by the gains times its position innovation. The disturbance is an acceleration
+    [rad/s^2 or m/s^2] per joint: a generalized force M d the model lacks (a wrong mass or K, a
+    rotor inertia, dry friction, torque noise) seen through the model's inverse inertia, which
+    keeps the three joints' corrections independent. On the exact model with exact positions the
+    prediction is the plant's next state and the estimate converges to it whatever its start.
+    """
+
+    def __init__(self, step: ModelStep, gains: ObserverGains) -> None:
+        self.step, self.gains = step, gains
+        self.x: Joints = [0.0] * 6
+        self.disturbance: Joints = [0.0] * 3
+        self.prediction: Joints | None = None
+
+    def reset(self, q: Joints, qd: Joints) -> None:
+        """Start from positions q and velocities qd (3 each), no disturbance."""
+        self.x, self.disturbance, self.prediction = [*q, *qd], [0.0] * 3, None
+
+    def predict(self, tau: Joints) -> Joints:
+        """The state one period ahead under the applied torques ``tau`` (2) held over it."""
+        self.prediction = self.step(self.x, tau, self.disturbance)
+        return self.prediction
+
+    def correct(self, q: Joints) -> tuple[Joints, Joints]:
+        """Correct the prediction (the reset state before any) with the measured positions q;
+        the innovations of (q, qd) (6) and of the disturbance (3)."""
+        x = self.x if self.prediction is None else self.prediction
+        l1, l2, l3 = self.gains
+        r = [q[0] - x[0], q[1] - x[1], q[2] - x[2]]
+        dx = [l1 * r[0], l1 * r[1], l1 * r[2], l2 * r[0], l2 * r[1], l2 * r[2]]
+        dd = [l3 * r[0], l3 * r[1], l3 * r[2]]
+        self.x = [a + b for a, b in zip(x, dx, strict=True)]
+        self.disturbance = [a + b for a, b in zip(self.disturbance, dd, strict=True)]
+        self.prediction = None
+        return dx, dd
