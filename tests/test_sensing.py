@@ -1,0 +1,172 @@
+"""The sensing front end: the joint observer, the latency predictor and their input checks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from passive_arm import REST_TO_REST, TRACKING_START, make_controller, make_plant
+from passive_arm.controllers.observer import observer_gains
+from passive_arm.controllers.sensing import Sensing
+from passive_arm.exceptions import (
+    ControllerStateError,
+    InvalidLatencyError,
+    InvalidShapeError,
+    MeasurementModeError,
+    UnknownChoiceError,
+)
+from passive_arm.integrators import rk4_step
+from passive_arm.tracking import initial_joints
+
+H = 1e-3
+
+
+@pytest.fixture(scope="module")
+def plan(rrr):  # type: ignore[no-untyped-def]
+    return REST_TO_REST.plan(rrr)
+
+
+def _closed_loop(plan, sensing, steps, qd_guess=None):  # type: ignore[no-untyped-def]
+    """The flat controller on the exact plant through ``sensing``, the torques delayed by its
+    latency (zero for the first L periods); the estimates given and the true states (N, 6) at
+    t_1 .. t_N."""
+    plant = make_plant(plan.arm)
+    controller = make_controller(plan, "flat", period=H)
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    x = [*q0.tolist(), *qd0.tolist()]
+    positions = sensing.measurements == "positions"
+    sensing.reset(x[:3], qd_guess if positions else x[3:])
+    controller.reset(x[:3], x[3:])
+    queue = [[0.0, 0.0]] * sensing.latency
+    estimates, states = [], []
+    for k in range(steps):
+        q, qd = sensing.estimate(x[:3], None if positions else x[3:])
+        estimates.append([*q, *qd])
+        tau = controller.update(k * H + sensing.lead, q, qd)
+        sensing.sent(tau)
+        queue.append(tau.tolist())
+        applied = queue.pop(0)
+
+        def rates(t, s, a=applied):  # type: ignore[no-untyped-def]
+            return [*s[3:], *plant.accelerations(s[:3], s[3:], a)]
+
+        x = rk4_step(rates, k * H, x, H)
+        states.append(x)
+    return np.array(estimates), np.array(states)
+
+
+def test_gains_place_the_three_error_poles(rrr) -> None:  # type: ignore[no-untyped-def]
+    l1, l2, l3 = observer_gains(60.0, H)
+    A = np.array([[1.0, H, H * H / 2], [0.0, 1.0, H], [0.0, 0.0, 1.0]])
+    error = (np.eye(3) - np.outer([l1, l2, l3], [1.0, 0.0, 0.0])) @ A
+    poles = np.linalg.eigvals(error)
+    assert np.allclose(poles, math.exp(-60.0 * H), atol=1e-4)  # a triple root: 1e-12 ** (1/3)
+    assert np.allclose(np.poly(error), np.poly([math.exp(-60.0 * H)] * 3), atol=1e-12)
+
+
+def test_velocity_estimate_converges_from_a_wrong_initial_velocity(plan) -> None:  # type: ignore[no-untyped-def]
+    sensing = Sensing(plan.arm, H, "positions")
+    estimates, states = _closed_loop(plan, sensing, 800, qd_guess=[0.5, -0.5, 1.0])
+    error = np.abs(estimates[1:, 3:] - states[:-1, 3:]).max(axis=1)  # estimate k is of t_k
+    assert error[0] > 0.4
+    # poles at exp(-60 h): the error falls by e^-60 per second, t^2-weighted (a triple pole)
+    assert error[100] < 0.1 * error[0]
+    assert error[-50:].max() < 1e-9  # the exact model: the prediction is the plant's next state
+
+
+@pytest.mark.parametrize(("measurements", "latency"), [("state", 3), ("positions", 2)])
+def test_prediction_is_the_plant_state_latency_periods_ahead(plan, measurements, latency) -> None:  # type: ignore[no-untyped-def]
+    sensing = Sensing(plan.arm, H, measurements, latency, duration=plan.duration)
+    _, qd0 = initial_joints(plan, TRACKING_START)
+    estimates, states = _closed_loop(plan, sensing, 300, qd_guess=qd0.tolist())
+    # estimate k predicts t_{k+L}; states[j] is the state at t_{j+1}
+    ahead = states[latency - 1 : len(states) - 1]
+    assert np.abs(estimates[: len(ahead)] - ahead).max() < 1e-9
+    assert sensing.lead == latency * H
+
+
+def test_state_without_latency_passes_the_measurement_through(rrr) -> None:  # type: ignore[no-untyped-def]
+    sensing = Sensing(rrr, H)
+    q, qd = [0.1, 0.2, 0.3], [0.0, 0.0, 0.0]
+    sensing.reset(q, qd)
+    got = sensing.estimate(q, qd)
+    assert got[0] is q and got[1] is qd
+    sensing.sent(np.zeros(2))
+
+
+@pytest.mark.parametrize(
+    ("latency", "message"),
+    [
+        (-1, "latency must be a whole number of control periods >= 0 (the torque returned at "
+         "t_k reaches the motors at t_k+L), got -1; measure it on the bench and round it to "
+         "periods of 0.001 s"),
+        (1.5, "latency must be a whole number of control periods >= 0 (the torque returned at "
+         "t_k reaches the motors at t_k+L), got 1.5; measure it on the bench and round it to "
+         "periods of 0.001 s"),
+        ("2", "latency must be a whole number of control periods >= 0 (the torque returned at "
+         "t_k reaches the motors at t_k+L), got '2'; measure it on the bench and round it to "
+         "periods of 0.001 s"),
+        (10000, "a latency of 10000 periods (10 s) is not shorter than the plan (10 s): no "
+         "torque computed would reach the motors before its end; plan a longer motion or "
+         "reduce the latency"),
+    ],
+)  # fmt: skip
+def test_bad_latency_is_refused(plan, latency, message) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(InvalidLatencyError) as info:
+        Sensing(plan.arm, H, "state", latency, duration=plan.duration)
+    assert str(info.value) == message
+    assert isinstance(info.value, ValueError)
+
+
+def test_whole_float_latency_is_taken(rrr) -> None:  # type: ignore[no-untyped-def]
+    assert Sensing(rrr, H, "state", 2.0).latency == 2
+
+
+def test_unknown_measurement_mode_is_refused(rrr) -> None:  # type: ignore[no-untyped-def]
+    with pytest.raises(UnknownChoiceError, match=r"unknown measurement mode 'velocity'; "):
+        Sensing(rrr, H, "velocity")
+    with pytest.raises(UnknownChoiceError) as info:
+        Sensing(rrr, H, "velocity")
+    assert str(info.value) == "unknown measurement mode 'velocity'; choose 'state' or 'positions'"
+
+
+def test_measurements_of_the_other_mode_are_refused(rrr) -> None:  # type: ignore[no-untyped-def]
+    q = [0.1, 0.2, 0.3]
+    positions = Sensing(rrr, H, "positions")
+    positions.reset(q)
+    with pytest.raises(MeasurementModeError) as info:
+        positions.estimate(q, [0.0, 0.0, 0.0])
+    assert str(info.value) == (
+        "this sensing front end measures joint positions only (measurements='positions'): pass "
+        "q alone, it estimates the velocities"
+    )
+    state = Sensing(rrr, H, "state", 1)
+    with pytest.raises(MeasurementModeError) as info:
+        state.reset(q)
+    assert str(info.value) == (
+        "this sensing front end measures the whole state (measurements='state'): pass q and "
+        "qd, or build it with measurements='positions'"
+    )
+    state.reset(q, [0.0, 0.0, 0.0])
+    with pytest.raises(MeasurementModeError):
+        state.estimate(q)
+
+
+def test_calls_out_of_order_are_refused(rrr) -> None:  # type: ignore[no-untyped-def]
+    sensing = Sensing(rrr, H, "positions", 1)
+    q = [0.1, 0.2, 0.3]
+    with pytest.raises(ControllerStateError, match=r"^call reset\(q, qd\) with the measured"):
+        sensing.estimate(q)
+    sensing.reset(q)
+    with pytest.raises(ControllerStateError, match=r"^call estimate with this period's"):
+        sensing.sent([0.0, 0.0])
+    sensing.estimate(q)
+    with pytest.raises(InvalidShapeError, match=r"^tau must be an array of shape \(2,\), got"):
+        sensing.sent([0.0, 0.0, 0.0])
+    with pytest.raises(ControllerStateError) as info:
+        sensing.estimate(q)
+    assert str(info.value) == (
+        "call sent(tau) with the torque the controller returned before the next estimate"
+    )
