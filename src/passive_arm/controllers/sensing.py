@@ -56,42 +56,65 @@ class LatencyPredictor:
 
     Integrating L periods anew every period costs 4 L ABA calls. Instead the prediction p of the
     last period is carried one period forward under the newest torque (one RK4 step) and
-    corrected by the estimate's innovation dx (what the new estimate adds to the model's
-    one-period prediction) through the free-motion transition over L periods:
-    dq + L h dv + (L h)^2 / 2 dd for the positions, dv + L h dd for the velocities (dd: the
-    disturbance's innovation). On the exact model the innovation is zero and p is the plant's
-    state L periods ahead (to rounding).
+    corrected by the estimate's innovation (what the new estimate adds to the model's one-period
+    prediction) through the free-motion transition over L periods (:func:`carried`). On the
+    exact model the innovation is zero and p is the plant's state L periods ahead (to rounding).
+
+    Elsewhere the free-motion transition is not the model's, and what it misses of each
+    innovation would be carried on without decay (measured: 0.03 rad after 10 s at L = 20 under a
+    10 % mass error). So every L periods the prediction made L periods ago for now is checked
+    against the estimate now: their difference, less the innovations of those L periods carried
+    to now, is that prediction's own error, which is carried L periods on and removed.
     """
 
     def __init__(self, step: ModelStep, latency: int) -> None:
         self.step, self.latency = step, latency
         self.lead = latency * step.period
         self.p: Joints = [0.0] * 6
+        self._innovations: deque[tuple[Joints, Joints | None]] = deque(maxlen=latency)
+        self._past: Joints = self.p
+        self._count = 0
 
     def restart(self, x: Joints, torques: Sequence[Joints], disturbance: Joints | None) -> Joints:
         """p = x integrated under ``torques`` (the L in flight, oldest first): 4 L ABA calls."""
         p = x
         for tau in torques:
             p = self.step(p, tau, disturbance)
-        self.p = p
+        self.p, self._past, self._count = p, p, 0
+        self._innovations.clear()
         return p
 
     def advance(
-        self, tau: Joints, disturbance: Joints | None, dx: Joints, dd: Joints | None
+        self, tau: Joints, disturbance: Joints | None, dx: Joints, dd: Joints | None, x: Joints
     ) -> Joints:
         """p one period on under the newest torque ``tau`` (2) and the disturbance the estimate
-        held over the period, corrected by the innovations dx (6) and dd (3 or None)."""
-        p = self.step(self.p, tau, disturbance)
-        lead = self.lead
-        for j in range(3):
-            dq, dv = dx[j], dx[3 + j]
-            if dd is not None:
-                dq += 0.5 * lead * lead * dd[j]
-                dv += lead * dd[j]
-            p[j] += dq + lead * dx[3 + j]
-            p[3 + j] += dv
+        held over the period, corrected by the innovations dx (6) and dd (3 or None) of the new
+        estimate x (6)."""
+        step = carried(dx, dd, self.lead)
+        p = [a + b for a, b in zip(self.step(self.p, tau, disturbance), step, strict=True)]
+        self._innovations.append((dx, dd))
+        self._count += 1
+        if self._count % self.latency == 0:
+            h = self.step.period
+            gap = [b - a for a, b in zip(x, self._past, strict=True)]  # past - x
+            for age, (dx_i, dd_i) in enumerate(reversed(self._innovations)):
+                gap = [g + c for g, c in zip(gap, carried(dx_i, dd_i, age * h), strict=True)]
+            p = [a - b for a, b in zip(p, carried(gap, None, self.lead), strict=True)]
+            self._past = p
         self.p = p
         return p
+
+
+def carried(dx: Joints, dd: Joints | None, span: float) -> Joints:
+    """A change dx of (q, qd) (6) and dd of the acceleration disturbance (3) carried over
+    ``span`` [s] of free motion: dq + span dv + span^2 / 2 dd, dv + span dd."""
+    out = list(dx)
+    for j in range(3):
+        out[j] += span * dx[3 + j]
+        if dd is not None:
+            out[j] += 0.5 * span * span * dd[j]
+            out[3 + j] += span * dd[j]
+    return out
 
 
 class Sensing:
@@ -186,7 +209,7 @@ class Sensing:
         if applied is None or self._newest is None:
             p = self._predictor.restart(x, list(self._queue), self._observer_disturbance())
         else:
-            p = self._predictor.advance(self._newest, held, dx, dd)
+            p = self._predictor.advance(self._newest, held, dx, dd, x)
         return p[:3], p[3:]
 
     def sent(self, tau: ArrayLike) -> None:
