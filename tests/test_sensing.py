@@ -87,6 +87,44 @@ def test_prediction_is_the_plant_state_latency_periods_ahead(plan, measurements,
     assert sensing.lead == latency * H
 
 
+def test_prediction_on_a_wrong_model_stays_near_the_full_integration(plan) -> None:  # type: ignore[no-untyped-def]
+    """On a plant 10 % heavier than the model the incremental prediction (one RK4 step a period)
+    stays within 0.2 % of the distance the state travels in the latency from the L periods
+    integrated anew from the same measured state (4 L ABA calls). Without the check every L
+    periods it is 0.6 % after 0.5 s, and grows on."""
+    latency = 10
+    sensing = Sensing(plan.arm, H, "state", latency, duration=plan.duration)
+    plant = make_plant(plan.arm, mass_scale=1.1)
+    controller = make_controller(plan, "tvlqr", period=H)
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    x = [*q0.tolist(), *qd0.tolist()]
+    sensing.reset(x[:3], x[3:])
+    controller.reset(x[:3], x[3:])
+    model = make_plant(plan.arm)
+    queue = [[0.0, 0.0]] * latency
+    gaps, travels = [], []
+    for k in range(500):
+        q, qd = sensing.estimate(x[:3], x[3:])
+        full = x
+        for tau_i in queue:  # the torques in flight, oldest first
+
+            def model_rates(t, s, a=tau_i):  # type: ignore[no-untyped-def]
+                return [*s[3:], *model.accelerations(s[:3], s[3:], a)]
+
+            full = rk4_step(model_rates, 0.0, full, H)
+        gaps.append(np.abs(np.subtract([*q, *qd], full)).max())
+        travels.append(np.abs(np.subtract(full, x)).max())
+        tau = controller.update(k * H + sensing.lead, q, qd)
+        sensing.sent(tau)
+        applied, queue = queue[0], [*queue[1:], tau.tolist()]
+
+        def rates(t, s, a=applied):  # type: ignore[no-untyped-def]
+            return [*s[3:], *plant.accelerations(s[:3], s[3:], a)]
+
+        x = rk4_step(rates, k * H, x, H)
+    assert max(gaps[latency:]) < 2e-3 * max(travels)
+
+
 def test_state_without_latency_passes_the_measurement_through(rrr) -> None:  # type: ignore[no-untyped-def]
     sensing = Sensing(rrr, H)
     q, qd = [0.1, 0.2, 0.3], [0.0, 0.0, 0.0]
