@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from passive_arm import REST_TO_REST, TRACKING_START, make_controller, make_plant
-from passive_arm.controllers.observer import observer_gains
+from passive_arm.controllers.observer import ModelStep, observer_gains
 from passive_arm.controllers.sensing import Sensing
 from passive_arm.exceptions import (
     ControllerStateError,
@@ -208,3 +208,21 @@ def test_calls_out_of_order_are_refused(rrr) -> None:  # type: ignore[no-untyped
     assert str(info.value) == (
         "call sent(tau) with the torque the controller returned before the next estimate"
     )
+
+
+@pytest.mark.parametrize("mass_scale", [0.8, 1.25])
+def test_a_mass_scale_given_to_the_model_is_the_scaled_arm(plan, mass_scale) -> None:  # type: ignore[no-untyped-def]
+    """D8: the model with every inertia times s (what Sensing.use_model sets) steps as the plant
+    of the scaled arm."""
+    step = ModelStep(plan.arm, H)
+    step.use(plan.arm, mass_scale)
+    plant = make_plant(plan.arm, mass_scale=mass_scale)
+    rng = np.random.default_rng(3)
+    for _ in range(3):
+        x = rng.normal(size=6).tolist()
+        tau = rng.normal(size=2).tolist()
+
+        def rates(t, s, a=tau):  # type: ignore[no-untyped-def]
+            return [*s[3:], *plant.accelerations(s[:3], s[3:], a)]
+
+        assert np.allclose(step(x, tau), rk4_step(rates, 0.0, x, H), atol=1e-13)

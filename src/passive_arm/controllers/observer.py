@@ -18,15 +18,17 @@ an estimated acceleration disturbance, and corrects the prediction with the meas
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import NamedTuple
 
 import numpy as np
+import pinocchio as pin
 
 from passive_arm.exceptions import InvalidControllerSettingError
 from passive_arm.integrators import rk4_step
 from passive_arm.model import Arm
 from passive_arm.plants import PinocchioPlant
+from passive_arm.plants.base import friction_law
 
 DEFAULT_BANDWIDTH = 60.0
 """The observer's error poles [rad/s]: measured on the paper's case with 2^17-count encoders
@@ -34,16 +36,37 @@ DEFAULT_BANDWIDTH = 60.0
 error through for too long, above 100 rad/s the quantization noise dominates the velocities."""
 
 Joints = list[float]
+Accelerations = Callable[[Sequence[float], Sequence[float], Sequence[float]], Joints]
 
 
 class ModelStep:
     """(q, qd) after one period [s] of the model's joint dynamics under held actuated torques and
     an acceleration disturbance (3) [rad/s^2 or m/s^2] added to each joint: one RK4 step, whose
-    stages call Pinocchio's ABA of ``arm`` with its URDF friction."""
+    stages call Pinocchio's ABA of ``arm`` with its URDF friction.
+
+    :meth:`use` changes the model to an estimated one (another arm, such as the nominal one with
+    an estimated K, and a uniform mass scale s): by D8 the scaled model's accelerations are
+    ABA(q, qd, (tau + tau_f) / s) of the unscaled one, so no model is rebuilt for s.
+    """
 
     def __init__(self, arm: Arm, period: float) -> None:
         self.period = float(period)
-        self._accelerations = PinocchioPlant(arm).accelerations
+        self.arm, self.mass_scale = arm, 1.0
+        self._accelerations: Accelerations = PinocchioPlant(arm).accelerations
+
+    def use(self, arm: Arm, mass_scale: float = 1.0) -> None:
+        """Integrate ``arm`` with its masses times ``mass_scale`` from the next step on."""
+        if arm is self.arm and mass_scale == self.mass_scale:
+            return
+        if not (math.isfinite(mass_scale) and mass_scale > 0.0):
+            raise InvalidControllerSettingError(
+                "sensing", "mass_scale", mass_scale, "a positive number (the estimated mass scale)"
+            )
+        self.arm, self.mass_scale = arm, float(mass_scale)
+        if mass_scale == 1.0:
+            self._accelerations = PinocchioPlant(arm).accelerations
+        else:
+            self._accelerations = _scaled(arm, float(mass_scale))
 
     def __call__(self, x: Joints, tau: Joints, disturbance: Joints | None = None) -> Joints:
         """The state x = (q, qd) (6) one period later under torques ``tau`` (2)."""
@@ -66,6 +89,25 @@ class ModelStep:
             return [v1, v2, v3, a1 + d1, a2 + d2, a3 + d3]
 
         return disturbed
+
+
+def _scaled(arm: Arm, mass_scale: float) -> Accelerations:
+    """Accelerations of ``arm`` with every inertia times ``mass_scale`` (D8), as floats."""
+    model, data = arm.model, arm.model.createData()
+    law = friction_law(arm, 0.0, True)
+    inverse = 1.0 / mass_scale
+    applied = np.zeros(3)
+
+    def accelerations(q: Sequence[float], qd: Sequence[float], tau: Sequence[float]) -> Joints:
+        f1, f2, f3 = (0.0, 0.0, 0.0) if law is None else law.torques_at(qd)
+        applied[0], applied[1], applied[2] = (
+            (tau[0] + f1) * inverse, (tau[1] + f2) * inverse, f3 * inverse,
+        )  # fmt: skip
+        config = arm.configuration_of(q[0], q[1], q[2])
+        qdd: Joints = pin.aba(model, data, config, np.array(qd), applied).tolist()
+        return qdd
+
+    return accelerations
 
 
 class ObserverGains(NamedTuple):

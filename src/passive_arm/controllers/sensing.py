@@ -228,6 +228,14 @@ class Sensing:
             self._applied = values
         self._awaiting = True
 
+    def use_model(self, arm: object, mass_scale: float = 1.0) -> None:
+        """Predict with the controller's current model from the next period on: ``arm`` (for
+        instance the nominal arm with an estimated K) with its masses times ``mass_scale`` (an
+        estimated uniform scale, D8). Measured: fed the robust controller's estimates, the
+        observer's disturbance no longer lags a 25 % mass error (docs/derivations.md, the
+        observer entry)."""
+        self._step.use(arm_of(arm), mass_scale)
+
     @property
     def disturbance(self) -> Joints:
         """The observer's acceleration disturbance (3) [rad/s^2 or m/s^2] (zeros without one)."""
