@@ -7,7 +7,8 @@ The flat controller tracks the paper's plan on the exact plant of ``rrr`` at 1 k
 :class:`~passive_arm.controllers.sensing.Sensing`, the positions quantized by a 2^17-count
 encoder and the torques delayed by the latency. Each row times, per period, the front end alone
 (``estimate`` + ``sent``) and the front end with the controller's ``update``: median, 99th and
-99.9th percentiles and maximum [us], and the Pinocchio ABA calls per period. The last row is the
+99.9th percentiles and maximum [us] of thread CPU time (what preemption on a shared machine adds
+is left out), and the Pinocchio ABA calls per period. The last row is the
 alternative the predictor replaces: the L periods integrated anew every period (4 L ABA calls).
 Prints a markdown table; a loaded machine inflates the tails.
 """
@@ -58,7 +59,7 @@ def run(measurements: str, latency: int, steps: int, full: bool = False) -> dict
     controller.reset(x[:3], x[3:])
     queue = [[0.0, 0.0]] * latency
     front, total = np.empty(steps), np.empty(steps)
-    clock = time.perf_counter_ns
+    clock = time.thread_time_ns  # CPU time of this thread: preemption on a shared machine excluded
     for k in range(steps):
         q = [round(v / STEP) * STEP for v in x[:3]]
         qd = None if measurements == "positions" else x[3:]
