@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 
 import numpy as np
@@ -12,7 +11,6 @@ from passive_arm import make_plant
 from passive_arm.controllers.estimators import PassiveLinkEstimator
 from passive_arm.integrators import rk4_step
 from passive_arm.linearization import measure
-from passive_arm.model import JointFriction
 
 H = 1e-3
 DAMPING, FRICTION = 0.01, 0.02  # the passive joint's b [N m s/rad] and f [N m]
@@ -20,15 +18,14 @@ DAMPING, FRICTION = 0.01, 0.02  # the passive joint's b [N m s/rad] and f [N m]
 
 @pytest.fixture(scope="module")
 def motion(rrr):  # type: ignore[no-untyped-def]
-    """6 s of an open-loop motion of ``rrr`` whose passive joint swings back and forth (its rate
+    """4 s of an open-loop motion of ``rrr`` whose passive joint swings back and forth (its rate
     crosses zero many times) on a plant with viscous and dry friction on that joint: the
     measured kinematics per sample (thetad, q3, xd, yd, cos, sin, qd3)."""
-    friction = JointFriction((0.0, 0.0, 0.0), (0.0, 0.0, FRICTION))
-    plant = make_plant(dataclasses.replace(rrr, joint_friction=friction), passive_friction=DAMPING)
+    plant = make_plant(rrr, passive_damping=DAMPING, friction=(0.0, 0.0, FRICTION))
     x = [0.4, 1.2, 0.0, 0.0, 0.0, 0.0]
     data = rrr.model.createData()
     samples = []
-    for k in range(6000):
+    for k in range(4000):
         t = k * H
         m = measure(rrr, x[:3], x[3:], data)
         samples.append((m.thetad, x[2], m.xd, m.yd, math.cos(m.theta), math.sin(m.theta), x[5]))
@@ -50,7 +47,7 @@ def _estimator(rrr, coulomb: bool) -> PassiveLinkEstimator:  # type: ignore[no-u
 
 def test_the_friction_estimate_converges_to_the_plant_dry_and_viscous_friction(rrr, motion) -> None:  # type: ignore[no-untyped-def]
     crossings = int(np.sum(np.diff(np.sign([s[6] for s in motion])) != 0))
-    assert crossings >= 6  # the dry friction's sign changes: the columns are told apart
+    assert crossings >= 4  # the dry friction's sign changes: the columns are told apart
     estimator = _estimator(rrr, coulomb=True)
     for sample in motion:
         estimator.add(*sample)

@@ -89,9 +89,9 @@ def test_prediction_is_the_plant_state_latency_periods_ahead(plan, measurements,
 
 def test_prediction_on_a_wrong_model_stays_near_the_full_integration(plan) -> None:  # type: ignore[no-untyped-def]
     """On a plant 10 % heavier than the model the incremental prediction (one RK4 step a period)
-    stays within 0.2 % of the distance the state travels in the latency from the L periods
+    stays within 0.1 % of the distance the state travels in the latency from the L periods
     integrated anew from the same measured state (4 L ABA calls). Without the check every L
-    periods it is 0.6 % after 0.5 s, and grows on."""
+    periods it is 0.26 % after 0.3 s, and grows on."""
     latency = 10
     sensing = Sensing(plan.arm, H, "state", latency, duration=plan.duration)
     plant = make_plant(plan.arm, mass_scale=1.1)
@@ -103,7 +103,7 @@ def test_prediction_on_a_wrong_model_stays_near_the_full_integration(plan) -> No
     model = make_plant(plan.arm)
     queue = [[0.0, 0.0]] * latency
     gaps, travels = [], []
-    for k in range(500):
+    for k in range(300):
         q, qd = sensing.estimate(x[:3], x[3:])
         full = x
         for tau_i in queue:  # the torques in flight, oldest first
@@ -122,7 +122,7 @@ def test_prediction_on_a_wrong_model_stays_near_the_full_integration(plan) -> No
             return [*s[3:], *plant.accelerations(s[:3], s[3:], a)]
 
         x = rk4_step(rates, k * H, x, H)
-    assert max(gaps[latency:]) < 2e-3 * max(travels)
+    assert max(gaps[latency:]) < 1e-3 * max(travels)
 
 
 def test_state_without_latency_passes_the_measurement_through(rrr) -> None:  # type: ignore[no-untyped-def]

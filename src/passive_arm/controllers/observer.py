@@ -29,6 +29,7 @@ from passive_arm.integrators import rk4_step
 from passive_arm.model import Arm
 from passive_arm.plants import PinocchioPlant
 from passive_arm.plants.base import friction_law
+from passive_arm.plants.errors import NO_ERRORS
 
 DEFAULT_BANDWIDTH = 60.0
 """The observer's error poles [rad/s]: measured on the paper's case with 2^17-count encoders
@@ -94,7 +95,7 @@ class ModelStep:
 def _scaled(arm: Arm, mass_scale: float) -> Accelerations:
     """Accelerations of ``arm`` with every inertia times ``mass_scale`` (D8), as floats."""
     model, data = arm.model, arm.model.createData()
-    law = friction_law(arm, 0.0, True)
+    law = friction_law(arm, NO_ERRORS, True)
     inverse = 1.0 / mass_scale
     applied = np.zeros(3)
 
