@@ -32,9 +32,11 @@ from passive_arm.plants.base import friction_law
 from passive_arm.plants.errors import NO_ERRORS
 
 DEFAULT_BANDWIDTH = 60.0
-"""The observer's error poles [rad/s]: measured on the paper's case with 2^17-count encoders
-(docs/derivations.md, the observer entry's table): 30 rad/s lets the disturbance of a 25 % mass
-error through for too long, above 100 rad/s the quantization noise dominates the velocities."""
+"""The observer's error poles [rad/s], measured on the paper's case with 2^17-count encoders
+(docs/derivations.md, the observer entry's tables): at 30 rad/s the disturbance state lags a
+25 % mass error (5e-3 rad/s RMS velocity error, the robust controller diverges), at 200 rad/s
+the quantization alone gives 1.6e-3 rad/s RMS (the robust controller ended 2.2 cm off at
+250 rad/s on the exact model); at 60 every row of the issue's table ends within 1 mm."""
 
 Joints = list[float]
 Accelerations = Callable[[Sequence[float], Sequence[float], Sequence[float]], Joints]
