@@ -36,7 +36,8 @@ DEFAULT_BANDWIDTH = 60.0
 (docs/derivations.md, the observer entry's tables): at 30 rad/s the disturbance state lags a
 25 % mass error (5e-3 rad/s RMS velocity error, the robust controller diverges), at 200 rad/s
 the quantization alone gives 1.6e-3 rad/s RMS (the robust controller ended 2.2 cm off at
-250 rad/s on the exact model); at 60 every row of the issue's table ends within 1 mm."""
+250 rad/s on the exact model); at 60 the flat and robust controllers end within 1 mm on the
+issue's encoder and latency rows."""
 
 Joints = list[float]
 Accelerations = Callable[[Sequence[float], Sequence[float], Sequence[float]], Joints]
