@@ -231,9 +231,9 @@ class Sensing:
     def use_model(self, arm: object, mass_scale: float = 1.0) -> None:
         """Predict with the controller's current model from the next period on: ``arm`` (for
         instance the nominal arm with an estimated K) with its masses times ``mass_scale`` (an
-        estimated uniform scale, D8). Measured: fed the robust controller's estimates, the
-        observer's disturbance no longer lags a 25 % mass error (docs/derivations.md, the
-        observer entry)."""
+        estimated uniform scale, D8). Measured (docs/derivations.md, the observer entry): fed
+        the robust controller's mass-scale estimate, the observer no longer lags a 25 % mass
+        error, but where that estimate is wrong (K errors) the run fails sooner."""
         self._step.use(arm_of(arm), mass_scale)
 
     @property
