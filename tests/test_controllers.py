@@ -195,3 +195,37 @@ def test_gains_are_checked_and_exclusive_with_poles(plan) -> None:
         make_controller(plan, "flat", poles=[-2.0], gains=Gains.from_poles([-3.0]))
     stepped = make_controller(plan, "flat", gains=Gains.from_poles([-3.0]))
     assert np.allclose(stepped.gains.F, np.poly([-3.0] * 4)[1:])
+
+
+@pytest.mark.parametrize("kind", list(CONTROLLERS))
+def test_every_kind_reads_encoders_and_predicts_past_its_latency(short, kind) -> None:
+    """measurements="positions" takes update(t, q) only, latency L acts at t + L h; on the
+    plan's own motion both track it as the plain controller does (no error to correct)."""
+    from passive_arm import MeasurementModeError
+
+    joints = short.joints(np.minimum(0.01 * np.arange(60), 1.0))
+    plain = make_controller(short, kind, period=0.01)
+    sensed = make_controller(short, kind, period=0.01, measurements="positions", latency=2)
+    plain.reset(joints.q[0], joints.qd[0])
+    sensed.reset(joints.q[0])
+    with pytest.raises(MeasurementModeError, match=r"pass q alone, as update\(t, q\)"):
+        sensed.update(0.0, joints.q[0], joints.qd[0])
+    with pytest.raises(MeasurementModeError, match=r"pass q and qd, as update\(t, q, qd\)"):
+        plain.update(0.0, joints.q[0])
+    assert not sensed.vectorized and sensed.latency == 2
+
+
+@pytest.mark.parametrize(
+    ("options", "error", "message"),
+    [
+        ({"latency": -1}, "InvalidLatencyError", "latency must be a whole number of control"),
+        ({"latency": 1.5}, "InvalidLatencyError", "latency must be a whole number of control"),
+        ({"latency": 100}, "InvalidLatencyError", "is not shorter than the plan"),
+        ({"measurements": "velocities"}, "UnknownChoiceError", "unknown measurement mode"),
+    ],
+)
+def test_bad_sensing_options(short, options, error, message) -> None:
+    from passive_arm import exceptions
+
+    with pytest.raises(getattr(exceptions, error), match=message):
+        make_controller(short, "flat", period=0.01, **options)

@@ -138,11 +138,13 @@ def _sampled(
     update, actuate, record, step, diverged = (
         controller.update, run.plant.actuate, run.record, run.step, run.diverged,
     )  # fmt: skip  # bound once: the loop runs at every step (benchmarks/README.md)
+    positions = controller.measurements == "positions"  # then the loop reads encoders only
     for k in range(run.steps + 1):
         t = k * dt
         if k % per_sample == 0:
             q, qd = run.sensed()
-            held = run.hold(actuate(update(t, q, qd), t))
+            tau = update(t, q) if positions else update(t, q, qd)
+            held = run.hold(actuate(tau, t))
         if not record(k, held):
             break
         step(t, dt, method)
@@ -189,9 +191,14 @@ class _Run(Recorder):
         self._accelerations = plant.accelerations
 
     def start(self) -> Array:
+        """Reset the plant and the controller (a positions-only one with the arm's positions,
+        taken to start at rest) before the first step."""
         self.plant.reset()
         q, qd = self.sensed()
-        self.controller.reset(q, qd)
+        if self.controller.measurements == "positions":
+            self.controller.reset(q)
+        else:
+            self.controller.reset(q, qd)
         return np.zeros(2)
 
     def sensed(self) -> tuple[list[float], list[float]]:

@@ -17,8 +17,8 @@ from passive_arm.controllers.base import (
     Controller,
     Guard,
     compensator_step,
-    measured_joints,
 )
+from passive_arm.controllers.inputs import measured_joints
 from passive_arm.controllers.flat import FlatController, FlatFamily
 from passive_arm.controllers.gains import DEFAULT_POLES, Gains
 from passive_arm.controllers.law import FlatLaw, LinkMeasurement, flat_law

@@ -29,16 +29,16 @@ from typing import Any, ClassVar, Literal, Protocol, TypeVar, runtime_checkable
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from passive_arm.controllers.inputs import control_time, measured_batch, measured_joints
+from passive_arm.controllers.sensing import Measurements, Sensing
 from passive_arm.events import MODES, Event, EventKind, Mode
 from passive_arm.exceptions import (
     ControlClockError,
     ControllerStateError,
     InvalidControllerSettingError,
-    InvalidControlTimeError,
     InvalidGuardError,
-    InvalidMeasurementError,
     InvalidTimeStepError,
-    NonFiniteInputError,
+    MeasurementModeError,
     PlanTooShortError,
     UnknownChoiceError,
 )
@@ -136,55 +136,6 @@ def require_reset(state: _State | None) -> _State:
     return state
 
 
-def control_time(t: object) -> float:
-    """The control time [s] as a float, refused unless it is a finite number >= 0."""
-    if type(t) is float and t >= 0.0 and t != math.inf:  # the simulator's (NaN fails >= 0)
-        return t
-    if isinstance(t, bool) or not isinstance(t, numbers.Real):
-        raise InvalidControlTimeError(t)
-    value = float(t)
-    if not (math.isfinite(value) and value >= 0.0):
-        raise InvalidControlTimeError(t)
-    return value
-
-
-def measured_joints(q: ArrayLike, qd: ArrayLike) -> tuple[list[float], list[float]]:
-    """The measured joint positions and velocities as three floats each, refused with the
-    package's error when they are not three finite numbers each."""
-    if isinstance(q, list) and isinstance(qd, list) and len(q) == len(qd) == 3:  # simulator
-        values = q + qd
-        if all(type(v) is float for v in values) and math.isfinite(sum(values)):
-            return q, qd
-    out = []
-    for name, value in (("q", q), ("qd", qd)):
-        try:
-            array = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise InvalidMeasurementError(name, value) from None
-        if array.shape != (3,):
-            raise InvalidMeasurementError(name, value)
-        floats: list[float] = array.tolist()
-        out.append(floats)
-    if not np.all(np.isfinite(out)):
-        raise NonFiniteInputError("the measured joint positions and velocities", out)
-    return out[0], out[1]
-
-
-def measured_batch(q: ArrayLike, qd: ArrayLike, runs: int | None = None) -> tuple[Array, Array]:
-    """The measured joints of B runs as float arrays (B, 3) each (``runs`` B if known), refused
-    with the package's error otherwise; a batch keeps non-finite rows (runs that blew up)."""
-    out = []
-    for name, value in (("q", q), ("qd", qd)):
-        try:
-            array = np.asarray(value, dtype=float)
-        except (TypeError, ValueError):
-            raise InvalidMeasurementError(name, value) from None
-        if array.ndim != 2 or array.shape[1] != 3 or (runs is not None and len(array) != runs):
-            raise InvalidMeasurementError(name, value)
-        out.append(array)
-    return out[0], out[1]
-
-
 @runtime_checkable
 class ContinuousLaw(Protocol):
     """A controller whose law can also run inside every integrator stage, its own state z
@@ -209,10 +160,12 @@ class Controller(ABC):
     kind: ClassVar[str]
     channels: ClassVar[tuple[str, ...]] = ()
     """What :attr:`recorded` holds after each update, for the run's record (e.g. gamma, xi, eta)."""
-    vectorized: ClassVar[bool] = False
-    """Whether ``reset``/``update`` also take B runs at once as (B, 3) arrays."""
+    vectorizes: ClassVar[bool] = False
+    """Whether the kind's law also steps B runs at once as (B, 3) arrays."""
 
-    def __init__(self, plan: Plan, period: float) -> None:
+    def __init__(
+        self, plan: Plan, period: float, measurements: Measurements = "state", latency: int = 0
+    ) -> None:
         real = isinstance(period, numbers.Real) and not isinstance(period, bool)  # type: ignore[unreachable]
         if not (real and np.isfinite(period) and period > 0.0):
             raise InvalidTimeStepError("control period", period)
@@ -222,6 +175,12 @@ class Controller(ABC):
             raise PlanTooShortError(plan.duration, float(period), MIN_PLAN_PERIODS)
         self.plan = plan
         self.period = float(period)
+        sensing = Sensing(plan.arm, self.period, measurements, latency, duration=plan.duration)
+        self.measurements, self.latency = sensing.measurements, sensing.latency
+        self._sensing = None if sensing.passthrough else sensing
+        self.vectorized = self.vectorizes and self._sensing is None
+        """Whether ``reset``/``update`` also take B runs at once (a kind whose law vectorizes,
+        with neither an observer nor a latency to predict)."""
         self.events: list[Event] = []
         self.recorded: tuple[Any, ...] = (math.nan,) * len(self.channels)
         """The channels' values of the last update (see :attr:`channels`)."""
@@ -246,12 +205,18 @@ class Controller(ABC):
         otherwise, and before reset)."""
         return None
 
-    def reset(self, q: ArrayLike, qd: ArrayLike) -> None:
-        """Start a run from the arm's measured joint positions and velocities (3,) at t = 0; a
-        vectorized kind also takes B runs as (B, 3) arrays."""
+    def reset(self, q: ArrayLike, qd: ArrayLike | None = None) -> None:
+        """Start a run from the arm's measured joint positions and velocities (3,) at t = 0 (with
+        ``measurements="positions"``, qd is the initial guess, at rest if None); a vectorized kind
+        also takes B runs as (B, 3) arrays."""
         self.events = []
         self._mode = Mode.TRACK
         self._clock = []
+        if self._sensing is not None:
+            self._sensing.reset(q, qd)
+            qd = [0.0, 0.0, 0.0] if qd is None else qd
+        elif qd is None:
+            raise MeasurementModeError("state")
         if np.ndim(q) == 2 and self.vectorized:
             Q, QD = measured_batch(q, qd)
             self._runs = len(Q)
@@ -264,13 +229,27 @@ class Controller(ABC):
             self._reset(*measured_joints(q, qd))
         self._started = True
 
-    def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
+    def update(self, t: float, q: ArrayLike, qd: ArrayLike | None = None) -> Array:
         """Actuated torques (2,) [N m or N] for the measured state at time t [s] ((B, 2) for B
-        runs). The controller's own state is first advanced over the time since the last update
-        (about one period: :meth:`_tick` checks the loop's clock), with what it sent then."""
+        runs). With ``measurements="positions"`` pass q alone; with a ``latency`` of L periods
+        the torque acts from t + L h, from the state predicted there
+        (:class:`~passive_arm.controllers.sensing.Sensing`). The controller's own state is first
+        advanced over the time since the last update (about one period: :meth:`_tick` checks the
+        loop's clock), with what it sent then."""
         t = control_time(t)
         if not self._started:
             require_reset(None)
+        sensing = self._sensing
+        if sensing is not None:
+            q, qd = sensing.estimate(q, qd)
+            tau = self._update(t + sensing.lead, q, qd)
+            sensing.sent(tau)
+            return tau
+        if qd is None:
+            raise MeasurementModeError("state")
+        return self._update(t, q, qd)
+
+    def _update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
         if self._runs is None:
             q, qd = measured_joints(q, qd)
         else:
@@ -355,6 +334,7 @@ class Controller(ABC):
         twin.events = []
         twin._started = False
         twin._clock = []
+        twin._sensing = copy.deepcopy(self._sensing)
         return twin
 
     @property

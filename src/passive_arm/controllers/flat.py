@@ -31,6 +31,7 @@ from passive_arm.controllers.base import (
 )
 from passive_arm.controllers.gains import DEFAULT_POLES, Gains
 from passive_arm.controllers.law import LinkMeasurement, flat_law
+from passive_arm.controllers.sensing import Measurements
 from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import (
     InitialStateError,
@@ -54,8 +55,8 @@ class FlatFamily(Controller):
 
     channels = ("gamma", "xi", "eta")
 
-    def __init__(self, plan: Plan, period: float) -> None:
-        super().__init__(plan, period)
+    def __init__(self, plan: Plan, period: float, measurements: Measurements, latency: int) -> None:
+        super().__init__(plan, period, measurements, latency)
         self._state: tuple[float, float] | None = None
         self._gravity = (float(plan.arm.gravity[0]), float(plan.arm.gravity[1]))
 
@@ -84,7 +85,7 @@ class FlatController(FlatFamily):
     """
 
     kind = "flat"
-    vectorized = True
+    vectorizes = True
 
     def __init__(
         self,
@@ -97,8 +98,10 @@ class FlatController(FlatFamily):
         eta0: float = 0.0,
         guard: Guard = DEFAULT_GUARD,
         compensator_integrator: CompensatorIntegrator = "rk4",
+        measurements: Measurements = "state",
+        latency: int = 0,
     ) -> None:
-        super().__init__(plan, period)
+        super().__init__(plan, period, measurements, latency)
         if gains is not None and poles is not None:
             raise InvalidGainsError("give poles or gains, not both (the gains set the poles)")
         if gains is not None and not isinstance(gains, Gains):

@@ -46,6 +46,7 @@ from passive_arm.controllers.estimators import (
 from passive_arm.controllers.flat import FlatFamily, check_guard
 from passive_arm.controllers.gains import DEFAULT_POLES, Gains
 from passive_arm.controllers.law import LinkMeasurement, flat_law
+from passive_arm.controllers.sensing import Measurements
 from passive_arm.controllers.replanning import (
     COMPENSATOR_CHOICES,
     DEFAULT_MARGIN,
@@ -117,8 +118,10 @@ class RobustController(FlatFamily):
         mass_forgetting: float = 0.98,
         rescue_margin: float = 0.01,
         torque_limits: Sequence[float] | None = None,
+        measurements: Measurements = "state",
+        latency: int = 0,
     ) -> None:
-        super().__init__(plan, period)
+        super().__init__(plan, period, measurements, latency)
         wanted = DEFAULT_MARGIN if margin is None else margin
         self._check({**locals(), "margin": wanted})
         self.gains = Gains.from_poles(poles)

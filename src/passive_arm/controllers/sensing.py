@@ -28,7 +28,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from passive_arm._numbers import arm_of
-from passive_arm.controllers.base import measured_joints
+from passive_arm.controllers.inputs import measured_joints
 from passive_arm.controllers.observer import (
     DEFAULT_BANDWIDTH,
     JointObserver,

@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from passive_arm.angles import wrap_angle
 from passive_arm.controllers.base import Controller
+from passive_arm.controllers.sensing import Measurements
 from passive_arm.dynamics import LinearModel, inverse_dynamics, linearized_dynamics
 from passive_arm.events import Mode
 from passive_arm.exceptions import InvalidWeightsError
@@ -180,7 +181,7 @@ class TVLQRController(Controller):
     """
 
     kind = "tvlqr"
-    vectorized = True
+    vectorizes = True
 
     def __init__(
         self,
@@ -193,8 +194,10 @@ class TVLQRController(Controller):
         final_weight: float | ArrayLike | None = None,
         Q: ArrayLike | None = None,
         R: ArrayLike | None = None,
+        measurements: Measurements = "state",
+        latency: int = 0,
     ) -> None:
-        super().__init__(plan, period)
+        super().__init__(plan, period, measurements, latency)
         self.weights = LQRWeights.from_options(
             position_weight, velocity_weight, torque_weight, final_weight, Q, R
         )

@@ -285,12 +285,12 @@ class MeasurementModeError(PassiveArmError, TypeError):
         self.mode = mode
         if mode == "positions":
             message = (
-                "this sensing front end measures joint positions only (measurements="
-                "'positions'): pass q alone, it estimates the velocities"
+                "this controller measures joint positions only (measurements='positions'): pass "
+                "q alone, as update(t, q); it estimates the velocities"
             )
         else:
             message = (
-                "this sensing front end measures the whole state (measurements='state'): pass "
-                "q and qd, or build it with measurements='positions'"
+                "this controller measures the whole state (measurements='state'): pass q and "
+                "qd, as update(t, q, qd), or make it with measurements='positions'"
             )
         super().__init__(message)
