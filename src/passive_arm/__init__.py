@@ -6,6 +6,7 @@ polynomials) -> :class:`Plan` (link motion, joint trajectory, RNEA torques) -> :
 -> CSV and figures.
 """
 
+from passive_arm import identify
 from passive_arm.batch import BatchResult, simulate_batch
 from passive_arm.controllers import (
     Controller,
@@ -215,6 +216,7 @@ __all__ = [
     "WorkspaceError",
     "flat_outputs",
     "forward_dynamics",
+    "identify",
     "inverse_dynamics",
     "linearizing_torques",
     "link_from_flat",

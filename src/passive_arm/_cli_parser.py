@@ -46,6 +46,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     for add in (_add_plan, _add_track, _add_robustness, _add_ur5, _add_demo, _add_sweep):
         add(commands)
+    from passive_arm._cli_identify import add_identify_commands
+
+    add_identify_commands(commands)
     return parser
 
 
@@ -59,7 +62,13 @@ def _add_plan(commands: argparse._SubParsersAction[Parser]) -> None:
         metavar="N",
         help="number of samples in [0, T] (default: 1001)",
     )
-    plan.add_argument("--out", type=Path, metavar="FILE.csv", help="write the samples as CSV")
+    plan.add_argument(
+        "--out", type=Path, metavar="FILE",
+        help="write the samples as CSV, or a JointTrajectory (.yaml for ros2 action send_goal, "
+        ".mcap for ros2 bag play)",
+    )  # fmt: skip
+    plan.add_argument("--rate", type=float, metavar="HZ", help="points per second of a .yaml "
+                      "or .mcap --out (default: 20)")  # fmt: skip
     plan.add_argument(
         "--html", type=Path, metavar="FILE.html", help="write the animated 3D scene (offline)"
     )
@@ -116,7 +125,11 @@ def _add_track(commands: argparse._SubParsersAction[Parser]) -> None:
     )
     add_plant_arguments(track)
     track.add_argument("--t-end", type=float, metavar="T_END", help="end time [s] (default: T)")
-    track.add_argument("--out", type=Path, metavar="FILE.csv", help="write the run as CSV")
+    track.add_argument(
+        "--out", type=Path, metavar="FILE",
+        help="write the run as CSV, or as a ROS 2 bag (.mcap: sensor_msgs/JointState at the "
+        "control rate, the CP on topics of its own)",
+    )  # fmt: skip
     track.add_argument(
         "--html", type=Path, metavar="FILE.html", help="write the animated 3D scene (offline)"
     )
@@ -211,7 +224,7 @@ def _add_sweep(commands: argparse._SubParsersAction[Parser]) -> None:
     workspace = kinds.add_parser(
         "workspace", help="a map of plans from one start to a grid of goals at rest"
     )
-    _add_arm_arguments(workspace)
+    add_arm_arguments(workspace)
     workspace.add_argument(
         "--start", nargs=3, type=float, metavar=("X", "Y", "THETA_DEG"),
         help="start at rest (default: the paper's, or the preset demo's)",
@@ -267,12 +280,12 @@ PLAN_OPTIONS = (
 
 def add_plan_arguments(parser: argparse.ArgumentParser) -> None:
     """The arguments that make a plan: the arm, the two states, the timing and the compensator."""
-    for add in (_add_arm_arguments, _add_state_arguments, _add_compensator_arguments):
+    for add in (add_arm_arguments, _add_state_arguments, _add_compensator_arguments):
         add(parser)
     _add_limit_arguments(parser)
 
 
-def _add_arm_arguments(parser: argparse.ArgumentParser) -> None:
+def add_arm_arguments(parser: argparse.ArgumentParser) -> None:
     robot = parser.add_mutually_exclusive_group()
     robot.add_argument(
         "--robot",

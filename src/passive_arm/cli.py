@@ -1,4 +1,5 @@
-"""Command line: plan, track, demo, ur5, robustness and sweep, thin layers over the public API."""
+"""Command line: plan, track, demo, ur5, robustness, sweep, identify and excite, thin layers
+over the public API."""
 
 from __future__ import annotations
 
@@ -10,6 +11,12 @@ import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from passive_arm._cli_identify import (
+    check_plan_rate,
+    is_ros_output,
+    write_plan_output,
+    write_track_output,
+)
 from passive_arm._cli_parser import EXIT_USAGE, FLAT_OPTIONS, PLAN_OPTIONS, build_parser
 from passive_arm.events import EventKind
 from passive_arm.exceptions import (
@@ -120,7 +127,9 @@ def _run_plan(args: argparse.Namespace) -> None:
     plan = _plan(args)
     arm = plan.arm
     say = _say(args)
-    if args.out is not None:
+    if is_ros_output(args.out):
+        say(write_plan_output(plan, args))
+    elif args.out is not None:
         progress = _progress_bar("writing") if args.samples > CSV_BLOCK else None
         stream_plan_csv(plan, args.samples, args.out, progress)
         say(f"wrote {args.samples} samples to {_shown(args.out)}")
@@ -188,7 +197,9 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
         **(options if flat else {}),
     )
     say = _say(args)
-    if args.out is not None:
+    if is_ros_output(args.out):
+        say(write_track_output(result, plan.arm, period or args.dt, args.dt, args.out))
+    elif args.out is not None:
         result.write_csv(args.out)
         say(f"wrote {result.t.size} samples to {_shown(args.out)}")
     if args.html is not None:
@@ -305,6 +316,10 @@ def _run(args: argparse.Namespace, given: set[str]) -> int:
         return run_sweep(args)
     elif args.command == "track":
         return _run_track(args, given)
+    elif args.command in ("identify", "excite"):
+        from passive_arm._cli_identify import run_excite, run_identify
+
+        return run_identify(args) if args.command == "identify" else run_excite(args)
     else:
         from passive_arm.demo import run_demo
 
@@ -335,6 +350,8 @@ def _check_combinations(args: argparse.Namespace, given: set[str]) -> None:
         raise IgnoredOptionError(
             "--allow-over-limits", "applies to a plan of --duration, not to a searched one"
         )
+    if args.command == "plan":
+        check_plan_rate(args)
     if args.command == "plan" and "--samples" in given and args.out is None and args.html is None:
         raise IgnoredOptionError("--samples", "sets the samples of --out or --html only")
     if args.command == "track" and args.controller != "flat":

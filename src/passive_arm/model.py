@@ -40,6 +40,7 @@ from passive_arm._structure import (
 from passive_arm.exceptions import (
     ArmStructureError,
     InvalidScaleError,
+    InvalidTypeError,
     LockBreaksPlaneError,
     NotPlanarError,
     UnknownRobotError,
@@ -52,7 +53,7 @@ from passive_arm.presets import PRESETS, ROBOT_NAMES
 from passive_arm.robots import BUNDLED_ROBOTS, bundled_urdf
 from passive_arm.urdf import Description, MeshFile, read_description
 
-__all__ = ["Arm", "JointFriction", "JointType", "Plane", "Twist2", "load_arm"]
+__all__ = ["Arm", "ArmParameters", "JointFriction", "JointType", "Plane", "Twist2", "load_arm"]
 
 
 class JointFriction(NamedTuple):
@@ -70,6 +71,15 @@ class JointFriction(NamedTuple):
 
 
 NO_FRICTION = JointFriction()
+
+
+class ArmParameters(NamedTuple):
+    """The dynamic parameters of an arm's three moving bodies (q1, q2, q3): each body's
+    ``inertias`` as a Pinocchio inertia in its joint frame (mass, centre of mass, rotational
+    inertia about it), and the joints' ``joint_friction``."""
+
+    inertias: tuple[pin.Inertia, pin.Inertia, pin.Inertia]
+    joint_friction: JointFriction = NO_FRICTION
 
 
 @dataclass(frozen=True)
@@ -166,6 +176,30 @@ class Arm:
         return _build_arm(
             f"{self.name}-perturbed", self.urdf_path, model, self.joint_names, efforts,
             self.missing_meshes, self.locked, self.joint_friction,
+        )  # fmt: skip
+
+    @property
+    def parameters(self) -> ArmParameters:
+        """The three moving bodies' inertias (in their joint frames, as Pinocchio holds them)
+        and the joints' friction: what :meth:`with_parameters` replaces."""
+        a, b, c = (pin.Inertia(self.model.inertias[j]) for j in range(1, 4))
+        return ArmParameters((a, b, c), self.joint_friction)
+
+    def with_parameters(self, parameters: ArmParameters, name: str | None = None) -> Arm:
+        """A copy with the bodies' inertias and the joints' friction of ``parameters`` (for
+        instance identified ones, ``passive_arm.identify(arm, run).parameters``), everything else
+        kept; checked like a loaded arm (:class:`ArmStructureError` if not physical)."""
+        if not isinstance(parameters, ArmParameters):
+            raise InvalidTypeError(
+                "parameters", parameters, "an ArmParameters", "take arm.parameters and change it"
+            )
+        model = pin.Model(self.model)
+        for joint_id, inertia in zip(range(1, 4), parameters.inertias, strict=True):
+            model.inertias[joint_id] = pin.Inertia(inertia)
+        efforts = tuple(float(e) for e in self.effort_limits)
+        return _build_arm(
+            name or self.name, self.urdf_path, model, self.joint_names, efforts,
+            self.missing_meshes, self.locked, parameters.joint_friction,
         )  # fmt: skip
 
     @property

@@ -4,7 +4,8 @@ Every error derives from :class:`PassiveArmError` and from the matching built-in
 that explains it, and says what to do next in its message. They are defined by what they concern
 (:mod:`~passive_arm.exceptions.base`: bad values of any kind; :mod:`~passive_arm.exceptions.model`:
 URDFs and arms; :mod:`~passive_arm.exceptions.planning`; :mod:`~passive_arm.exceptions.control`:
-plants, controllers, simulations, sweeps) and all imported from here.
+plants, controllers, simulations, sweeps; :mod:`~passive_arm.exceptions.data`: recorded runs and
+the identification) and all imported from here.
 """
 
 from __future__ import annotations
@@ -47,6 +48,17 @@ from passive_arm.exceptions.control import (
     PlanTooShortError,
     SchedulerUnreachableError,
     UnknownControllerError,
+)
+from passive_arm.exceptions.data import (
+    InconsistentParametersError,
+    MissingJointError,
+    NonFiniteRecordingError,
+    NonMonotonicTimeError,
+    PoorExcitationError,
+    RecordingColumnsError,
+    RecordingError,
+    RecordingFormatError,
+    RunTooShortError,
 )
 from passive_arm.exceptions.model import (
     ArmStructureError,
@@ -91,6 +103,7 @@ __all__ = [
     "CompensatorSignError",
     "ControllerStateError",
     "IgnoredOptionError",
+    "InconsistentParametersError",
     "InertiaError",
     "InfeasibleTimingError",
     "InitialStateError",
@@ -121,8 +134,11 @@ __all__ = [
     "LockBreaksPlaneError",
     "LockValueError",
     "MissingExtraError",
+    "MissingJointError",
     "NonFiniteInputError",
+    "NonFiniteRecordingError",
     "NonFiniteStateError",
+    "NonMonotonicTimeError",
     "NotATranslationError",
     "NotPlanarError",
     "OptimizationError",
@@ -132,6 +148,11 @@ __all__ = [
     "PassiveArmError",
     "PlanTooShortError",
     "PlantInputError",
+    "PoorExcitationError",
+    "RecordingColumnsError",
+    "RecordingError",
+    "RecordingFormatError",
+    "RunTooShortError",
     "SchedulerUnreachableError",
     "SingularityError",
     "TimingOptionsError",
