@@ -127,19 +127,6 @@ def add_identify_commands(commands: argparse._SubParsersAction[Parser]) -> None:
         help="also record it on a simulated plant (the plant options) as a run: .csv or .mcap",
     )
     add_plant_arguments(excite)
-    excite.add_argument(
-        "--encoder-counts",
-        type=int,
-        metavar="N",
-        help="the recorded positions are quantized to N counts per turn",
-    )
-    excite.add_argument(
-        "--torque-noise",
-        type=float,
-        default=0.0,
-        metavar="SIGMA",
-        help="Gaussian noise added to the applied torques [N m] (default: 0)",
-    )
 
 
 def _arm(args: argparse.Namespace) -> Arm:
@@ -204,16 +191,18 @@ def run_excite(args: argparse.Namespace) -> int:
             engine=args.engine,
             mass_scale=args.plant_mass_scale,
             K_scale=args.plant_K_scale,
-            passive_friction=args.plant_friction,
+            passive_damping=args.plant_passive_damping,
+            friction=tuple(args.plant_friction),
+            rotor_inertia=tuple(args.plant_rotor_inertia),
+            delay=args.plant_delay,
+            actuator_response=args.plant_actuator_response,
+            torque_noise=args.plant_torque_noise,
+            encoder_counts=args.plant_encoder_counts,
             urdf_friction=args.plant_urdf_friction == "on",
-        )
-        run = record_excitation(
-            plan,
-            plant,
-            encoder_counts=args.encoder_counts,
-            torque_noise=args.torque_noise,
+            noise=None if args.noise is None else (args.noise[0], args.noise[1]),
             seed=args.seed,
         )
+        run = record_excitation(plan, plant)
         write_run(run, args.record)
         print(f"recorded it on {plant.describe()}: {run.samples} samples to {args.record}")
     return 0
@@ -243,7 +232,9 @@ def excitation_trajectory(plan: ExcitationPlan, rate: float) -> JointTrajectory:
     effort = np.column_stack(
         [np.interp(times, response.t, column) for column in response.tau[:, :2].T]
     )
-    return JointTrajectory(plan.arm.actuated_joints, times, q, qd, qdd, effort)
+    return JointTrajectory(
+        (plan.arm.joint_names[0], plan.arm.joint_names[1]), times, q, qd, qdd, effort
+    )
 
 
 def _write_trajectory(trajectory: JointTrajectory, path: Path) -> None:
