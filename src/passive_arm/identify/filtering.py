@@ -1,12 +1,16 @@
 """Velocities and accelerations from recorded positions, by a zero-phase filter (D13).
 
-A recorded run is offline, so it can be filtered forward and backward: a Butterworth low-pass run
-both ways (``scipy.signal.sosfiltfilt``) has zero phase, so the smoothed positions do not lag, and
-a squared magnitude (gain 1/(1 + (f/fc)^(2n)) per pass), flat below the cutoff fc. The
-derivatives of the smoothed positions are then taken by fourth-order central differences. The
-same filter, applied to both sides of the linear torque equation (the torques and every
-regressor column), keeps the equation exact while removing what lies above fc (torque noise,
-encoder steps); the rows are then decimated to the rate the filter leaves.
+A recorded run is offline, so it can be filtered without lag. The filter multiplies each
+frequency f of the signal by the real gain 1 / (1 + (f / fc)^(2n)): the squared magnitude of an
+n-th order Butterworth low-pass, which is what running that filter forward and backward gives,
+applied here in the frequency domain (numpy's FFT) with no phase at all. Flat below the cutoff
+fc (1 - (f/fc)^(2n)), it falls by 2n x 6 dB per octave above. The signal is first extended at
+each end by its odd reflection (so that the FFT's wrap-around sees no jump), and the filter's
+edge effects are trimmed afterwards (:meth:`ZeroPhaseFilter.settling`). The derivatives of the
+smoothed positions are then taken by fourth-order central differences. The same filter, applied
+to both sides of the linear torque equation (the torques and every regressor column), keeps the
+equation exact while removing what lies above fc (torque noise, encoder steps); the rows are
+then decimated to the rate the filter leaves.
 """
 
 from __future__ import annotations
@@ -44,16 +48,23 @@ class ZeroPhaseFilter:
 
     def apply(self, values: Array, rate: float) -> Array:
         """``values`` (N, ...) sampled at ``rate`` [Hz], filtered along the first axis."""
+        x = np.array(values, dtype=float)
         if self.cutoff is None:
-            return np.array(values, dtype=float)
-        from scipy.signal import butter, sosfiltfilt
-
+            return x
         if self.cutoff >= 0.5 * rate:
             raise InvalidNumberError(
                 "the filter's cutoff", self.cutoff, f"Hz, below the run's Nyquist {0.5 * rate:g} Hz"
             )
-        sections = butter(self.order, self.cutoff, output="sos", fs=rate)
-        return np.asarray(sosfiltfilt(sections, values, axis=0))
+        n = x.shape[0]
+        pad = min(n - 1, self.settling(rate))
+        after = min(n - 1, _fast_length(n + 2 * pad) - n - pad)  # an FFT size of small primes
+        head = 2.0 * x[:1] - x[pad:0:-1]
+        tail = 2.0 * x[-1:] - x[-2 : -after - 2 : -1]
+        extended = np.concatenate([head, x, tail])
+        frequencies = np.fft.rfftfreq(extended.shape[0], 1.0 / rate)
+        gain = 1.0 / (1.0 + (frequencies / self.cutoff) ** (2 * self.order))
+        spectrum = np.fft.rfft(extended, axis=0) * gain.reshape(-1, *([1] * (x.ndim - 1)))
+        return np.asarray(np.fft.irfft(spectrum, n=extended.shape[0], axis=0)[pad : pad + n])
 
     def settling(self, rate: float) -> int:
         """Samples at each end of a run where the filter's start and end transients remain
@@ -68,6 +79,20 @@ class ZeroPhaseFilter:
         if self.cutoff is None:
             return 1
         return max(1, math.floor(rate / (4.0 * self.cutoff)))
+
+
+def _fast_length(n: int) -> int:
+    """The least 2^a 3^b 5^c >= n (an FFT of such a length is fast)."""
+    best = 1 << (n - 1).bit_length()
+    power5 = 1
+    while power5 < best:
+        power35 = power5
+        while power35 < best:
+            size = power35 << max(0, (n - 1) // power35).bit_length()
+            best = min(best, size)
+            power35 *= 3
+        power5 *= 5
+    return best
 
 
 def central_derivatives(values: Array, step: float) -> tuple[Array, Array]:

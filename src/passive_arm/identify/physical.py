@@ -2,17 +2,17 @@
 
 The data fix the r base parameters beta = B pi; the 30 - r other directions of pi change no
 torque. They are filled in from the URDF: among all pi with B pi = beta, :func:`complete` takes
-the one whose centres of mass are closest to the URDF's (each link's first moment m c against m
-times the URDF's c), and otherwise closest to the URDF's values (masses, and inertias about the
-URDF's centres of mass), relative to their size. For a revolute chain this makes the masses
-follow the first moments, which the data do fix: a link identified heavier with its centre of
-mass where the URDF says. The result is an affine function of beta, so its covariance follows.
+those whose centres of mass are closest to the URDF's (each link's first moment m c against m
+times the URDF's c), and among those the one closest to the URDF's values (masses, and inertias
+about the URDF's centres of mass), each relative to its size. For a revolute chain this makes
+the masses follow the first moments, which the data do fix: a link identified heavier keeps its
+centre of mass where the URDF says. The result is an affine function of beta, so its covariance follows.
 
 A rigid body needs a positive mass and a rotational inertia about its centre of mass that is
 positive definite and obeys the triangle inequalities. A planar arm's torques see only the
-inertia about the plane's normal n; :func:`consistent` scales the rest (about the other two
-axes), which no torque determines, by the factor closest to 1 that makes the body physical, and
-names whatever still is not.
+inertia about the plane's normal n; where a body is not physical, :func:`consistent` gives it the
+URDF body's shape off the plane (which no torque determines) stretched to the identified moment
+about n, and names whatever still is not physical.
 """
 
 from __future__ import annotations
@@ -29,10 +29,6 @@ from passive_arm.model import Arm
 
 Array = NDArray[np.float64]
 
-CENTRE_WEIGHT = 1.0
-"""Weight of the URDF's centres of mass among the prior's rows."""
-VALUE_WEIGHT = 1e-2
-"""Weight of the URDF's other values (masses, inertias about the centres of mass)."""
 INERTIA = slice(4, 10)
 """Where a body's inertia about its joint frame sits among its 10 parameters."""
 
@@ -69,9 +65,11 @@ def shift_rows(centre: Array) -> Array:
     return rows
 
 
-def _prior_rows(prior: Array) -> tuple[Array, Array]:
-    """The rows A and targets a of the prior, ||A pi - a||^2 (module docstring)."""
-    rows, targets = [], []
+def _prior_rows(prior: Array) -> tuple[Array, Array, Array]:
+    """The prior's rows, each relative to its size: the centres of mass C (9, 30) (C pi = 0 when
+    every first moment is its mass times the URDF's centre), then the values V (21, 30) and
+    their targets v (V pi = v at the URDF's masses and inertias about its centres of mass)."""
+    centres, values, targets = [], [], []
     for body in range(3):
         p = prior[10 * body : 10 * body + 10]
         mass = max(p[0], 1e-6)
@@ -87,28 +85,36 @@ def _prior_rows(prior: Array) -> tuple[Array, Array]:
         first = np.zeros((3, 10))
         first[:, 1:4] = np.eye(3)
         first[:, 0] = -centre
-        rows.append(CENTRE_WEIGHT * first @ block[:10] / (mass * length))
-        targets.append(np.zeros(3))
+        centres.append(first @ block / (mass * length))
         about_centre = shift_rows(centre)
-        rows.append(VALUE_WEIGHT * about_centre @ block[:10] / (mass * length**2))
-        targets.append(VALUE_WEIGHT * (about_centre @ p) / (mass * length**2))
-        rows.append(VALUE_WEIGHT * block[0:1] / mass)
-        targets.append(np.array([VALUE_WEIGHT]))
-    return np.vstack(rows), np.concatenate(targets)
+        values += [about_centre @ block / (mass * length**2), block[0:1] / mass]
+        targets += [about_centre @ p / (mass * length**2), np.ones(1)]
+    return np.vstack(centres), np.vstack(values), np.concatenate(targets)
+
+
+def _null_space(matrix: Array) -> Array:
+    """An orthonormal basis (n, k) of the null space of ``matrix`` (m, n)."""
+    _, singular, vt = np.linalg.svd(matrix)
+    rank = int(np.sum(singular > 1e-12 * singular[0])) if singular.size else 0
+    return np.asarray(vt[rank:].T)
 
 
 def complete(base: BaseParameters, beta: Array, prior: Array) -> Completion:
     """The 30 parameters with base parameters ``beta`` nearest to ``prior`` in the sense of the
-    module docstring: pi = B^+ beta + N z, N spanning B's null space, z by least squares."""
+    module docstring, in turn: pi = B^+ beta + N z with N spanning B's null space; z the least
+    squares of the centres' rows, then, within what leaves those as they are, of the values."""
     B = base.combination
     pseudo = np.linalg.pinv(B)
-    _, singular, vt = np.linalg.svd(B)
-    null = vt[np.sum(singular > 1e-12 * singular[0]) :].T
-    A, a = _prior_rows(prior)
-    fit = np.linalg.pinv(A @ null)
-    projector = np.eye(30) - null @ fit @ A
-    gain = projector @ pseudo
-    offset = null @ fit @ a
+    null = _null_space(B)
+    C, V, v = _prior_rows(prior)
+    centre_fit = np.linalg.pinv(C @ null)
+    rest = null @ _null_space(C @ null)
+    value_fit = np.linalg.pinv(V @ rest)
+    # z = -centre_fit C pi_p, then w = value_fit (v - V (pi_p + N z)): pi is affine in beta
+    after_centres = np.eye(30) - null @ centre_fit @ C
+    after_values = np.eye(30) - rest @ value_fit @ V
+    gain = after_values @ after_centres @ pseudo
+    offset = rest @ value_fit @ v
     return Completion(gain @ beta + offset, gain, offset)
 
 

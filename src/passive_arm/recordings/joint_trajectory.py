@@ -80,13 +80,17 @@ def plan_trajectory(plan: Plan, rate: float = DEFAULT_RATE) -> JointTrajectory:
 
 
 def sample_times(duration: float, rate: float) -> Array:
-    """Times from 0 to ``duration`` [s] every 1/``rate`` [Hz], ending at ``duration``."""
+    """Times from 0 to ``duration`` [s] every 1/``rate`` [Hz], ending at ``duration``, each a
+    whole number of nanoseconds (ROS time's resolution: what a message holds is exact)."""
     rate = real("rate", rate, "Hz")
     if not (np.isfinite(rate) and rate > 0.0):
         raise InvalidNumberError("rate", rate, "Hz, a positive number")
     count = int(np.floor(duration * rate * (1.0 + 1e-12)))
     times = np.arange(count + 1) / rate
-    return times if abs(times[-1] - duration) < 1e-9 else np.append(times, duration)
+    if abs(times[-1] - duration) > 1e-9:
+        times = np.append(times, duration)
+    ticks = np.minimum(np.rint(times * 1e9), np.floor(duration * 1e9))
+    return np.asarray(ticks / 1e9)
 
 
 def _number(value: float) -> str:

@@ -128,9 +128,9 @@ def bag_writer(path: str | Path, storage: Storage = "mcap") -> Iterator[Any]:
             with open(bag / "bag.mcap", "rb") as source:
                 shutil.copyfileobj(source, handle)
         return
-    check_output_path(target)
     if target.exists():
         raise OutputPathError(target, "a rosbag2 folder is never overwritten", "remove it first")
+    check_output_path(target)
     stage = Path(tempfile.mkdtemp(dir=target.parent, prefix=f".{target.name}.")) / target.name
     plugin = StoragePlugin.MCAP if storage == "mcap" else StoragePlugin.SQLITE3
     try:
