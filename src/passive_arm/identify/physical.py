@@ -6,7 +6,8 @@ those whose centres of mass are closest to the URDF's (each link's first moment 
 times the URDF's c), and among those the one closest to the URDF's values (masses, and inertias
 about the URDF's centres of mass), each relative to its size. For a revolute chain this makes
 the masses follow the first moments, which the data do fix: a link identified heavier keeps its
-centre of mass where the URDF says. The result is an affine function of beta, so its covariance follows.
+centre of mass where the URDF says. The result is an affine function of beta, so its covariance
+follows.
 
 A rigid body needs a positive mass and a rotational inertia about its centre of mass that is
 positive definite and obeys the triangle inequalities. A planar arm's torques see only the
