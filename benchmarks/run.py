@@ -365,6 +365,28 @@ def startup_table(repeats: int) -> list[Row]:
     return [{"command": name, "wall_s": value} for name, value in seconds.items()]
 
 
+IDENTIFY_GOAL = 2.0
+"""Seconds to identify the arm from a 20 s run at 1 kHz (the identification issue's goal)."""
+
+
+def identification_table(duration: float, repeats: int) -> list[Row]:
+    """Wall time of ``passive_arm.identify`` on a run of ``duration`` [s] at 1 kHz, recorded on
+    the Pinocchio plant with mass x1.2, K x0.9, dry friction, 2^17-count encoders and torque
+    noise (the recording itself is not timed)."""
+    from passive_arm import identify
+    from passive_arm.plants import PlantErrors
+
+    arm = load_arm("rrr")
+    errors = PlantErrors(mass_scale=1.2, K_scale=0.9, passive_damping=0.02, friction=(2, 2, 0.02))
+    plant = make_plant(arm, "pinocchio", errors, torque_noise=0.5, encoder_counts=2**17)
+    motion = identify.excitation_plan(arm, duration, candidates=1)
+    run = identify.record_excitation(motion, plant)
+    seconds = median_seconds({"identify": lambda: identify(arm, run)}, repeats)["identify"]
+    return [
+        {"case": f"identify, {duration:g} s at 1 kHz ({run.samples} samples)", "wall_s": seconds}
+    ]
+
+
 def sweep_table(
     runs: int, duration: float, chunks: tuple[int, ...], workers: tuple[int, ...]
 ) -> list[Row]:
@@ -505,6 +527,11 @@ def markdown(results: dict[str, object]) -> str:
         reference = results["startup"][0]["wall_s"]  # type: ignore[index]
         for r in results["startup"]:  # type: ignore[attr-defined]
             lines.append(f"| {r['command']} | {r['wall_s']:.3g} | {r['wall_s'] / reference:.2f} |")
+    if "identification" in results:
+        lines += ["", "### Identification from a recorded run", ""]
+        lines += [f"| case | wall time [s] | × the goal ({IDENTIFY_GOAL:g} s) |", "|---|---|---|"]
+        for r in results["identification"]:  # type: ignore[attr-defined]
+            lines.append(f"| {r['case']} | {r['wall_s']:.3g} | {r['wall_s'] / IDENTIFY_GOAL:.2f} |")
     lines += ["", "### Sweeps: cases per second", ""]
     sweep = results["sweeps"]  # type: ignore[index]
     timed = [r for r in sweep if "cases_per_s" in r]  # type: ignore[attr-defined]
@@ -559,6 +586,8 @@ def main(argv: list[str] | None = None) -> int:
     results["simulation"] = simulation_table(0.5 if args.quick else 10.0, 4 if args.quick else 100)
     print("start-up ...", flush=True)
     results["startup"] = startup_table(repeats)
+    print("identification ...", flush=True)
+    results["identification"] = identification_table(3.0 if args.quick else 20.0, repeats)
     print("sweeps ...", flush=True)
     if args.quick:
         results["sweeps"] = sweep_table(4, 0.5, (2,), (2,))

@@ -10,7 +10,9 @@ open is taken from the URDF (:mod:`~.physical`); the result (:class:`Identificat
 arm to plan with (``.arm``, or ``arm.with_parameters(result.parameters)``) and writes its URDF.
 
 :func:`excitation_plan` gives a motion of the actuated joints that determines the parameters
-well, to record on the arm; :func:`record_excitation` records it on a simulated plant.
+well, to record on the arm (:func:`sine_sweep` the naive one to compare with);
+:func:`record_excitation` records it on a simulated plant; :class:`FrictionCompensation` adds the
+identified actuated friction to any controller's torques.
 """
 
 from __future__ import annotations
@@ -24,9 +26,12 @@ import numpy as np
 from passive_arm._numbers import arm_of, real
 from passive_arm.exceptions import InvalidNumberError, InvalidTypeError, MissingJointError
 from passive_arm.identify.base_parameters import BaseParameters, base_parameters
+from passive_arm.identify.compensation import FrictionCompensation
+from passive_arm.identify.excitation import ExcitationPlan, SineSweep, excitation_plan, sine_sweep
 from passive_arm.identify.filtering import DEFAULT_CUTOFF, ZeroPhaseFilter
 from passive_arm.identify.fit import MIN_SPEED, Fit, equations, fit
 from passive_arm.identify.physical import complete, consistent, plane_axes
+from passive_arm.identify.recording import record_excitation
 from passive_arm.identify.regressor import FRICTION, inertial_parameters
 from passive_arm.identify.result import Estimate, Identification
 from passive_arm.model import Arm
@@ -101,8 +106,14 @@ sys.modules[__name__].__class__ = _CallableModule
 __all__ = [
     "BaseParameters",
     "Estimate",
+    "ExcitationPlan",
+    "FrictionCompensation",
     "Identification",
+    "SineSweep",
     "ZeroPhaseFilter",
     "base_parameters",
+    "excitation_plan",
     "identify",
+    "record_excitation",
+    "sine_sweep",
 ]
