@@ -36,7 +36,9 @@ from passive_arm.simulation import TrackingResult
 from passive_arm.trajectory import Plan
 
 TRAJECTORY_SUFFIXES = (".yaml", ".yml", ".mcap")
-"""``--out`` suffixes written as a JointTrajectory (plan, excite) or a bag (track)."""
+"""``--out`` suffixes written as a JointTrajectory (plan, excite) or a bag (track, .mcap)."""
+ROS_SUFFIXES = (*TRAJECTORY_SUFFIXES, ".db3")
+"""``--out`` suffixes of ROS 2 files (a .db3 is refused: it needs its rosbag2 folder)."""
 EXCITE_COLUMNS = ("t", "q1", "q2", "qd1", "qd2", "qdd1", "qdd2", "q3_nominal", "tau1", "tau2")
 """Columns of ``passive-arm excite --out FILE.csv``."""
 
@@ -238,6 +240,10 @@ def excitation_trajectory(plan: ExcitationPlan, rate: float) -> JointTrajectory:
 
 
 def _write_trajectory(trajectory: JointTrajectory, path: Path) -> None:
+    if path.suffix not in TRAJECTORY_SUFFIXES:
+        raise OutputPathError(
+            path, "a JointTrajectory is written as YAML or MCAP", "end it with .yaml or .mcap"
+        )
     if path.suffix == ".mcap":
         write_trajectory_bag(trajectory, path)
         return
@@ -252,7 +258,22 @@ def _write_trajectory(trajectory: JointTrajectory, path: Path) -> None:
 
 def is_ros_output(path: Path | None) -> bool:
     """Whether ``--out`` names a JointTrajectory or bag file (by its suffix)."""
-    return path is not None and str(path) != STDOUT and path.suffix in TRAJECTORY_SUFFIXES
+    return path is not None and str(path) != STDOUT and path.suffix in ROS_SUFFIXES
+
+
+def check_ros_output(command: str, path: Path | None) -> None:
+    """Refuse, before the work, a ROS 2 ``--out`` that ``command`` does not write: a plan is a
+    JointTrajectory (.yaml, .mcap), a run a bag (.mcap)."""
+    if path is None or not is_ros_output(path):
+        return
+    if command == "plan" and path.suffix not in TRAJECTORY_SUFFIXES:
+        raise OutputPathError(
+            path, "a JointTrajectory is written as YAML or MCAP", "end it with .yaml or .mcap"
+        )
+    if command == "track" and path.suffix != ".mcap":
+        raise OutputPathError(
+            path, "a run is written as CSV or as a ROS 2 bag", "end it with .csv or .mcap"
+        )
 
 
 def write_plan_output(plan: Plan, args: argparse.Namespace) -> str:
@@ -276,7 +297,9 @@ def write_track_output(
 ) -> str:
     """Write a tracking run to ``out`` as a ROS 2 bag at the control rate; the line to print."""
     if out.suffix != ".mcap":
-        raise OutputPathError(out, "a run is a CSV or a ROS 2 bag", "end it with .csv or .mcap")
+        raise OutputPathError(
+            out, "a run is written as CSV or as a ROS 2 bag", "end it with .csv or .mcap"
+        )
     run = from_tracking(result, arm, max(1, round(period / dt)))
     write_run(run, out)
     return f"wrote {run.samples} samples (sensor_msgs/JointState and the CP) to {out}"

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from passive_arm._cli_identify import (
     check_plan_rate,
+    check_ros_output,
     is_ros_output,
     write_plan_output,
     write_track_output,
@@ -151,6 +152,7 @@ def _check_outputs(args: argparse.Namespace) -> None:
     for path in (out, html):
         if path is not None and str(path) != STDOUT:
             check_output_path(path)
+    check_ros_output(args.command, out)
 
 
 def _say(args: argparse.Namespace) -> Callable[[str], None]:
