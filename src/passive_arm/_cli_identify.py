@@ -45,6 +45,11 @@ EXCITE_COLUMNS = ("t", "q1", "q2", "qd1", "qd2", "qdd1", "qdd2", "q3_nominal", "
 
 def add_identify_commands(commands: argparse._SubParsersAction[Parser]) -> None:
     """Register ``identify`` and ``excite``."""
+    _add_identify(commands)
+    _add_excite(commands)
+
+
+def _add_identify(commands: argparse._SubParsersAction[Parser]) -> None:
     found = commands.add_parser(
         "identify",
         help="identify the arm's inertial parameters, friction and K from a recorded run",
@@ -86,6 +91,9 @@ def add_identify_commands(commands: argparse._SubParsersAction[Parser]) -> None:
         metavar="FILE.urdf",
         help="write the URDF with the identified values, everything else untouched",
     )
+
+
+def _add_excite(commands: argparse._SubParsersAction[Parser]) -> None:
     excite = commands.add_parser(
         "excite", help="an excitation motion for the identification; optionally record it"
     )
