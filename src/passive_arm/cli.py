@@ -1,4 +1,5 @@
-"""Command line: plan, track, demo, ur5, robustness and sweep, thin layers over the public API."""
+"""Command line: plan, track, demo, ur5, robustness, sweep, identify and excite, thin layers
+over the public API."""
 
 from __future__ import annotations
 
@@ -10,6 +11,13 @@ import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from passive_arm._cli_identify import (
+    check_plan_rate,
+    check_ros_output,
+    is_ros_output,
+    write_plan_output,
+    write_track_output,
+)
 from passive_arm._cli_parser import CONTROLLER_FLAGS, EXIT_USAGE, PLAN_OPTIONS, build_parser
 from passive_arm.controllers import controller_options
 from passive_arm.events import EventKind
@@ -123,7 +131,9 @@ def _run_plan(args: argparse.Namespace) -> None:
     plan = _plan(args)
     arm = plan.arm
     say = _say(args)
-    if args.out is not None:
+    if is_ros_output(args.out):
+        say(write_plan_output(plan, args))
+    elif args.out is not None:
         progress = _progress_bar("writing") if args.samples > CSV_BLOCK else None
         stream_plan_csv(plan, args.samples, args.out, progress)
         say(f"wrote {args.samples} samples to {_shown(args.out)}")
@@ -145,6 +155,7 @@ def _check_outputs(args: argparse.Namespace) -> None:
     for path in (out, html):
         if path is not None and str(path) != STDOUT:
             check_output_path(path)
+    check_ros_output(args.command, out)
 
 
 def _say(args: argparse.Namespace) -> Callable[[str], None]:
@@ -201,7 +212,9 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
         **options,
     )
     say = _say(args)
-    if args.out is not None:
+    if is_ros_output(args.out):
+        say(write_track_output(result, plan.arm, period or args.dt, args.dt, args.out))
+    elif args.out is not None:
         result.write_csv(args.out)
         say(f"wrote {result.t.size} samples to {_shown(args.out)}")
     if args.html is not None:
@@ -318,6 +331,10 @@ def _run(args: argparse.Namespace, given: set[str]) -> int:
         return run_sweep(args)
     elif args.command == "track":
         return _run_track(args, given)
+    elif args.command in ("identify", "excite"):
+        from passive_arm._cli_identify import run_excite, run_identify
+
+        return run_identify(args) if args.command == "identify" else run_excite(args)
     else:
         from passive_arm.demo import run_demo
 
@@ -348,6 +365,8 @@ def _check_combinations(args: argparse.Namespace, given: set[str]) -> None:
         raise IgnoredOptionError(
             "--allow-over-limits", "applies to a plan of --duration, not to a searched one"
         )
+    if args.command == "plan":
+        check_plan_rate(args)
     if args.command == "plan" and "--samples" in given and args.out is None and args.html is None:
         raise IgnoredOptionError("--samples", "sets the samples of --out or --html only")
     if args.command == "track":

@@ -18,9 +18,9 @@ from passive_arm.controllers.base import (
     Guard,
     compensator_step,
 )
-from passive_arm.controllers.inputs import measured_joints
 from passive_arm.controllers.flat import FlatController, FlatFamily
 from passive_arm.controllers.gains import DEFAULT_POLES, Gains
+from passive_arm.controllers.inputs import measured_joints
 from passive_arm.controllers.law import FlatLaw, LinkMeasurement, flat_law
 from passive_arm.controllers.robust import RobustController
 from passive_arm.controllers.tvlqr import LQRWeights, TVLQRController

@@ -23,6 +23,7 @@ import copy
 import math
 import numbers
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar, Literal, Protocol, TypeVar, runtime_checkable
 
@@ -188,6 +189,7 @@ class Controller(ABC):
         self._started = False
         self._runs: int | None = None
         self._clock: list[float] = []
+        self._feedforward: Callable[[Any], Array] | None = None
 
     @property
     def mode(self) -> Mode:
@@ -260,7 +262,20 @@ class Controller(ABC):
                 self._advance(elapsed)
             else:
                 self._advance_batch(elapsed)
-        return self._evaluate(t, q, qd)
+        tau = self._evaluate(t, q, qd)
+        if self._feedforward is not None:
+            tau = tau + self._feedforward(qd)
+        return tau
+
+    def with_feedforward(self, torque: Callable[[Any], Array]) -> Controller:
+        """A copy that adds ``torque(qd)`` (2,) (or (B, 2) for a batch's (B, 3)) to every torque
+        it computes, at the joint velocities it acts on: a model of the actuators' own losses
+        (e.g. :func:`passive_arm.identify.with_friction_compensation`)."""
+        if not callable(torque):
+            raise InvalidControllerSettingError(self.kind, "feedforward", torque, "a function")
+        twin = self.copy_for_run()
+        twin._feedforward = torque
+        return twin
 
     def _tick(self, t: float) -> float | None:
         """The time [s] since the last update (None at the first), refused where time does not

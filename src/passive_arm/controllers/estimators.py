@@ -5,7 +5,7 @@ Three small recursive estimators, each fed once per control period of ``h`` [s] 
 * :class:`BaseObserver`, a disturbance observer on the acceleration of the link-3 base;
 * :class:`PassiveLinkEstimator`, K and the passive joint's viscous and dry friction from the
   integral form of the passive-link equation (docs/derivations.md, D1 with the friction terms of
-  D9 and D12, integrated in D11 and in "Dry friction in the passive-link regression");
+  D9 and D12, integrated in D11 and in D14);
 * :class:`MassScaleEstimator`, a uniform mass scale from the energy balance of the whole arm
   (docs/derivations.md, D8: scaling every inertia by s scales the energy by s).
 
@@ -105,7 +105,7 @@ class LinkEstimate(NamedTuple):
 
 class PassiveLinkEstimator:
     """K [m] and the passive joint's viscous and dry friction by least squares on the passive
-    link (docs/derivations.md, "Dry friction in the passive-link regression").
+    link (docs/derivations.md, D14).
 
     D1 with D9's friction and D12's dry friction reads K thetadd + omega3 (beta qd3 + phi
     tanh(qd3 / v_s)) = -n.a (beta = b / (m3 d3), phi = f / (m3 d3), g = 0; with gravity a - g).

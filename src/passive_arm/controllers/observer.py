@@ -4,7 +4,7 @@ An encoder gives positions only, quantized to 2 pi / counts [rad]; a backward di
 is noise (one count per millisecond is 0.048 rad/s at 2^17 counts). The observer here predicts
 the joints over each period with the controller's model, the torques that reached the motors and
 an estimated acceleration disturbance, and corrects the prediction with the measured positions
-(docs/derivations.md, "The joint observer and the latency predictor"):
+(docs/derivations.md, D13):
 
 * :class:`ModelStep`: one RK4 step of the period of the model's joint dynamics (Pinocchio's ABA
   with the URDF's friction, :class:`~passive_arm.plants.PinocchioPlant`) under held torques,

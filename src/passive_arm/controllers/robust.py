@@ -46,7 +46,6 @@ from passive_arm.controllers.estimators import (
 from passive_arm.controllers.flat import FlatFamily, check_guard
 from passive_arm.controllers.gains import DEFAULT_POLES, Gains
 from passive_arm.controllers.law import LinkMeasurement, flat_law
-from passive_arm.controllers.sensing import Measurements
 from passive_arm.controllers.replanning import (
     COMPENSATOR_CHOICES,
     DEFAULT_MARGIN,
@@ -54,6 +53,7 @@ from passive_arm.controllers.replanning import (
     Replanner,
     boundary_values,
 )
+from passive_arm.controllers.sensing import Measurements
 from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import InvalidControllerSettingError
 from passive_arm.flat import LinkState, gamma

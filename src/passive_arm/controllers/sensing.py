@@ -3,8 +3,7 @@
 A real arm's loop measures positions (an encoder per joint, quantized) and its torques reach the
 motors L whole periods after they were computed. :class:`Sensing` is the front end between the
 measurements and any controller kind: it owns the queue of the torques sent and gives the
-controller the state its torque will act from (docs/derivations.md, "The joint observer and the
-latency predictor"):
+controller the state its torque will act from (docs/derivations.md, D13):
 
 * ``measurements="positions"``: a :class:`~passive_arm.controllers.observer.JointObserver`
   estimates (q, qd) from the positions and the torques that reached the motors;
