@@ -18,10 +18,11 @@ from passive_arm import (
     make_plant,
     track,
 )
+from passive_arm._cli_messages import divergence_advice
 from passive_arm._cli_progress import ProgressBar, duration_text
-from passive_arm.cli import divergence_advice, main
+from passive_arm.cli import main
 from passive_arm.events import EventKind, Mode
-from passive_arm.simulation import TrackingResult
+from passive_arm.results import TrackingResult
 from passive_arm.tracking import tracking_summary
 
 
@@ -58,11 +59,10 @@ def _run_ending_at(end: float) -> TrackingResult:
     n = t.size
     cp = np.zeros((n, 2))
     reference = np.column_stack([1e-3 * t, np.zeros(n)])
-    zeros3, nan = np.zeros((n, 3)), np.full(n, np.nan)
+    zeros3 = np.zeros((n, 3))
     return TrackingResult(
-        t, zeros3, zeros3, np.zeros((n, 2)), cp, reference, nan, nan, nan,
-        (Mode.TRACK,) * n, (),
-    )  # fmt: skip
+        t, zeros3, zeros3, np.zeros((n, 2)), cp, reference, np.zeros(n, dtype=np.int8), ()
+    )
 
 
 def test_the_tracking_summary_gives_the_error_at_T_once() -> None:
@@ -85,7 +85,7 @@ def test_a_diverged_hold_names_the_stop_not_the_step_or_the_poles() -> None:
     2.08 s. Here the run is the same up to 2.1 s."""
     arm = load_arm("rrr")
     plan = REST_TO_REST.plan(arm)
-    plant = make_plant(arm, mass_scale=1.0132, K_scale=0.99947, passive_friction=0.000171)
+    plant = make_plant(arm, mass_scale=1.0132, K_scale=0.99947, passive_damping=0.000171)
     start = LinkState(0.4802, 0.9971, 0.0)
     result = track(plan, start, control_period=1e-3, t_end=2.1, plant=plant)
     kinds = [e.kind for e in result.events]

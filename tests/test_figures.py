@@ -19,12 +19,11 @@ from matplotlib.figure import Figure
 from matplotlib.transforms import Bbox
 
 from passive_arm import REST_TO_REST, load_arm, plots, ur5
-from passive_arm.events import Mode
 from passive_arm.exceptions import InvalidSweepError
 from passive_arm.model import Arm
-from passive_arm.simulation import TrackingResult
+from passive_arm.results import TrackingResult
 from passive_arm.sweep_plots import REFUSALS, success_curves, workspace_map
-from passive_arm.sweeps import RobustnessRow, SweepTable, WorkspaceRow
+from passive_arm.sweeps import RobustnessCase, RobustnessRow, SweepTable, WorkspaceRow
 from passive_arm.trajectory import Plan, PlanSample
 
 TIME = "time [s]"
@@ -90,11 +89,10 @@ def run(plan: Plan) -> TrackingResult:
     joints = plan.joints(t)
     reference = plan.sample(t).flat[:, 0]
     error = 0.076 * np.exp(-2.0 * t)[:, None] * np.array([0.3, -0.95])
-    nan = np.full(t.size, math.nan)
+    modes = np.zeros(t.size, dtype=np.int8)
     return TrackingResult(
-        t, joints.q, joints.qd, plan.torques(t)[:, :2], reference - error, reference, nan, nan,
-        nan, (Mode.TRACK,) * t.size, (),
-    )  # fmt: skip
+        t, joints.q, joints.qd, plan.torques(t)[:, :2], reference - error, reference, modes, ()
+    )
 
 
 def _time_figures(
@@ -233,11 +231,14 @@ def test_a_map_of_one_goal_draws_its_cell_and_a_blank_map_is_refused(rrr: Arm) -
 
 
 def _robustness_table(sizes: list[float]) -> SweepTable[RobustnessRow]:
-    return SweepTable(tuple(
-        RobustnessRow(k, k, 1.0 + s, 1.0 - s, 0.004 * k / len(sizes), 0.01, 0.0, "flat", k,
-                      0.001 if s < 0.02 else 1.0, 0.1, "none", math.nan)
-        for k, s in enumerate(sizes)
-    ))  # fmt: skip
+    """Made-up runs of the flat controller: within 1 cm where the model error is below 2 %."""
+    rows = []
+    for k, s in enumerate(sizes):
+        case = RobustnessCase(k, k, 1.0 + s, 1.0 - s, 0.004 * k / len(sizes), 0.01, 0.0, "flat", k)
+        ok = s < 0.02
+        event = "end_of_plan" if ok else "singularity"
+        rows.append(RobustnessRow(case, 0.001 if ok else 1.0, 0.1, event, 1.0, not ok, 1.0, 1.0))
+    return SweepTable(tuple(rows))
 
 
 def test_success_curves_say_robot_runs_ranges_and_interval() -> None:
@@ -245,7 +246,7 @@ def test_success_curves_say_robot_runs_ranges_and_interval() -> None:
     _check_reader_needs(fig, None)
     heading = fig.get_suptitle().replace("\u00a0", " ")
     assert heading.startswith("panda: success against the model error, 4 random plants")
-    assert "mass within ±7 %" in heading and "friction 0 to 0.003 N m s/rad" in heading
+    assert "mass within ±7 %" in heading and "damping 0 to 0.003 N m s/rad" in heading
     assert "Wilson 95 %" in fig.axes[0].get_legend().get_title().get_text().replace("\n", " ")
     exact = success_curves(_robustness_table([0.0, 0.0, 0.0]), robot="rrr")
     points = exact.axes[0].lines[0].get_xdata()

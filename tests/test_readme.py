@@ -11,17 +11,20 @@ larger, the block's comments say its size and time.
 **Command lines.** Every ``passive-arm ...`` line of a code block and every inline
 ``passive-arm ...`` of the prose is taken. A line with a placeholder (``FILE.html``, ``KIND``,
 ``…``) shows a syntax: its command and options must exist. Every other line runs in-process
-(``passive_arm.cli.main``) in a temporary folder, where ``urdf/`` is the repository's folder
-(as in a clone); ``$(...)`` is expanded by the shell first. Long lines run with the small sizes
+(``passive_arm.cli.main``), in the README's order, in one temporary folder (a line may read what
+an earlier one wrote) where ``urdf/`` is the repository's folder (as in a clone); ``$(...)`` is
+expanded by the shell first. Long lines run with the small sizes
 of :data:`SMALL` (the README states the full sizes' times, measured), and the lines of
 :data:`ELSEWHERE` are run in full by the tests named there.
 """
 
 from __future__ import annotations
 
+import argparse
 import os
 import re
 import shlex
+import shutil
 import subprocess
 import sys
 from dataclasses import dataclass
@@ -32,6 +35,7 @@ import pytest
 import passive_arm
 from passive_arm._cli_parser import build_parser
 from passive_arm.cli import main
+from passive_arm.model import load_arm
 
 REPO = Path(__file__).resolve().parents[1]
 README = REPO / "README.md"
@@ -59,7 +63,10 @@ PYTHON_SMALL: tuple[tuple[str, str], ...] = (
     ("control_period=1e-3, plant=heavy)", "control_period=1e-3, plant=heavy, t_end=1.0)"),
     ('objective="torque", margin=0.05)', 'objective="torque", margin=0.05, max_evaluations=30)'),
     ("sweeps.robustness_cases(8,", "sweeps.robustness_cases(2,"),
-    ("run_robustness_sweep(plan, cases)", "run_robustness_sweep(plan, cases, None, 0.01, 0.01)"),
+    (
+        "run_robustness_sweep(plan, cases)",
+        "run_robustness_sweep(plan, cases, control_period=0.01, dt=0.01)",
+    ),
 )
 """(as written, as run here): the Python blocks' long calls made small, each found once: the
 tracking runs end at 1 s instead of T = 10 s (the guard's stop at 0.662 s stays in), the
@@ -67,10 +74,14 @@ compensator search stops after 30 plans instead of 400, the sweep has 2 plants i
 sampled and integrated at 100 Hz instead of 1 kHz (its numbers change, not its table's form)."""
 
 ELSEWHERE = {
-    "demo": "tests/test_demo.py runs run_demo, which is all the command does, in full",
-    "ur5": "tests/test_cli.py::test_ur5_demo runs the command in full",
+    "demo": ("passive_arm.demo.run_demo", "tests/test_demo.py runs run_demo, all it does"),
+    "ur5": ("passive_arm.demo.run_ur5_demo", "tests/test_cli.py::test_ur5_demo runs it"),
+    "excite": ("passive_arm._cli_identify.run_excite", "tests/test_cli_identify.py runs it"),
+    "identify": ("passive_arm._cli_identify.run_identify", "tests/test_cli_identify.py runs it"),
 }
-"""Commands run in full by another test; here their lines only parse and pass the checks."""
+"""Commands run in full by another test (about 20 s of CPU each for the demo and for excite
+here): their lines parse and pass the checks before the work, whose function is replaced by a
+stand-in (identify's leaves the arm's own URDF at ``--out`` for the line that plans on it)."""
 
 PLACEHOLDER = re.compile(r"…|\.\.\.|(?<![\w-])[A-Z][A-Z0-9_]*(?:\.[a-z]+)?(?![\w-])")
 
@@ -119,13 +130,37 @@ def command_lines(text: str) -> list[str]:
             in_fence = not in_fence
             continue
         code = line[4:] if line.startswith("    ") and not in_fence else (line if in_fence else "")
-        command = code.split("&&")[-1].split(" # ")[0].strip()
-        if command.startswith("passive-arm "):
-            found.append(command)
+        commands = [c.strip() for c in _commands(code.split("&&")[-1].split(" # ")[0])]
+        if any(c.startswith("passive-arm ") for c in commands):
+            found += [c for c in commands if c.startswith("passive-arm ")]
         elif not in_fence:
             prose.append(line)
     found += re.findall(r"`(passive-arm [a-z][^`]*)`", "\n".join(prose))
     return list(dict.fromkeys(" ".join(c.split()) for c in found))
+
+
+def _commands(line: str) -> list[str]:
+    """A shell line split at its ``;`` outside quotes and ``$(...)``."""
+    parts, current, quote, depth = [], "", "", 0
+    for char in line:
+        if quote:
+            quote = "" if char == quote else quote
+        elif char in "'\"":
+            quote = char
+        elif char in "()":
+            depth += 1 if char == "(" else -1
+        elif char == ";" and depth == 0:
+            parts.append(current)
+            current = ""
+            continue
+        current += char
+    return [*parts, current]
+
+
+def _identify_stand_in(args: argparse.Namespace) -> int:
+    """What ``identify --out`` leaves for the lines after it: the arm's own URDF."""
+    shutil.copy(load_arm(args.robot).urdf_path, args.out)
+    return 0
 
 
 def _small(command: str) -> str:
@@ -208,22 +243,30 @@ def _syntax(command: str) -> None:
             assert word.split("=")[0] in options, f"{command}: {word} is not an option"
 
 
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """One folder for all the lines, as for a reader typing them one after the other (a line may
+    read what an earlier one wrote); ``urdf/`` is the repository's, as in a clone."""
+    path = tmp_path_factory.mktemp("readme")
+    (path / "urdf").symlink_to(REPO / "urdf")
+    return path
+
+
 @pytest.mark.parametrize("command", COMMANDS)
 def test_every_command_line_runs(
     command: str,
-    tmp_path: Path,
+    folder: Path,
     monkeypatch: pytest.MonkeyPatch,
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     if PLACEHOLDER.search(re.sub(r"\$\(.*\)", "", command)):
         _syntax(command)
         return
-    (tmp_path / "urdf").symlink_to(REPO / "urdf")
-    monkeypatch.chdir(tmp_path)
-    argv = shlex.split(_small(_expand(command, tmp_path)))[1:]
+    monkeypatch.chdir(folder)
+    argv = shlex.split(_small(_expand(command, folder)))[1:]
     if argv[0] in ELSEWHERE:
-        monkeypatch.setattr("passive_arm.demo.run_demo", lambda *a, **k: None)
-        monkeypatch.setattr("passive_arm.demo.run_ur5_demo", lambda *a, **k: None)
+        stand_in = _identify_stand_in if argv[0] == "identify" else (lambda *a, **k: 0)
+        monkeypatch.setattr(ELSEWHERE[argv[0]][0], stand_in)
     status = main(argv)
     err = capsys.readouterr().err
     assert status == 0, f"{' '.join(argv)}: {err[-2000:]}"

@@ -6,11 +6,10 @@ polynomials) -> :class:`Plan` (link motion, joint trajectory, RNEA torques) -> :
 -> CSV and figures.
 """
 
-from passive_arm.batch import BatchResult, simulate_batch
+from passive_arm import identify
 from passive_arm.controllers import (
     Controller,
     FlatController,
-    FlatTrackingController,
     Gains,
     Guard,
     RobustController,
@@ -24,6 +23,7 @@ from passive_arm.exceptions import (
     ArmStructureError,
     BaselineTaskError,
     CompensatorSignError,
+    ControlClockError,
     ControllerStateError,
     IgnoredOptionError,
     InertiaError,
@@ -37,6 +37,7 @@ from passive_arm.exceptions import (
     InvalidDurationError,
     InvalidGainsError,
     InvalidGuardError,
+    InvalidLatencyError,
     InvalidMarginError,
     InvalidMeasurementError,
     InvalidModeError,
@@ -55,6 +56,7 @@ from passive_arm.exceptions import (
     InvalidWeightsError,
     LockBreaksPlaneError,
     LockValueError,
+    MeasurementModeError,
     MissingExtraError,
     NonFiniteInputError,
     NotATranslationError,
@@ -95,6 +97,7 @@ from passive_arm.plants import (
     MeasurementNoise,
     PinocchioPlant,
     Plant,
+    PlantErrors,
     TorqueLimits,
     make_plant,
 )
@@ -102,6 +105,7 @@ from passive_arm.robots import BUNDLED_ROBOTS
 from passive_arm.simulation import (
     TrackingResult,
     simulate,
+    simulate_batch,
     simulate_continuous,
     simulate_open_loop,
 )
@@ -128,14 +132,13 @@ __all__ = [
     "ArmSingularityError",
     "ArmStructureError",
     "BaselineTaskError",
-    "BatchResult",
     "CompensatorSignError",
+    "ControlClockError",
     "Controller",
     "ControllerStateError",
     "Event",
     "EventKind",
     "FlatController",
-    "FlatTrackingController",
     "Gains",
     "Guard",
     "IgnoredOptionError",
@@ -150,6 +153,7 @@ __all__ = [
     "InvalidDurationError",
     "InvalidGainsError",
     "InvalidGuardError",
+    "InvalidLatencyError",
     "InvalidMarginError",
     "InvalidMeasurementError",
     "InvalidModeError",
@@ -171,6 +175,7 @@ __all__ = [
     "LinkState",
     "LockBreaksPlaneError",
     "LockValueError",
+    "MeasurementModeError",
     "MeasurementNoise",
     "MissingExtraError",
     "Mode",
@@ -191,6 +196,7 @@ __all__ = [
     "PlanSummary",
     "PlanTooShortError",
     "Plant",
+    "PlantErrors",
     "RobustController",
     "SchedulerAddressError",
     "SchedulerUnreachableError",
@@ -217,6 +223,7 @@ __all__ = [
     "WorkspaceError",
     "flat_outputs",
     "forward_dynamics",
+    "identify",
     "inverse_dynamics",
     "linearizing_torques",
     "link_from_flat",

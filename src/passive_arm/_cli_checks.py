@@ -27,10 +27,11 @@ torques (2) and the result's 16 columns."""
 
 
 def check_outputs(args: argparse.Namespace) -> None:
-    """Every output of ``args`` (``--out``, ``--html``, ``--plot``) checked before the work: its
-    folder exists and can be written, the file can be written, its format is known, no two name
-    the same file and none names the ``--urdf`` read; only a CSV goes to standard output."""
-    given = {f"--{name}": getattr(args, name, None) for name in ("out", "html", "plot")}
+    """Every output of ``args`` (``--out``, ``--html``, ``--plot``, ``--record``) checked before
+    the work: its folder exists and can be written, the file can be written, its format is known,
+    no two name the same file and none names an input read (``--urdf``, identify's RUN); only a
+    CSV goes to standard output."""
+    given = {f"--{name}": getattr(args, name, None) for name in ("out", "html", "plot", "record")}
     paths = {option: Path(path) for option, path in given.items() if path is not None}
     if args.command in FOLDER_OUTPUTS:
         check_output_folder(paths["--out"])
@@ -45,7 +46,8 @@ def check_outputs(args: argparse.Namespace) -> None:
         if option != "--out":
             what = "the scene" if option == "--html" else "a figure"
             raise OutputPathError(path, f"{what} cannot go to standard output", "give a file name")
-    check_distinct_outputs(paths, {"--urdf": getattr(args, "urdf", None)})
+    inputs = {"--urdf": getattr(args, "urdf", None), "RUN": getattr(args, "run", None)}
+    check_distinct_outputs(paths, inputs)
     for option, path in paths.items():
         if str(path) == STDOUT or output_target(path).stream:
             continue

@@ -21,8 +21,7 @@ from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
 from passive_arm.planner import DEFAULT_ETA
 from passive_arm.plants import make_plant
-from passive_arm.robustness import check_tolerance
-from passive_arm.sweeps import DEFAULT_CHUNK_SIZE
+from passive_arm.sweeps import DEFAULT_CHUNK_SIZE, check_tolerance
 from passive_arm.tasks import default_task
 
 EXIT_INTERRUPTED = 130  # 128 + SIGINT, as shells report Ctrl-C
@@ -93,11 +92,12 @@ def _robustness(args: argparse.Namespace) -> None:
         where,
     )
     cases = sweeps.robustness_cases(
-        args.runs, args.seed, args.mass_error, args.K_error, args.friction_max,
-        args.initial_error, args.controller,
+        args.runs, args.seed, mass_spread=args.mass_spread, K_spread=args.K_spread,
+        damping_max=args.damping_max, initial_error=args.initial_error,
+        controllers=args.controller,
     )  # fmt: skip
     bar = ProgressBar("sweep", total, "runs")
-    table = sweeps.run_robustness_sweep(plan, cases, noise, progress=bar, **where)
+    table = sweeps.run_robustness_sweep(plan, cases, noise=noise, progress=bar, **where)
     table.write_csv(args.out)
     print(f"wrote {len(table.rows)} runs to {args.out}")
     print(f"{arm.name}: {plan.duration:g} s plan, initial error {args.initial_error:g} m")

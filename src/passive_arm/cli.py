@@ -1,4 +1,5 @@
-"""Command line: plan, track, demo, ur5, robustness and sweep, thin layers over the public API."""
+"""Command line: plan, track, demo, ur5, robustness, sweep, identify and excite, thin layers
+over the public API."""
 
 from __future__ import annotations
 
@@ -10,13 +11,18 @@ import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-import numpy as np
-
-from passive_arm import kinematics
 from passive_arm._cli_checks import check_outputs, check_run_length
-from passive_arm._cli_parser import EXIT_USAGE, FLAT_OPTIONS, PLAN_OPTIONS, build_parser
+from passive_arm._cli_identify import (
+    check_plan_rate,
+    check_ros_output,
+    is_ros_output,
+    write_plan_output,
+    write_track_output,
+)
+from passive_arm._cli_messages import divergence_advice, one_line_warnings
+from passive_arm._cli_parser import CONTROLLER_FLAGS, EXIT_USAGE, PLAN_OPTIONS, build_parser
 from passive_arm._cli_progress import ProgressBar, fraction_bar
-from passive_arm.events import EventKind, Mode
+from passive_arm.controllers import controller_options
 from passive_arm.exceptions import (
     IgnoredOptionError,
     OverLimitWarning,
@@ -30,7 +36,6 @@ from passive_arm.model import Arm, load_arm
 from passive_arm.optimize import optimize_compensator
 from passive_arm.planner import plan_motion
 from passive_arm.plants import make_plant
-from passive_arm.simulation import TrackingResult
 from passive_arm.summary import summarize
 from passive_arm.tasks import REST_TO_REST, TRACKING_START, default_task
 from passive_arm.timing import scale_to_limits, shortest_duration
@@ -79,8 +84,9 @@ def _plan(args: argparse.Namespace) -> Plan:
             timed = scale_to_limits(base, args.torque_limit, args.velocity_limit)
         else:
             timed = shortest_duration(
-                arm, start, goal, args.torque_limit, args.velocity_limit, args.xi, args.eta
-            )
+                arm, start, goal, torque_limit=args.torque_limit,
+                velocity_limit=args.velocity_limit, xi=args.xi, eta=args.eta,
+            )  # fmt: skip
         _say(args)(
             f"shortest duration within the limits: T = {timed.plan.duration:.4g} s "
             f"({timed.evaluations} plans tried)"
@@ -89,8 +95,9 @@ def _plan(args: argparse.Namespace) -> Plan:
     if args.optimize is None:
         return _plan_motion(args, arm, start, goal, duration, branch)
     found = optimize_compensator(
-        arm, start, goal, duration, args.xi, args.eta, args.optimize, args.margin, branch
-    )
+        arm, start, goal, duration, xi=args.xi, eta=args.eta, objective=args.optimize,
+        margin=args.margin, branch=branch,
+    )  # fmt: skip
     _say(args)(
         f"optimized for {args.optimize}: xi = ({found.plan.xi[0]:.4g}, {found.plan.xi[1]:.4g}) "
         f"m/s^2, eta = ({found.plan.eta[0]:.4g}, {found.plan.eta[1]:.4g}) m/s^3; min |gamma| "
@@ -125,7 +132,9 @@ def _run_plan(args: argparse.Namespace) -> None:
     plan = _plan(args)
     arm = plan.arm
     say = _say(args)
-    if args.out is not None:
+    if is_ros_output(args.out):
+        say(write_plan_output(plan, args))
+    elif args.out is not None:
         progress = fraction_bar("writing") if args.samples > CSV_BLOCK else None
         stream_plan_csv(plan, args.samples, args.out, progress)
         say(f"wrote {args.samples} samples to {_shown(args.out)}")
@@ -163,13 +172,23 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
         engine=args.engine,
         mass_scale=args.plant_mass_scale,
         K_scale=args.plant_K_scale,
-        passive_friction=args.plant_friction,
+        passive_damping=args.plant_passive_damping,
+        friction=tuple(args.plant_friction),
+        rotor_inertia=tuple(args.plant_rotor_inertia),
+        delay=args.plant_delay,
+        actuator_response=args.plant_actuator_response,
+        torque_noise=args.plant_torque_noise,
+        encoder_counts=args.plant_encoder_counts,
         urdf_friction=args.plant_urdf_friction == "on",
         noise=None if args.noise is None else (args.noise[0], args.noise[1]),
     )
     flat = args.controller == "flat"
     period = args.control_period if flat or args.control_period else 1e-3
-    options = {"xi0": args.initial_xi, "eta0": args.initial_eta, "poles": [args.poles]}
+    values = {"xi0": args.initial_xi, "eta0": args.initial_eta, "poles": [args.poles]}
+    accepted = controller_options(args.controller)
+    options = {name: value for name, value in values.items() if name in accepted}
+    if "xi0" in options and options["xi0"] is None:
+        del options["xi0"]  # the kind's default: the plan's xi_s
     result = track(
         plan,
         initial,
@@ -180,10 +199,12 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
         plant=plant,
         integrator=args.integrator,
         progress=fraction_bar("simulating"),
-        **(options if flat else {}),
+        **options,
     )
     say = _say(args)
-    if args.out is not None:
+    if is_ros_output(args.out):
+        say(write_track_output(result, plan.arm, period or args.dt, args.dt, args.out))
+    elif args.out is not None:
         result.write_csv(args.out)
         say(f"wrote {result.t.size} samples to {_shown(args.out)}")
     if args.html is not None:
@@ -200,44 +221,6 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
         print(f"passive-arm track: error: {advice}", file=sys.stderr)
         return EXIT_FAILED
     return 0
-
-
-def divergence_advice(result: TrackingResult, arm: Arm) -> str | None:
-    """What a diverged run's user should change (None if it did not diverge). While tracking:
-    the integration, the gains or the model error. While holding (after the plan or a
-    singularity stop) neither step nor gains matter: the hold brakes the link-3 base gently
-    (a = -2 v, the Guard's hold law), and a base still moving fast can carry the arm into its own
-    singularity (the actuated Jacobian's determinant through zero), where no torque holds it."""
-    diverged = [e for e in result.events if e.kind == EventKind.DIVERGED]
-    if not diverged:
-        return None
-    when = diverged[0].time
-    stops = [
-        e
-        for e in result.events
-        if e.kind in (EventKind.SINGULARITY, EventKind.END_OF_PLAN) and e.time <= when
-    ]
-    if not stops or result.mode[-1] != Mode.HOLD:
-        return (
-            f"the run diverged at t = {when:.4g} s while tracking; try a smaller --dt, "
-            "--integrator rk45, slower --poles (closer to 0), or a plant closer to the model"
-        )
-    stop = stops[-1]
-    det = np.linalg.det(kinematics.jacobian(arm, result.q[:, :2]))
-    flipped = np.flatnonzero(np.sign(det) != np.sign(det[0]))
-    where = (
-        f"the arm reached its own singularity at t = {result.t[flipped[0]]:.4g} s (the actuated "
-        "Jacobian's determinant went through zero), where no torque holds it"
-        if flipped.size
-        else "the arm could not be held"
-    )
-    return (
-        f"the run diverged at t = {when:.4g} s while holding, after {stop.kind} at t = "
-        f"{stop.time:.4g} s: the hold brakes the link-3 base gently (a = -2 v), and before it "
-        f"stopped {where}; the step and the poles are not the cause, the stop is: reduce the "
-        "model error or the initial error, or use --controller robust (it re-plans instead of "
-        "stopping)"
-    )
 
 
 def _run_robustness(args: argparse.Namespace) -> None:
@@ -313,7 +296,7 @@ def _main(argv: Sequence[str] | None) -> int:
         given = {a.split("=")[0] for a in argv if a.startswith("--")}
         try:
             with warnings.catch_warnings():
-                warnings.showwarning = _one_line_warnings(args.command)
+                warnings.showwarning = one_line_warnings(args.command)
                 return _run(args, given)
         except PassiveArmError as error:
             print(f"passive-arm {args.command}: error: {error}", file=sys.stderr)
@@ -325,20 +308,11 @@ def _main(argv: Sequence[str] | None) -> int:
         return EXIT_INTERRUPTED
 
 
-def _one_line_warnings(command: str) -> Callable[..., None]:
-    """Python's warning display for a command: one line each on stderr, without the source line
-    that Python prints under it (the toolkit's own, of no use to the user)."""
-
-    def show(message: Warning | str, category: type[Warning], *_where: object, **_: object) -> None:
-        text = " ".join(str(message).split())
-        print(f"passive-arm {command}: warning: {text} ({category.__name__})", file=sys.stderr)
-
-    return show
-
-
 def _run(args: argparse.Namespace, given: set[str]) -> int:
     _check_combinations(args, given)
     check_outputs(args)
+    if args.command in ("plan", "track"):
+        check_ros_output(args.command, args.out)
     if args.command == "plan":
         _run_plan(args)
     elif args.command == "ur5":
@@ -353,6 +327,10 @@ def _run(args: argparse.Namespace, given: set[str]) -> int:
         return run_sweep(args)
     elif args.command == "track":
         return _run_track(args, given)
+    elif args.command in ("identify", "excite"):
+        from passive_arm._cli_identify import run_excite, run_identify
+
+        return run_identify(args) if args.command == "identify" else run_excite(args)
     else:
         from passive_arm.demo import run_demo
 
@@ -383,13 +361,16 @@ def _check_combinations(args: argparse.Namespace, given: set[str]) -> None:
         raise IgnoredOptionError(
             "--allow-over-limits", "applies to a plan of --duration, not to a searched one"
         )
+    if args.command == "plan":
+        check_plan_rate(args)
     if args.command == "plan" and "--samples" in given and args.out is None and args.html is None:
         raise IgnoredOptionError("--samples", "sets the samples of --out or --html only")
-    if args.command == "track" and args.controller != "flat":
-        for option in FLAT_OPTIONS:
-            if option in given:
+    if args.command == "track":
+        accepted = controller_options(args.controller)
+        for flag, option in CONTROLLER_FLAGS.items():
+            if flag in given and option not in accepted:
                 raise IgnoredOptionError(
-                    option, f"is an option of the flat controller, not of {args.controller}"
+                    flag, f"is not an option of the {args.controller} controller"
                 )
 
 

@@ -39,7 +39,7 @@ from passive_arm._structure import (
 )
 from passive_arm.exceptions import (
     ArmStructureError,
-    InvalidScaleError,
+    InvalidTypeError,
     LockBreaksPlaneError,
     NotPlanarError,
     UnknownRobotError,
@@ -52,7 +52,7 @@ from passive_arm.presets import PRESETS, ROBOT_NAMES
 from passive_arm.robots import BUNDLED_ROBOTS, bundled_urdf
 from passive_arm.urdf import Description, MeshFile, read_description
 
-__all__ = ["Arm", "JointFriction", "JointType", "Plane", "Twist2", "load_arm"]
+__all__ = ["Arm", "ArmParameters", "JointFriction", "JointType", "Plane", "Twist2", "load_arm"]
 
 
 class JointFriction(NamedTuple):
@@ -72,10 +72,13 @@ class JointFriction(NamedTuple):
 NO_FRICTION = JointFriction()
 
 
-SCALE_RANGE = (1e-3, 1e3)
-"""Mass and K scales :meth:`Arm.perturbed` accepts: a plant a thousand times heavier or lighter
-than its model is another arm, and far beyond (1e300, 1e-300) the scaled inertias overflow or
-fall below the model checks' tolerances, which would then blame the URDF."""
+class ArmParameters(NamedTuple):
+    """The dynamic parameters of an arm's three moving bodies (q1, q2, q3): each body's
+    ``inertias`` as a Pinocchio inertia in its joint frame (mass, centre of mass, rotational
+    inertia about it), and the joints' ``joint_friction``."""
+
+    inertias: tuple[pin.Inertia, pin.Inertia, pin.Inertia]
+    joint_friction: JointFriction = NO_FRICTION
 
 
 @dataclass(frozen=True)
@@ -137,56 +140,29 @@ class Arm:
             pools[threads] = pin.ModelPool(self.model, threads)
         return pools[threads]
 
-    def perturbed(self, mass_scale: float = 1.0, K_scale: float = 1.0) -> Arm:
-        """A copy with every link's mass and inertia times ``mass_scale`` and the passive link's
-        inertia about its joint changed so that K becomes ``K_scale`` times K (d3 kept): a plant
-        that differs from the controller's model, this arm itself for scales of 1. Raises
-        :class:`InvalidScaleError` for scales that are not positive, outside
-        :data:`SCALE_RANGE`, or would make I3 negative."""
-        if not (mass_scale > 0.0 and K_scale > 0.0):
-            raise InvalidScaleError(mass_scale, K_scale, "scales must be positive")
-        low, high = SCALE_RANGE
-        if not (low <= mass_scale <= high and low <= K_scale <= high):
-            raise InvalidScaleError(
-                mass_scale,
-                K_scale,
-                f"scales must lie within [{low:g}, {high:g}] (a model error, not another arm)",
-                "for another arm, load its own URDF",
+    @property
+    def parameters(self) -> ArmParameters:
+        """The three moving bodies' inertias (in their joint frames, as Pinocchio holds them)
+        and the joints' friction: what :meth:`with_parameters` replaces."""
+        a, b, c = (pin.Inertia(self.model.inertias[j]) for j in range(1, 4))
+        return ArmParameters((a, b, c), self.joint_friction)
+
+    def with_parameters(self, parameters: ArmParameters, name: str | None = None) -> Arm:
+        """A copy with the bodies' inertias and the joints' friction of ``parameters`` (for
+        instance identified ones, ``passive_arm.identify(arm, run).parameters``), everything else
+        kept; checked like a loaded arm (:class:`ArmStructureError` if not physical)."""
+        if not isinstance(parameters, ArmParameters):
+            raise InvalidTypeError(
+                "parameters", parameters, "an ArmParameters", "take arm.parameters and change it"
             )
-        if mass_scale == 1.0 and K_scale == 1.0:
-            return self
         model = pin.Model(self.model)
-        for joint_id in range(1, model.njoints):
-            inertia = model.inertias[joint_id]
-            model.inertias[joint_id] = pin.Inertia(
-                mass_scale * inertia.mass, inertia.lever, mass_scale * inertia.inertia
-            )
-        passive_id = self.passive_joint_id
-        inertia = model.inertias[passive_id]
-        m3, d3 = inertia.mass, self.d3
-        about_joint = self.K * m3 * d3  # I3 + m3 d3^2
-        new_I3 = K_scale * about_joint - m3 * d3**2
-        if new_I3 <= 0.0:
-            raise InvalidScaleError(
-                mass_scale, K_scale, f"K would need a negative inertia I3 = {new_I3:.3g} kg m^2"
-            )
-        data = model.createData()
-        pin.computeJointJacobians(model, data, pin.neutral(model))
-        axis = np.asarray(pin.getJointJacobian(model, data, passive_id, pin.LOCAL))[3:, -1]
-        axis = axis / np.linalg.norm(axis)
-        change = (new_I3 - mass_scale * self.I3) * np.outer(axis, axis)
-        rotational = np.asarray(inertia.inertia) + change
-        model.inertias[passive_id] = pin.Inertia(inertia.mass, inertia.lever, rotational)
+        for joint_id, inertia in zip(range(1, 4), parameters.inertias, strict=True):
+            model.inertias[joint_id] = pin.Inertia(inertia)
         efforts = tuple(float(e) for e in self.effort_limits)
         return _build_arm(
-            f"{self.name}-perturbed", self.urdf_path, model, self.joint_names, efforts,
-            self.missing_meshes, self.locked, self.joint_friction,
+            name or self.name, self.urdf_path, model, self.joint_names, efforts,
+            self.missing_meshes, self.locked, parameters.joint_friction,
         )  # fmt: skip
-
-    @property
-    def actuated_joints(self) -> tuple[str, str]:
-        """Names of the two actuated joints, in chain order."""
-        return self.joint_names[0], self.joint_names[1]
 
     @property
     def passive_joint(self) -> str:
@@ -402,6 +378,17 @@ def _warn_dynamics(description: Description, joints: tuple[str, str, str]) -> No
                 ),
                 stacklevel=3,
             )
+
+
+def rebuilt(arm: Arm, model: pin.Model) -> Arm:
+    """``arm`` on another Pinocchio model of the same joints, whose inertias or armature differ
+    (:func:`passive_arm.plants.errors.perturbed`); its URDF, limits, locks and friction kept."""
+    efforts = tuple(float(e) for e in arm.effort_limits)
+    name = arm.name if arm.name.endswith("-perturbed") else f"{arm.name}-perturbed"
+    return _build_arm(
+        name, arm.urdf_path, model, arm.joint_names, efforts, arm.missing_meshes, arm.locked,
+        arm.joint_friction,
+    )  # fmt: skip
 
 
 def _build_arm(

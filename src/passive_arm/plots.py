@@ -37,7 +37,7 @@ from passive_arm._plot_parts import title as set_title
 from passive_arm.exceptions import UnsupportedFormatError
 from passive_arm.export import atomic_write
 from passive_arm.model import Arm
-from passive_arm.simulation import TrackingResult
+from passive_arm.results import TrackingResult
 from passive_arm.trajectory import Plan, PlanSample
 
 Array = NDArray[np.float64]

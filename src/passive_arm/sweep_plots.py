@@ -60,12 +60,12 @@ def success_curves(
     ``robot``, the number of runs and the ranges of the plants' errors."""
     fig = new_figure(_SIZE[0], 4.4)
     ax = fig.add_subplot()
-    rows = table.rows
-    for kind in dict.fromkeys(row.controller for row in rows):
+    cases = [row.case for row in table.rows]
+    for kind in dict.fromkeys(case.controller for case in cases):
         size, rate, low, high = success_by_error_size(table, kind, bins, tolerance)
-        if not any(row.error_size > 1e-9 for row in rows if row.controller == kind):
+        if not any(c.error_size > 1e-9 for c in cases if c.controller == kind):
             size = np.zeros_like(size)  # no model error: one point at 0 %, not at a bin centre
-        runs = sum(row.controller == kind for row in rows)
+        runs = sum(c.controller == kind for c in cases)
         ax.errorbar(
             100 * size, 100 * rate, yerr=100 * np.array([rate - low, high - rate]),
             marker="o", capsize=3, label=f"{kind} ({runs} runs)",
@@ -75,7 +75,7 @@ def success_curves(
         ylabel=f"runs within {100 * tolerance:g} cm of the goal at T [%]",
         ylim=(-5, 105),
     )
-    exact = all(row.error_size <= 1e-9 for row in rows)
+    exact = all(case.error_size <= 1e-9 for case in cases)
     right = 1.0 if exact else ax.get_xlim()[1]
     ax.set_xlim(-0.05 * right, right)
     ax.grid(True, alpha=0.3)
@@ -85,16 +85,16 @@ def success_curves(
 
 
 def _robustness_title(table: SweepTable[RobustnessRow], robot: str) -> str:
-    rows = table.rows
-    plants = len({row.run for row in rows})
-    mass = max((abs(r.mass_scale - 1.0) for r in rows), default=0.0)
-    k = max((abs(r.K_scale - 1.0) for r in rows), default=0.0)
-    friction = max((r.friction for r in rows), default=0.0)
-    offset = max((math.hypot(r.offset_x, r.offset_y) for r in rows), default=0.0)
+    cases = [row.case for row in table.rows]
+    plants = len({c.run for c in cases})
+    mass = max((abs(c.mass_scale - 1.0) for c in cases), default=0.0)
+    k = max((abs(c.K_scale - 1.0) for c in cases), default=0.0)
+    friction = max((c.passive_damping for c in cases), default=0.0)
+    offset = max((math.hypot(c.offset_x, c.offset_y) for c in cases), default=0.0)
     errors = [
         f"mass within ±{100 * mass:.2g}\u00a0%" if mass > 1e-9 else "",
         f"K within ±{100 * k:.2g}\u00a0%" if k > 1e-9 else "",
-        f"passive friction 0 to {friction:.2g}\u00a0N\u00a0m\u00a0s/rad" if friction > 0 else "",
+        f"passive damping 0 to {friction:.2g}\u00a0N\u00a0m\u00a0s/rad" if friction > 0 else "",
     ]
     plant = ", ".join(e for e in errors if e) or "the exact model"
     who = f"{robot}: " if robot else ""

@@ -4,7 +4,8 @@ Every error derives from :class:`PassiveArmError` and from the matching built-in
 that explains it, and says what to do next in its message. They are defined by what they concern
 (:mod:`~passive_arm.exceptions.base`: bad values of any kind; :mod:`~passive_arm.exceptions.model`:
 URDFs and arms; :mod:`~passive_arm.exceptions.planning`; :mod:`~passive_arm.exceptions.control`:
-plants, controllers, simulations, sweeps) and all imported from here.
+plants, controllers, simulations, sweeps; :mod:`~passive_arm.exceptions.data`: recorded runs and
+the identification) and all imported from here.
 """
 
 from __future__ import annotations
@@ -27,6 +28,7 @@ from passive_arm.exceptions.base import (
     shown,
 )
 from passive_arm.exceptions.control import (
+    ControlClockError,
     ControllerStateError,
     InitialStateError,
     InvalidControllerOptionError,
@@ -34,6 +36,7 @@ from passive_arm.exceptions.control import (
     InvalidControlTimeError,
     InvalidGainsError,
     InvalidGuardError,
+    InvalidLatencyError,
     InvalidMeasurementError,
     InvalidModeError,
     InvalidPlantError,
@@ -42,12 +45,24 @@ from passive_arm.exceptions.control import (
     InvalidSweepError,
     InvalidTimeStepError,
     InvalidWeightsError,
+    MeasurementModeError,
     NonFiniteStateError,
     PlantInputError,
     PlanTooShortError,
     SchedulerAddressError,
     SchedulerUnreachableError,
     UnknownControllerError,
+)
+from passive_arm.exceptions.data import (
+    InconsistentParametersError,
+    MissingJointError,
+    NonFiniteRecordingError,
+    NonMonotonicTimeError,
+    PoorExcitationError,
+    RecordingColumnsError,
+    RecordingError,
+    RecordingFormatError,
+    RunTooShortError,
 )
 from passive_arm.exceptions.model import (
     ArmStructureError,
@@ -90,8 +105,10 @@ __all__ = [
     "ArmStructureError",
     "BaselineTaskError",
     "CompensatorSignError",
+    "ControlClockError",
     "ControllerStateError",
     "IgnoredOptionError",
+    "InconsistentParametersError",
     "InertiaError",
     "InfeasibleTimingError",
     "InitialStateError",
@@ -103,6 +120,7 @@ __all__ = [
     "InvalidDurationError",
     "InvalidGainsError",
     "InvalidGuardError",
+    "InvalidLatencyError",
     "InvalidMarginError",
     "InvalidMeasurementError",
     "InvalidModeError",
@@ -121,9 +139,13 @@ __all__ = [
     "InvalidWeightsError",
     "LockBreaksPlaneError",
     "LockValueError",
+    "MeasurementModeError",
     "MissingExtraError",
+    "MissingJointError",
     "NonFiniteInputError",
+    "NonFiniteRecordingError",
     "NonFiniteStateError",
+    "NonMonotonicTimeError",
     "NotATranslationError",
     "NotPlanarError",
     "OptimizationError",
@@ -133,6 +155,11 @@ __all__ = [
     "PassiveArmError",
     "PlanTooShortError",
     "PlantInputError",
+    "PoorExcitationError",
+    "RecordingColumnsError",
+    "RecordingError",
+    "RecordingFormatError",
+    "RunTooShortError",
     "SchedulerAddressError",
     "SchedulerUnreachableError",
     "SingularityError",

@@ -240,6 +240,27 @@ class InvalidControlTimeError(PassiveArmError, ValueError):
         )
 
 
+class ControlClockError(PassiveArmError, ValueError):
+    """A controller's updates whose times do not advance, or advance at another rate than the
+    controller's period."""
+
+    def __init__(self, previous: float, now: float, period: float, mean: float | None) -> None:
+        self.previous, self.now, self.period, self.mean = previous, now, period, mean
+        if mean is None:
+            problem = (
+                f"update at t = {now:g} s follows one at t = {previous:g} s: the control time must "
+                "advance"
+            )
+            remedy = "pass the time since the plan's start, growing by about one period a call"
+        else:
+            problem = (
+                f"updates come every {1e3 * mean:.4g} ms on average ({1.0 / mean:.4g} Hz), but "
+                f"the controller's period is {1e3 * period:.4g} ms ({1.0 / period:.4g} Hz)"
+            )
+            remedy = f"make the controller with period={mean:.4g} (your loop's period)"
+        super().__init__(f"{problem}; {remedy}")
+
+
 class InvalidPlantOptionError(InvalidPlantError):
     """A plant option (the noise pair, the seed) of the right name whose value cannot be used."""
 
@@ -248,3 +269,46 @@ class InvalidPlantOptionError(InvalidPlantError):
         self.value = value
         self.expected = expected
         super().__init__(f"the plant's {name} must be {expected}, got {shown(value)}")
+
+
+class InvalidLatencyError(PassiveArmError, ValueError):
+    """A latency that is not a whole number of control periods >= 0, or that lasts as long as
+    the plan (no torque computed would reach the motors before its end)."""
+
+    def __init__(self, value: object, period: float, duration: float | None = None) -> None:
+        self.value = value
+        self.period = period
+        self.duration = duration
+        if duration is None:
+            reason = (
+                f"latency must be a whole number of control periods >= 0 (the torque returned "
+                f"at t_k reaches the motors at t_k+L), got {value!r}; measure it on the bench "
+                f"and round it to periods of {period:g} s"
+            )
+        else:
+            lasting = float(value) * period  # type: ignore[arg-type]
+            reason = (
+                f"a latency of {value!r} periods ({lasting:g} s) is not shorter than the plan "
+                f"({duration:g} s): no torque computed would reach the motors before its end; "
+                "plan a longer motion or reduce the latency"
+            )
+        super().__init__(reason)
+
+
+class MeasurementModeError(PassiveArmError, TypeError):
+    """Velocities given to a front end that measures positions only, or missing where it
+    measures the whole state."""
+
+    def __init__(self, mode: str) -> None:
+        self.mode = mode
+        if mode == "positions":
+            message = (
+                "this controller measures joint positions only (measurements='positions'): pass "
+                "q alone, as update(t, q); it estimates the velocities"
+            )
+        else:
+            message = (
+                "this controller measures the whole state (measurements='state'): pass q and "
+                "qd, as update(t, q, qd), or make it with measurements='positions'"
+            )
+        super().__init__(message)
