@@ -150,3 +150,22 @@ def test_durations_read_as_people_say_them() -> None:
     assert [duration_text(s) for s in (0.2, 4.25, 42, 185, 7800)] == [
         "less than 1 s", "4.2 s", "42 s", "3 min 5 s", "2 h 10 min",
     ]  # fmt: skip
+
+
+def test_a_sweep_says_how_many_runs_before_making_its_cases(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """10^7 runs took 40 s to make their cases in silence; now the count comes first."""
+
+    def interrupted(*_args: object, **_kwargs: object) -> None:
+        raise KeyboardInterrupt  # as a user who read the count and stopped
+
+    monkeypatch.setattr("passive_arm.sweeps.robustness_cases", interrupted)
+    argv = ["sweep", "robustness", "--runs", "10000000", "--out", str(tmp_path / "runs.csv")]
+    assert main(argv) == 130
+    err = capsys.readouterr().err
+    assert err.startswith(
+        "passive-arm sweep robustness: 10000000 runs (10000000 plants x 1 controller) of rrr's "
+        "10 s plan, in this process"
+    )
+    assert not any(tmp_path.iterdir())

@@ -63,6 +63,11 @@ def fraction_bar(label: str) -> Callable[[float], None]:
     return lambda fraction: bar(fraction)
 
 
+def plural(count: int, noun: str) -> str:
+    """'1 run', '27 runs'."""
+    return f"{count} {noun}{'' if count == 1 else 's'}"
+
+
 def duration_text(seconds: float) -> str:
     """A duration for people: 'less than 1 s', '4.2 s', '42 s', '3 min 5 s', '2 h 10 min'."""
     seconds = max(seconds, 0.0)

@@ -13,7 +13,7 @@ from typing import Any
 import numpy as np
 
 from passive_arm import kinematics, sweeps
-from passive_arm._cli_progress import ProgressBar
+from passive_arm._cli_progress import ProgressBar, plural
 from passive_arm._numbers import check_finite
 from passive_arm._sweep_runner import check_place
 from passive_arm.exceptions import IgnoredOptionError, InvalidSweepError
@@ -87,7 +87,8 @@ def _robustness(args: argparse.Namespace) -> None:
     _announce(
         "robustness",
         total,
-        f"runs ({args.runs} plants x {len(args.controller)} controllers) of {arm.name}'s "
+        f"runs ({plural(args.runs, 'plant')} x {plural(len(args.controller), 'controller')}) of "
+        f"{arm.name}'s "
         f"{plan.duration:g} s plan",
         where,
     )
@@ -97,6 +98,7 @@ def _robustness(args: argparse.Namespace) -> None:
         controllers=args.controller,
     )  # fmt: skip
     bar = ProgressBar("sweep", total, "runs")
+    bar(0)
     table = sweeps.run_robustness_sweep(plan, cases, noise=noise, progress=bar, **where)
     table.write_csv(args.out)
     print(f"wrote {len(table.rows)} runs to {args.out}")
@@ -158,6 +160,7 @@ def _workspace(args: argparse.Namespace) -> None:
     )
     _announce("workspace", len(cases), what, where)
     bar = ProgressBar("sweep", len(cases), "goals")
+    bar(0)
     table = sweeps.run_workspace_sweep(
         arm, cases, torque, args.velocity_limit, progress=bar, **where
     )

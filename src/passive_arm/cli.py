@@ -21,7 +21,7 @@ from passive_arm._cli_identify import (
 )
 from passive_arm._cli_messages import divergence_advice, one_line_warnings
 from passive_arm._cli_parser import CONTROLLER_FLAGS, EXIT_USAGE, PLAN_OPTIONS, build_parser
-from passive_arm._cli_progress import ProgressBar, fraction_bar
+from passive_arm._cli_progress import ProgressBar, fraction_bar, plural
 from passive_arm.controllers import controller_options
 from passive_arm.exceptions import (
     IgnoredOptionError,
@@ -234,8 +234,8 @@ def _run_robustness(args: argparse.Namespace) -> None:
             raise UnknownChoiceError("scenario", name, known)
     runs = len(scenarios) * len(args.controllers)
     print(
-        f"passive-arm robustness: {runs} runs ({len(scenarios)} scenarios x "
-        f"{len(args.controllers)} controllers) of the {plan.duration:g} s plan at "
+        f"passive-arm robustness: {plural(runs, 'run')} ({plural(len(scenarios), 'scenario')} x "
+        f"{plural(len(args.controllers), 'controller')}) of the {plan.duration:g} s plan at "
         f"{1 / args.control_period:g} Hz",
         file=sys.stderr,
         flush=True,
