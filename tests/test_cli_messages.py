@@ -4,6 +4,8 @@ results on stdout, the error at T once, and a diverged hold's true cause."""
 from __future__ import annotations
 
 import functools
+import subprocess
+import sys
 import types
 from pathlib import Path
 
@@ -26,11 +28,11 @@ from passive_arm.results import TrackingResult
 from passive_arm.tracking import tracking_summary
 
 
-def test_warnings_are_one_line_each_without_the_toolkits_source(
-    capsys: pytest.CaptureFixture[str],
-) -> None:
-    assert main(["plan", "--robot", "panda"]) == 0
-    err = capsys.readouterr().err.splitlines()
+def test_warnings_are_one_line_each_without_the_toolkits_source() -> None:
+    """As a user's shell shows them (pytest records warnings, so the command runs apart)."""
+    command = [sys.executable, "-m", "passive_arm.cli", "plan", "--robot", "panda"]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=120, check=True)
+    err = done.stderr.splitlines()
     assert len(err) == 3  # damping declared on each of the three joints
     assert all(line.startswith("passive-arm plan: warning: ") for line in err)
     assert all(line.endswith("(URDFDynamicsWarning)") for line in err)

@@ -3,7 +3,6 @@ to change when a run diverged."""
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Callable
 
 import numpy as np
@@ -14,15 +13,16 @@ from passive_arm.model import Arm
 from passive_arm.results import TrackingResult
 
 
-def one_line_warnings(command: str) -> Callable[..., None]:
-    """Python's warning display for a command: one line each on stderr, without the source line
-    that Python prints under it (the toolkit's own, of no use to the user)."""
+def one_line_warnings(command: str) -> Callable[..., str]:
+    """Python's warning format for a command: one line, without the source line that Python
+    prints under it (the toolkit's own, of no use to the user). A format, not a display, so that
+    whoever records warnings (``warnings.catch_warnings(record=True)``, pytest) still gets them."""
 
-    def show(message: Warning | str, category: type[Warning], *_where: object, **_: object) -> None:
+    def line(message: Warning | str, category: type[Warning], *_where: object, **_: object) -> str:
         text = " ".join(str(message).split())
-        print(f"passive-arm {command}: warning: {text} ({category.__name__})", file=sys.stderr)
+        return f"passive-arm {command}: warning: {text} ({category.__name__})\n"
 
-    return show
+    return line
 
 
 def divergence_advice(result: TrackingResult, arm: Arm) -> str | None:

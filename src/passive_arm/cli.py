@@ -296,7 +296,7 @@ def _main(argv: Sequence[str] | None) -> int:
         given = {a.split("=")[0] for a in argv if a.startswith("--")}
         try:
             with warnings.catch_warnings():
-                warnings.showwarning = one_line_warnings(args.command)
+                warnings.formatwarning = one_line_warnings(args.command)
                 return _run(args, given)
         except PassiveArmError as error:
             print(f"passive-arm {args.command}: error: {error}", file=sys.stderr)
