@@ -1,8 +1,8 @@
 """What happens during a closed-loop run: controller modes and events, as enumerations.
 
 Both are ``str`` enumerations, so ``event.kind == "singularity"`` and CSV or summary text read as
-before; :class:`Event` is shared by the controllers (mode changes) and the simulator (what the
-plant did: saturation, divergence).
+before; :class:`Event` is shared by the controllers (mode changes), the safety layer (limits a
+run met, the safe stop) and the simulator (what the plant did: saturation, divergence).
 """
 
 from __future__ import annotations
@@ -12,11 +12,13 @@ from enum import Enum
 
 
 class Mode(str, Enum):
-    """What a controller is doing: tracking the plan, or holding the arm (after the plan, or
-    because its singularity guard acted)."""
+    """What a controller is doing: tracking the plan, holding the arm (after the plan, or
+    because its singularity guard acted), or bringing it to rest in joint space after tracking
+    was given up (:mod:`~passive_arm.controllers.safe_stop`)."""
 
     TRACK = "track"
     HOLD = "hold"
+    SAFE_STOP = "safe_stop"
 
     def __str__(self) -> str:
         return self.value
@@ -32,6 +34,17 @@ class EventKind(str, Enum):
     REPLAN = "replan"
     TORQUE_SATURATION = "torque_saturation"
     DIVERGED = "diverged"
+    TORQUE_LIMIT = "torque_limit"
+    TORQUE_RATE_LIMIT = "torque_rate_limit"
+    POSITION_LIMIT = "position_limit"
+    SPEED_LIMIT = "speed_limit"
+    PASSIVE_SPEED_LIMIT = "passive_speed_limit"
+    ARM_SINGULARITY = "arm_singularity"
+    NON_FINITE_STATE = "non_finite_state"
+    NON_FINITE_TORQUE = "non_finite_torque"
+    CONTROLLER_ERROR = "controller_error"
+    SAFE_STOP = "safe_stop"
+    AT_REST = "at_rest"
 
     def __str__(self) -> str:
         return self.value
@@ -42,8 +55,11 @@ class EventKind(str, Enum):
 @dataclass(frozen=True)
 class Event:
     """Something that happened during a run: ``kind``; ``time`` [s]; ``detail`` a sentence for
-    the user."""
+    the user; for a limit the run met, the ``value`` found and the ``limit`` it met, in the unit
+    the detail names (None otherwise)."""
 
     time: float
     kind: EventKind
     detail: str
+    value: float | None = None
+    limit: float | None = None

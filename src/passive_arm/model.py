@@ -183,6 +183,13 @@ class Arm:
         """The arm's joint sequence as the paper names it: 'RRR', 'RPR', 'PRR' or 'PPR'."""
         return "".join(self.joint_types)
 
+    @property
+    def velocity_limits(self) -> NDArray[np.float64]:
+        """The URDF's ``velocity`` limit (3,) [rad/s or m/s] of each joint (q1, q2, q3), as
+        Pinocchio stores it (``model.velocityLimit``, read at each joint's velocity index)."""
+        limits = self.model.velocityLimit
+        return np.array([float(limits[self.model.joints[j].idx_v]) for j in self._joint_ids()])
+
     @cached_property
     def passive_joint_id(self) -> int:
         """Pinocchio joint index of the passive joint."""

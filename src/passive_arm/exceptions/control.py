@@ -230,3 +230,22 @@ class InvalidPlantOptionError(InvalidPlantError):
         self.value = value
         self.expected = expected
         super().__init__(f"the plant's {name} must be {expected}, got {shown(value)}")
+
+
+class InvalidSafetyLimitError(PassiveArmError, ValueError):
+    """A safety limit or brake setting that the safety layer cannot use (not a positive finite
+    number, or of the wrong shape)."""
+
+    def __init__(
+        self,
+        name: str,
+        value: object,
+        requirement: str = "a positive finite number (None switches a bound's check off)",
+    ) -> None:
+        self.name = name
+        self.value = value
+        self.requirement = requirement
+        super().__init__(
+            f"the safety setting {name} must be {requirement}, got {shown(value)}; "
+            "SafetyLimits.for_arm(arm) and Brake.for_arm(arm, torque_limits) give the defaults"
+        )
