@@ -25,6 +25,9 @@ from passive_arm.controllers.flat import (
     Gains,
 )
 from passive_arm.controllers.robust import RobustController
+from passive_arm.controllers.safe_controller import SafeController, StopStart
+from passive_arm.controllers.safe_stop import Brake, SafeStop, stop_distance
+from passive_arm.controllers.safety import SafetyLimits, SafetyMonitor, Violation
 from passive_arm.controllers.tvlqr import LQRWeights, TVLQRController
 from passive_arm.exceptions import InvalidControllerOptionError, UnknownControllerError
 from passive_arm.trajectory import Plan
@@ -64,6 +67,7 @@ __all__ = [
     "CONTROLLERS",
     "DEFAULT_GUARD",
     "DEFAULT_POLES",
+    "Brake",
     "ControlOutput",
     "Controller",
     "FlatController",
@@ -72,8 +76,15 @@ __all__ = [
     "Guard",
     "LQRWeights",
     "RobustController",
+    "SafeController",
+    "SafeStop",
+    "SafetyLimits",
+    "SafetyMonitor",
+    "StopStart",
     "TVLQRController",
+    "Violation",
     "compensator_step",
     "make_controller",
     "measured_joints",
+    "stop_distance",
 ]
