@@ -170,8 +170,10 @@ class SafeController(Controller):
         self.events.append(Event(t, EventKind.SAFE_STOP, detail, max(distances)))
 
     def _brake(self, t: float, q: list[float], qd: list[float]) -> Array:
-        """The safe stop's torques within the limits; the at-rest event once the actuated
-        joints' measured speeds fall under the brake's rest speed."""
+        """The safe stop's torques within the limits (moved at the rate limit, which is the
+        brake's ramp rather than a violation); the state's violations, the first of each kind,
+        as events; the at-rest event once the actuated joints' measured speeds fall under the
+        brake's rest speed."""
         if math.isfinite(sum(q) + sum(qd)):
             tau1, tau2 = self.stop.torques(q, qd)
             state = self.monitor.state(q, qd)
@@ -192,9 +194,7 @@ class SafeController(Controller):
                     EventKind.NON_FINITE_STATE, "", math.nan, math.nan, "", "the measured state"
                 ),
             )
-        tau1, tau2, violation = self.monitor.limit(tau1, tau2)
-        if violation is not None:
-            self._record(t, violation)
+        tau1, tau2, _ = self.monitor.limit(tau1, tau2)  # the brake's own ramp: no violation
         return np.array((tau1, tau2))
 
     def _record(self, t: float, violation: Violation) -> None:

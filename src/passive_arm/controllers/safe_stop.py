@@ -34,8 +34,11 @@ BRAKE_EFFORT_SHARE = 0.5
 on the largest effective inertia it has over the arm's configurations (the rest of the effort is
 left for the Coriolis, centrifugal and gravity torques the brake also cancels)."""
 BRAKE_TIME_CONSTANT = 0.25
-"""Default time constant [s] of the brake's speed decay (D13: measured against the passive link's
-swing, the joint speeds and the stop distances; see ``benchmarks/safety.py``)."""
+"""Default time constant [s] of the brake's speed decay. Measured (``benchmarks/safety.py
+--brake``, a law failing at mid-plan on the exact plant): where gravity makes the passive link a
+pendulum (the Panda's, 7.3 rad/s) the swing it is left with falls as 1 / sqrt(1 + (omega T)^2),
++-0.19 rad/s at T = 0.05 s, +-0.10 at 0.25 s, +-0.03 at 1 s, while the stop distance grows as T;
+on the horizontal RRR arm the passive rate left (0.28 to 0.40 rad/s) hardly depends on T."""
 REST_SPEED = 0.01
 """Default speed [rad/s or m/s] under which an actuated joint counts as at rest (above the
 steady speed a 1 % model error leaves under the brake while the passive link swings)."""
