@@ -41,7 +41,11 @@ from passive_arm import (  # noqa: E402
     track,
 )
 from passive_arm.batch import simulate_batch  # noqa: E402
-from passive_arm.controllers import CONTROLLERS, FlatTrackingController  # noqa: E402
+from passive_arm.controllers import (  # noqa: E402
+    CONTROLLERS,
+    FlatTrackingController,
+    SafeController,
+)
 from passive_arm.controllers.flat import feedback  # noqa: E402
 from passive_arm.flat import MATH_TRIG, cp_derivatives  # noqa: E402
 from passive_arm.linearization import measure, partial_linearization  # noqa: E402
@@ -241,6 +245,46 @@ def controllers_table(t_end: float) -> list[Row]:
             }
         )
     return rows
+
+
+SAFETY_GOAL_US = 10.0
+"""The safety layer may cost at most this per update [µs] on a quiet machine."""
+
+
+def safety_table(repeats: int) -> list[Row]:
+    """The safety layer's cost per update: the flat and TVLQR controllers bare and behind
+    :class:`SafeController`, at one state near the plan (the flat compensator set back before
+    each call), timed in interleaved rounds; the layer's cost is the difference, and its
+    monitor's two checks alone are a row of their own."""
+    arm = load_arm("rrr")
+    plan = REST_TO_REST.plan(arm)
+    q = (plan.joints([1.0]).q[0] + 0.01).tolist()
+    qd = plan.joints([1.0]).qd[0].tolist()
+    calls = 2000
+    runs: dict[str, Callable[[], object]] = {}
+    for kind in ("flat", "tvlqr"):
+        bare, safe = make_controller(plan, kind, 1e-3), SafeController(make_controller(plan, kind))
+        bare.reset(q, qd)
+        safe.reset(q, qd)
+        for name, controller in ((kind, bare), (f"{kind} + safety", safe)):
+            inner = controller.controller if isinstance(controller, SafeController) else controller
+            set_back = getattr(inner, "set_compensator", lambda xi, eta: None)
+
+            def call(c: object = controller, back: Callable[..., None] = set_back) -> None:
+                back(-0.1, 0.0)
+                c.update(1.0, q, qd)  # type: ignore[attr-defined]
+
+            runs[name] = call
+        monitor = safe.monitor
+        tau1, tau2 = safe.update(1.0, q, qd).tolist()
+        runs[f"{kind}: the monitor's checks alone"] = lambda m=monitor, a=tau1, b=tau2: (
+            m.state(q, qd),
+            m.command(a, b),
+        )
+    seconds = median_seconds(
+        {name: lambda run=run: [run() for _ in range(calls)] for name, run in runs.items()}, repeats
+    )
+    return [{"case": name, "us_per_call": 1e6 * seconds[name] / calls} for name in runs]
 
 
 def pd_reference_loop(arm: Arm, t_end: float, dt: float = 1e-3) -> None:
@@ -487,6 +531,19 @@ def markdown(results: dict[str, object]) -> str:
                 f"| {r['kind']} | {r['build_s']:.3g} | {r['update_mean_us']:.3g} | "
                 f"{r['update_median_us']:.3g} | {r['update_mean_us'] / flat:.2f} |"
             )
+    if "safety" in results:
+        lines += ["", "### The safety layer's cost per update", ""]
+        lines += [
+            f"| case | µs per call | × the bare controller | layer's cost [µs] (goal ≤ "
+            f"{SAFETY_GOAL_US:g} on a quiet machine) |",
+            "|---|---|---|---|",
+        ]
+        timed = {r["case"]: r["us_per_call"] for r in results["safety"]}  # type: ignore[attr-defined]
+        for case, us in timed.items():
+            kind = case.split(" ")[0].rstrip(":")
+            bare = timed[kind]
+            cost = f"{us - bare:.3g}" if case.endswith("safety") else "—"
+            lines.append(f"| {case} | {us:.3g} | {us / bare:.2f} | {cost} |")
     lines += ["", "### Closed-loop simulation", ""]
     lines += [
         "| case | wall time [s] | real-time factor | reference loop just before | ratio |",
@@ -555,6 +612,8 @@ def main(argv: list[str] | None = None) -> int:
     results["control"] = control_table(repeats)
     print("controllers ...", flush=True)
     results["controllers"] = controllers_table(1.0 if args.quick else 10.0)
+    print("safety layer ...", flush=True)
+    results["safety"] = safety_table(repeats)
     print("closed-loop simulation ...", flush=True)
     results["simulation"] = simulation_table(0.5 if args.quick else 10.0, 4 if args.quick else 100)
     print("start-up ...", flush=True)
