@@ -95,6 +95,7 @@ from passive_arm.plants import (
     MeasurementNoise,
     PinocchioPlant,
     Plant,
+    PlantErrors,
     TorqueLimits,
     make_plant,
 )
@@ -192,6 +193,7 @@ __all__ = [
     "PlanSummary",
     "PlanTooShortError",
     "Plant",
+    "PlantErrors",
     "RobustController",
     "SchedulerUnreachableError",
     "Segment",
