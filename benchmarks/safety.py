@@ -5,16 +5,15 @@
     python benchmarks/safety.py --with-only  # with the layer only (half the time)
     python benchmarks/safety.py --brake      # the brake's time constant against the passive swing
 
-The cases are those of the findings (/work/shared/findings/real-conditions-2026-12-17.md) and
-of the safety issue: the flat controller's hold into the arm singularity, the 12-plant sweep,
-two periods of latency, Coulomb friction on the passive joint, encoder velocities, the UR5 with
-passive damping, rotor inertia. Latency and encoders are controller-side wrappers here (the
-torque computed at t_k applied from t_{k+2}; positions quantized to 2^17 counts per turn and
-velocities by backward difference); rotor inertia is the plant model's armature, which
-Pinocchio's ABA uses. Each row: the first stop event without the layer and its peak torque;
-with it, what made it give up and when, the peak applied torque against the limit, the largest
-joint speeds, the stop distance predicted and travelled, and the state at the end (actuated
-speeds, inside the position limits or not).
+The cases are those of the real-conditions findings and of the safety issue: the flat
+controller's hold into the arm singularity, the 12-plant sweep, two periods of latency (the
+plant's ActuationDelay), Coulomb friction on the passive joint, encoder velocities, the UR5 with
+passive damping, rotor inertia (the plant's errors). The encoder is a controller-side wrapper
+here: positions quantized to 2^17 counts per turn and velocities by backward difference of them.
+Each row: the first stop event without the layer and its peak torque; with it, what made it
+give up and when, the peak applied torque against the limit, the largest joint speeds, the stop
+distance predicted and travelled, and the state at the end (actuated speeds, inside the position
+limits or not).
 """
 
 from __future__ import annotations
@@ -28,13 +27,11 @@ from collections.abc import Callable
 from typing import Any
 
 import numpy as np
-import pinocchio as pin
 from numpy.typing import ArrayLike
 
 from passive_arm import (
     REST_TO_REST,
     TRACKING_START,
-    Arm,
     load_arm,
     make_controller,
     make_plant,
@@ -43,7 +40,6 @@ from passive_arm import (
 from passive_arm.controllers import Brake, Controller, FlatController, SafeController, SafetyLimits
 from passive_arm.events import EventKind
 from passive_arm.flat import LinkState
-from passive_arm.model import JointFriction
 from passive_arm.plants import Plant
 from passive_arm.sweeps import initial_state, robustness_cases
 from passive_arm.tasks import preset_task
@@ -51,37 +47,6 @@ from passive_arm.tracking import initial_joints
 from passive_arm.trajectory import Plan
 
 Array = np.ndarray
-
-
-class Delayed(Controller):
-    """``controller`` whose torques reach the arm ``periods`` control periods late (zero
-    torque before the first arrives)."""
-
-    kind = "delayed"
-
-    def __init__(self, controller: Controller, periods: int) -> None:
-        super().__init__(controller.plan, controller.period)
-        self.controller, self.periods = controller, periods
-        self.events = controller.events
-        self._queue: list[Array] = []
-
-    @property
-    def mode(self) -> Any:
-        return self.controller.mode
-
-    @property
-    def compensator(self) -> tuple[float, float] | None:
-        return self.controller.compensator
-
-    def reset(self, q: ArrayLike, qd: ArrayLike) -> None:
-        self.controller.reset(q, qd)
-        self.events = self.controller.events
-        self._queue = [np.zeros(2)] * self.periods
-
-    def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
-        self._queue.append(np.array(self.controller.update(t, q, qd), dtype=float))
-        self.events = self.controller.events
-        return self._queue.pop(0)
 
 
 class Encoder(Controller):
@@ -140,17 +105,6 @@ class Case:
     t_end: float | None = None
 
 
-def with_armature(arm: Arm, inertia: float) -> Arm:
-    """A copy of ``arm`` whose actuated joints carry rotor inertia [kg m^2] (Pinocchio's
-    armature, which ABA and CRBA use)."""
-    model = pin.Model(arm.model)
-    armature = np.zeros(model.nv)
-    for name in arm.joint_names[:2]:
-        armature[model.joints[model.getJointId(name)].idx_v] = inertia
-    model.armature = armature
-    return dataclasses.replace(arm, model=model)
-
-
 def cases() -> list[Case]:
     arm = load_arm("rrr")
     plan = REST_TO_REST.plan(arm)
@@ -158,36 +112,34 @@ def cases() -> list[Case]:
     out = [
         Case(
             "flat hold into the arm singularity", plan, sweep_start, "flat",
-            make_plant(arm, mass_scale=1.0132, K_scale=0.99947, passive_friction=0.000171),
+            make_plant(arm, mass_scale=1.0132, K_scale=0.99947, passive_damping=0.000171),
         ),
     ]  # fmt: skip
     for case in robustness_cases(12, seed=7, mass_error=0.05, K_error=0.02, friction_max=0.005,
                                  initial_error=0.02):  # fmt: skip
         plant = make_plant(arm, mass_scale=case.mass_scale, K_scale=case.K_scale,
-                           passive_friction=case.friction)  # fmt: skip
+                           passive_damping=case.friction)  # fmt: skip
         out.append(
             Case(f"sweep seed 7, run {case.run}", plan, initial_state(plan, case), "flat", plant)
         )
-    coulomb = dataclasses.replace(arm, joint_friction=JointFriction(friction=(0.0, 0.0, 0.02)))
-    rotor = with_armature(arm, 0.05)
     for kind in ("robust", "flat"):
         out += [
-            Case("2 periods of latency", plan, TRACKING_START, kind, make_plant(arm),
-                 lambda c: Delayed(c, 2)),
+            Case("2 periods of latency", plan, TRACKING_START, kind, make_plant(arm, delay=2)),
             Case("Coulomb 0.02 N m on the passive joint", plan, TRACKING_START, kind,
-                 make_plant(coulomb)),
+                 make_plant(arm, friction=(0.0, 0.0, 0.02))),
             Case("encoder 2^17, backward difference", plan, TRACKING_START, kind,
                  make_plant(arm), lambda c: Encoder(c, 2**17)),
             Case("encoder 2^17, 100 Hz low-pass", plan, TRACKING_START, kind, make_plant(arm),
                  lambda c: Encoder(c, 2**17, 100.0)),
-            Case("rotor inertia 0.05 kg m^2", plan, TRACKING_START, kind, make_plant(rotor)),
+            Case("rotor inertia 0.05 kg m^2", plan, TRACKING_START, kind,
+                 make_plant(arm, rotor_inertia=0.05)),
         ]  # fmt: skip
     ur5 = load_arm("ur5")
     ur5_plan = preset_task(ur5).plan(ur5)
     for kind in ("robust", "flat"):
         out.append(
             Case("UR5, passive damping 0.001", ur5_plan, ur5_plan.start, kind,
-                 make_plant(ur5, passive_friction=0.001)),
+                 make_plant(ur5, passive_damping=0.001)),
         )  # fmt: skip
     return out
 

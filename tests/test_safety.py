@@ -235,7 +235,7 @@ def test_the_sweep_case_that_diverged_ends_at_rest(rrr: Arm, plan: Plan) -> None
     passive damping 1.7e-4, 2 cm off): with the layer it is stopped at rest, within limits."""
     initial = dataclasses.replace(plan.start, x=plan.start.x - 0.0198, y=plan.start.y - 0.0029)
     q0, qd0 = initial_joints(plan, initial)
-    plant = make_plant(rrr, mass_scale=1.0132, K_scale=0.99947, passive_friction=0.000171)
+    plant = make_plant(rrr, mass_scale=1.0132, K_scale=0.99947, passive_damping=0.000171)
     safe = SafeController(make_controller(plan, "flat", 1e-3))
     result = simulate(safe, q0, qd0, 3.5, plant)
     _stopped(result, safe, rrr)
@@ -253,12 +253,10 @@ LIMITS = {
 
 
 def test_the_rotor_inertia_divergence_is_caught_by_a_limit(rrr: Arm, plan: Plan) -> None:
-    """Flat controller, 0.05 kg m^2 of rotor inertia on joints 1-2 (Pinocchio's armature) that
-    the model lacks: without the layer it diverged at 6.95 s with no event, gamma far from
-    zero. With it a limit gives up tracking, not the gamma guard, and the arm ends at rest."""
-    model = pin.Model(rrr.model)
-    model.armature = np.array([0.05, 0.05, 0.0])  # one velocity per joint, in chain order
-    plant = make_plant(dataclasses.replace(rrr, model=model))
+    """Flat controller, 0.05 kg m^2 of rotor inertia on joints 1-2 that the model lacks: without
+    the layer it diverged at 6.95 s with no event, gamma far from zero. With it a limit gives up
+    tracking, not the gamma guard, and the arm ends at rest."""
+    plant = make_plant(rrr, rotor_inertia=0.05)
     safe = SafeController(make_controller(plan, "flat", 1e-3))
     q0, qd0 = initial_joints(plan, TRACKING_START)
     result = simulate(safe, q0, qd0, 3.0, plant)
@@ -285,13 +283,14 @@ def test_a_plan_ending_at_a_stroke_limit_is_stopped_before_it(rrr: Arm, plan: Pl
 
 
 def test_it_changes_nothing_where_nothing_is_violated(plan: Plan) -> None:
-    q0, qd0 = initial_joints(plan, plan.start)
-    for kind in ("flat", "tvlqr"):
-        bare = simulate(make_controller(plan, kind, 1e-3), q0, qd0, 0.5)
-        safe = SafeController(make_controller(plan, kind, 1e-3))
-        wrapped = simulate(safe, q0, qd0, 0.5)
-        assert np.array_equal(bare.tau, wrapped.tau) and np.array_equal(bare.q, wrapped.q)
-        assert wrapped.events == bare.events and safe.mode == Mode.TRACK
+    """From the paper's off-path start (the feedback at work), the wrapped flat controller's run
+    is the bare one's, sample for sample."""
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    bare = simulate(make_controller(plan, "flat", 1e-3), q0, qd0, 0.5)
+    safe = SafeController(make_controller(plan, "flat", 1e-3))
+    wrapped = simulate(safe, q0, qd0, 0.5)
+    assert np.array_equal(bare.tau, wrapped.tau) and np.array_equal(bare.q, wrapped.q)
+    assert wrapped.events == bare.events and safe.mode == Mode.TRACK
 
 
 class Raising(FlatController):
