@@ -75,7 +75,7 @@ class Brake:
         deceleration = _positive_pair("brake deceleration", self.deceleration)
         object.__setattr__(self, "deceleration", deceleration)
         for name in ("time_constant", "rest_speed"):
-            object.__setattr__(self, name, positive(f"brake {name}", getattr(self, name)))
+            object.__setattr__(self, name, positive_limit(f"brake {name}", getattr(self, name)))
 
     @classmethod
     def for_arm(
@@ -101,11 +101,6 @@ class Brake:
                 )
             deceleration.append(BRAKE_EFFORT_SHARE * limit / inertias[k])
         return cls((deceleration[0], deceleration[1]), time_constant, rest_speed)
-
-    def distances(self, qd1: float, qd2: float) -> tuple[float, float]:
-        """The actuated joints' stop distances [rad or m] from speeds (qd1, qd2)."""
-        (a1, a2), T = self.deceleration, self.time_constant
-        return stop_distance(qd1, a1, T), stop_distance(qd2, a2, T)
 
 
 def largest_inertias(arm: Arm, samples: int = 24) -> tuple[float, float]:
@@ -133,7 +128,7 @@ def _grid(arm: Arm, k: int, samples: int) -> np.ndarray:
     return np.linspace(low, high, samples)
 
 
-def positive(name: str, value: object) -> float:
+def positive_limit(name: str, value: object) -> float:
     """``value`` as a float, refused unless it is a positive finite number."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
         raise InvalidSafetyLimitError(name, value)
@@ -146,7 +141,8 @@ def positive(name: str, value: object) -> float:
 def _positive_pair(name: str, value: object) -> tuple[float, float]:
     if not (isinstance(value, (tuple, list, np.ndarray)) and len(value) == 2):
         raise InvalidSafetyLimitError(name, value, "two positive finite numbers, one per joint")
-    return positive(f"{name} of joint 1", value[0]), positive(f"{name} of joint 2", value[1])
+    first, second = value[0], value[1]
+    return positive_limit(f"{name} of joint 1", first), positive_limit(f"{name} of joint 2", second)
 
 
 class SafeStop:

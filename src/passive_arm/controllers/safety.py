@@ -21,7 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from passive_arm.controllers.safe_stop import Brake, positive
+from passive_arm.controllers.safe_stop import Brake, positive_limit
 from passive_arm.events import EventKind
 from passive_arm.exceptions import InvalidSafetyLimitError
 from passive_arm.model import Arm
@@ -109,7 +109,7 @@ class SafetyLimits:
                     f"{margin:g} (the stop must end inside both)",
                 )  # fmt: skip
         if self.conditioning is not None:
-            value = positive("conditioning", self.conditioning)
+            value = positive_limit("conditioning", self.conditioning)
             if value >= 1.0:
                 raise InvalidSafetyLimitError(
                     "conditioning", value, "a number in (0, 1) (1 is a square Jacobian's best)"
@@ -168,7 +168,7 @@ def _urdf_bound(value: float) -> Limit:
 
 
 def _bound(name: str, value: object) -> Limit:
-    return None if value is None else positive(name, value)
+    return None if value is None else positive_limit(name, value)
 
 
 def _bounds(name: str, value: object) -> tuple[Limit, Limit]:
