@@ -112,7 +112,9 @@ def test_bad_brakes_are_refused(settings: dict[str, object], message: str) -> No
         Brake(**settings)  # type: ignore[arg-type]
 
 
-def test_a_brake_needs_torque_limits_to_derive_its_deceleration(rrr: Arm) -> None:
+def test_a_brake_needs_a_torque_or_speed_limit_to_derive_its_deceleration(rrr: Arm) -> None:
+    brake = Brake.for_arm(rrr, (None, 300.0), (10.0, None), time_constant=0.5)
+    assert brake.deceleration[0] == 10.0 / 0.5  # the speed limit's decay never reaches it
     with pytest.raises(InvalidSafetyLimitError, match=r"give Brake\(deceleration=\(a1, a2\)\)"):
         Brake.for_arm(rrr, (None, 300.0))
 

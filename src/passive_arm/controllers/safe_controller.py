@@ -73,7 +73,9 @@ class SafeController(Controller):
         arm = controller.plan.arm
         self.controller = controller
         self.limits = SafetyLimits.for_arm(arm) if limits is None else limits
-        self.brake = Brake.for_arm(arm, self.limits.torque) if brake is None else brake
+        if brake is None:
+            brake = Brake.for_arm(arm, self.limits.torque, self.limits.speed)
+        self.brake = brake
         self.monitor = SafetyMonitor(arm, self.limits, self.brake, self.period)
         self.stop = SafeStop(arm, self.brake, self.limits.torque, self.limits.torque_rate)
         self.stop_start: StopStart | None = None

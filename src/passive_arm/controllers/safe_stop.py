@@ -82,24 +82,31 @@ class Brake:
         cls,
         arm: Arm,
         torque_limits: Sequence[float | None],
+        speed_limits: Sequence[float | None] = (None, None),
         time_constant: float = BRAKE_TIME_CONSTANT,
         rest_speed: float = REST_SPEED,
     ) -> Brake:
         """The default brake of ``arm`` under actuator limits ``torque_limits`` (2,) [N m or N]:
         each joint's deceleration is :data:`BRAKE_EFFORT_SHARE` of its limit over its largest
-        effective inertia (:func:`largest_inertias`). Refused where a joint has no limit."""
+        effective inertia (:func:`largest_inertias`); for a joint without a torque limit, its
+        speed limit (``speed_limits`` (2,) [rad/s or m/s]) over the time constant, a bound the
+        speed's decay never reaches within that limit. Refused where a joint has neither."""
         inertias = largest_inertias(arm)
         deceleration = []
-        for k, limit in enumerate(torque_limits):
-            if limit is None or not math.isfinite(limit):
+        for k in range(2):
+            torque, speed = torque_limits[k], speed_limits[k]
+            if torque is not None and math.isfinite(torque):
+                deceleration.append(BRAKE_EFFORT_SHARE * torque / inertias[k])
+            elif speed is not None and math.isfinite(speed):
+                deceleration.append(speed / time_constant)
+            else:
                 raise InvalidSafetyLimitError(
                     f"torque limit of '{arm.joint_names[k]}'",
-                    limit,
-                    "a positive finite number to derive the brake's deceleration from; give "
-                    "Brake(deceleration=(a1, a2)) [rad/s^2 or m/s^2] for an arm whose URDF has "
-                    "no effort limit",
+                    torque,
+                    "a positive finite number (or a speed limit) to derive the brake's "
+                    "deceleration from; give Brake(deceleration=(a1, a2)) [rad/s^2 or m/s^2] for "
+                    "an arm whose URDF has neither effort nor velocity limits",
                 )
-            deceleration.append(BRAKE_EFFORT_SHARE * limit / inertias[k])
         return cls((deceleration[0], deceleration[1]), time_constant, rest_speed)
 
 
