@@ -5,8 +5,8 @@
     python benchmarks/safety.py --with-only  # with the layer only (half the time)
     python benchmarks/safety.py --brake      # the brake's time constant against the passive swing
 
-The cases are those of the real-conditions findings and of the safety issue: the flat
-controller's hold into the arm singularity, the 12-plant sweep, two periods of latency (the
+The cases are those of the real-conditions findings and of the safety issue: the 12-plant sweep
+(its run 2 the flat controller's hold into the arm singularity), two periods of latency (the
 plant's ActuationDelay), Coulomb friction on the passive joint, encoder velocities, the UR5 with
 passive damping, rotor inertia (the plant's errors). The encoder is a controller-side wrapper
 here: positions quantized to 2^17 counts per turn and velocities by backward difference of them.
@@ -108,20 +108,15 @@ class Case:
 def cases() -> list[Case]:
     arm = load_arm("rrr")
     plan = REST_TO_REST.plan(arm)
-    sweep_start = dataclasses.replace(plan.start, x=plan.start.x - 0.0198, y=plan.start.y - 0.0029)
-    out = [
-        Case(
-            "flat hold into the arm singularity", plan, sweep_start, "flat",
-            make_plant(arm, mass_scale=1.0132, K_scale=0.99947, passive_damping=0.000171),
-        ),
-    ]  # fmt: skip
+    out: list[Case] = []
     for case in robustness_cases(12, seed=7, mass_error=0.05, K_error=0.02, friction_max=0.005,
                                  initial_error=0.02):  # fmt: skip
         plant = make_plant(arm, mass_scale=case.mass_scale, K_scale=case.K_scale,
                            passive_damping=case.friction)  # fmt: skip
-        out.append(
-            Case(f"sweep seed 7, run {case.run}", plan, initial_state(plan, case), "flat", plant)
-        )
+        name = f"sweep seed 7, run {case.run}"
+        if case.run == 2:  # the issue's case: mass x1.0132, K x0.99947, damping 1.7e-4, 2 cm off
+            name += " (the hold into q2 -> 0)"
+        out.append(Case(name, plan, initial_state(plan, case), "flat", plant))
     for kind in ("robust", "flat"):
         out += [
             Case("2 periods of latency", plan, TRACKING_START, kind, make_plant(arm, delay=2)),
