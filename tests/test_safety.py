@@ -273,9 +273,9 @@ def test_a_plan_ending_at_a_stroke_limit_is_stopped_before_it(rrr: Arm, plan: Pl
     end = float(plan.joints([plan.duration]).q[0, 0])
     assert end == pytest.approx(plan.joints(plan.times(501)).q[:, 0].max())
     limits = SafetyLimits.for_arm(rrr, upper=(end, math.pi))
-    safe = SafeController(make_controller(plan, "flat", 2e-3), limits)
+    safe = SafeController(make_controller(plan, "flat", 5e-3), limits)
     q0, qd0 = initial_joints(plan, plan.start)
-    result = simulate(safe, q0, qd0, plan.duration, make_plant(rrr), dt=2e-3)
+    result = simulate(safe, q0, qd0, plan.duration, make_plant(rrr), dt=5e-3)
     assert safe.stop_start is not None and safe.stop_start.cause == "position_limit"
     assert result.q[:, 0].max() < end
     assert np.all(np.abs(result.qd[-1, :2]) < safe.brake.rest_speed)
