@@ -247,6 +247,6 @@ class InvalidSafetyLimitError(PassiveArmError, ValueError):
         self.requirement = requirement
         super().__init__(
             f"the safety setting {name} must be {requirement}, got {shown(value)}; "
-            "SafetyLimits.for_arm(arm) and Brake.for_arm(arm, torque_limits, speed_limits) give the "
-            "defaults"
+            "SafetyLimits.for_arm(arm) and Brake.for_arm(arm, torque_limits, speed_limits) give "
+            "the defaults"
         )
