@@ -31,6 +31,7 @@ from passive_arm.controllers.base import (
 )
 from passive_arm.controllers.gains import DEFAULT_POLES, Gains
 from passive_arm.controllers.law import LinkMeasurement, flat_law
+from passive_arm.controllers.safety import SafetyLimits
 from passive_arm.controllers.sensing import Measurements
 from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import (
@@ -55,8 +56,15 @@ class FlatFamily(Controller):
 
     channels = ("gamma", "xi", "eta")
 
-    def __init__(self, plan: Plan, period: float, measurements: Measurements, latency: int) -> None:
-        super().__init__(plan, period, measurements, latency)
+    def __init__(
+        self,
+        plan: Plan,
+        period: float,
+        measurements: Measurements,
+        latency: int,
+        safety: SafetyLimits | bool | None,
+    ) -> None:
+        super().__init__(plan, period, measurements, latency, safety)
         self._state: tuple[float, float] | None = None
         self._gravity = (float(plan.arm.gravity[0]), float(plan.arm.gravity[1]))
 
@@ -100,8 +108,9 @@ class FlatController(FlatFamily):
         compensator_integrator: CompensatorIntegrator = "rk4",
         measurements: Measurements = "state",
         latency: int = 0,
+        safety: SafetyLimits | bool | None = None,
     ) -> None:
-        super().__init__(plan, period, measurements, latency)
+        super().__init__(plan, period, measurements, latency, safety)
         if gains is not None and poles is not None:
             raise InvalidGainsError("give poles or gains, not both (the gains set the poles)")
         if gains is not None and not isinstance(gains, Gains):

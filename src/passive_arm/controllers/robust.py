@@ -53,6 +53,7 @@ from passive_arm.controllers.replanning import (
     Replanner,
     boundary_values,
 )
+from passive_arm.controllers.safety import SafetyLimits
 from passive_arm.controllers.sensing import Measurements
 from passive_arm.events import EventKind, Mode
 from passive_arm.exceptions import InvalidControllerSettingError
@@ -120,8 +121,9 @@ class RobustController(FlatFamily):
         torque_limits: Sequence[float] | None = None,
         measurements: Measurements = "state",
         latency: int = 0,
+        safety: SafetyLimits | bool | None = None,
     ) -> None:
-        super().__init__(plan, period, measurements, latency)
+        super().__init__(plan, period, measurements, latency, safety)
         wanted = DEFAULT_MARGIN if margin is None else margin
         self._check({**locals(), "margin": wanted})
         self.gains = Gains.from_poles(poles)

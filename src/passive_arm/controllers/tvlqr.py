@@ -18,6 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from passive_arm.angles import wrap_angle
 from passive_arm.controllers.base import Controller
+from passive_arm.controllers.safety import SafetyLimits
 from passive_arm.controllers.sensing import Measurements
 from passive_arm.dynamics import LinearModel, inverse_dynamics, linearized_dynamics
 from passive_arm.events import Mode
@@ -196,8 +197,9 @@ class TVLQRController(Controller):
         R: ArrayLike | None = None,
         measurements: Measurements = "state",
         latency: int = 0,
+        safety: SafetyLimits | bool | None = None,
     ) -> None:
-        super().__init__(plan, period, measurements, latency)
+        super().__init__(plan, period, measurements, latency, safety)
         self.weights = LQRWeights.from_options(
             position_weight, velocity_weight, torque_weight, final_weight, Q, R
         )
