@@ -69,10 +69,10 @@ def test_rows_are_sorted_and_carry_the_cases(in_process, cases) -> None:
     for row, case in zip(in_process.rows, cases, strict=True):
         assert row.case == case
         assert math.hypot(case.offset_x, case.offset_y) == pytest.approx(0.01)
-    assert in_process.columns[:16] == (
+    assert in_process.columns[:18] == (
         "index", "run", "mass_scale", "K_scale", "passive_damping", "offset_x", "offset_y",
         "controller", "seed", "final_error", "max_error", "first_event", "first_event_time",
-        "stopped", "peak_tau1", "peak_tau2",
+        "stopped", "outcome", "peak_tau1", "peak_tau2", "peak_speed",
     )  # fmt: skip
     assert in_process.column("passive_damping").tolist() == [c.passive_damping for c in cases]
 
@@ -90,7 +90,7 @@ def test_a_row_is_the_single_track_run(plan, cases, in_process) -> None:
         single = track(plan, initial, controller="flat", control_period=1e-3, plant=plant)
         first = single.events[0]
         assert (row.first_event, row.first_event_time) == (first.kind, first.time)
-        assert row.first_event == "end_of_plan" and not row.stopped
+        assert row.first_event == "end_of_plan" and not row.stopped and row.outcome == "tracked"
         assert row.final_error == pytest.approx(single.error_at(plan.duration), abs=1e-9)
         largest = float(np.linalg.norm(single.cp_error, axis=1).max())
         assert row.max_error == pytest.approx(largest, abs=1e-9)
@@ -238,7 +238,8 @@ def test_cli_robustness_writes_the_table_and_the_summary(tmp_path, capsys) -> No
     header = out.read_text().splitlines()[0]
     assert header.startswith(
         "index,run,mass_scale,K_scale,passive_damping,offset_x,offset_y,controller,seed,"
-        "final_error,max_error,first_event,first_event_time,stopped,peak_tau1,peak_tau2"
+        "final_error,max_error,first_event,first_event_time,stopped,outcome,peak_tau1,peak_tau2,"
+        "peak_speed"
     )
     assert picture.stat().st_size > 10_000
 

@@ -61,8 +61,24 @@ class EventKind(str, Enum):
     __hash__ = str.__hash__  # equal to its value, in sets and dicts too
 
 
-STOPS: frozenset[EventKind] = frozenset({EventKind.SINGULARITY, EventKind.DIVERGED})
+STOPS: frozenset[EventKind] = frozenset(
+    {EventKind.SINGULARITY, EventKind.DIVERGED, EventKind.SAFE_STOP}
+)
 """The events after which a run no longer tracks its plan."""
+
+
+def outcome(events: tuple[Event, ...] | list[Event]) -> str:
+    """How a run ended, from its events: ``"diverged"`` (its state blew up), ``"safe_stop"``
+    (tracking given up, the arm braked to rest), ``"held"`` (given up and held without the
+    safety layer) or ``"tracked"`` (to the end of the run)."""
+    kinds = {e.kind for e in events}
+    if EventKind.DIVERGED in kinds:
+        return "diverged"
+    if EventKind.SAFE_STOP in kinds:
+        return "safe_stop"
+    if kinds & STOPS:
+        return "held"
+    return "tracked"
 
 
 @dataclass(frozen=True)

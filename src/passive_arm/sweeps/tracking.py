@@ -20,7 +20,7 @@ import numpy as np
 from passive_arm._numbers import names, real, whole_number
 from passive_arm._sweep_runner import Progress, run_chunks
 from passive_arm.controllers import CONTROLLERS, Controller, controllers_for, make_controller
-from passive_arm.events import STOPS, EventKind
+from passive_arm.events import STOPS, EventKind, outcome
 from passive_arm.exceptions import InvalidSweepError, UnknownControllerError
 from passive_arm.flat import LinkState
 from passive_arm.plants import PinocchioPlant, PlantErrors, make_plant
@@ -109,8 +109,10 @@ class RobustnessRow:
     """What a case's run measured: CP errors at T and the largest [m] (NaN once diverged), the
     run's first event (``end_of_plan`` for a run that tracked to the end, as ``track`` reports
     it) and its time [s], whether a stop (:data:`~passive_arm.events.STOPS`) ended its tracking
-    early, the peak applied torques [N m or N]; ``error`` the class of the error the case raised
-    ("" if none) with its ``message``, the measures then NaN."""
+    early and how the run ended (:func:`~passive_arm.events.outcome`: tracked, safe_stop, held,
+    diverged), the peak applied torques [N m or N] and actuated joint speed [rad/s or m/s];
+    ``error`` the class of the error the case raised ("" if none) with its ``message``, the
+    measures then NaN."""
 
     case: RobustnessCase
     final_error: float
@@ -118,8 +120,10 @@ class RobustnessRow:
     first_event: str
     first_event_time: float
     stopped: bool
+    outcome: str
     peak_tau1: float
     peak_tau2: float
+    peak_speed: float
     error: str = ""
     message: str = ""
 
@@ -293,9 +297,10 @@ def _row(case: RobustnessCase, result: TrackingResult, plan: Plan) -> Robustness
     stopped = any(e.kind in STOPS for e in events)
     diverged = any(e.kind == EventKind.DIVERGED for e in events)
     norm = np.linalg.norm(result.cp_error, axis=1)
-    peaks = (
-        np.nanmax(np.abs(result.tau), axis=0) if np.any(np.isfinite(result.tau)) else [math.nan] * 2
-    )
+    finite = np.where(np.isfinite(result.tau), np.abs(result.tau), -math.inf)
+    peaks = [math.nan if p < 0 else p for p in finite.max(axis=0, initial=-math.inf).tolist()]
+    speeds = np.abs(result.qd[:, :2])
+    speed = float(np.max(speeds[np.isfinite(speeds)], initial=math.nan))
     return RobustnessRow(
         case,
         math.nan if diverged else result.error_at(plan.duration),
@@ -303,13 +308,16 @@ def _row(case: RobustnessCase, result: TrackingResult, plan: Plan) -> Robustness
         "none" if first is None else str(first.kind),
         math.nan if first is None else first.time,
         stopped,
+        outcome(events),
         float(peaks[0]),
         float(peaks[1]),
+        speed,
     )
 
 
 def _error_row(case: RobustnessCase, error: Exception) -> RobustnessRow:
     nan = math.nan
     return RobustnessRow(
-        case, nan, nan, "error", nan, True, nan, nan, type(error).__name__, str(error)
-    )
+        case, nan, nan, "error", nan, True, "error", nan, nan, nan, type(error).__name__,
+        str(error),
+    )  # fmt: skip
