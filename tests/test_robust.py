@@ -56,7 +56,7 @@ def test_estimators_find_the_plant(plan, robust) -> None:
     assert "singularity" not in [e.kind for e in result.events]
     found = robust.estimates
     true = (1.05 * plan.arm.K, 0.01, 1.1)
-    for estimate, value in zip((found.K, found.friction, found.mass_scale), true, strict=True):
+    for estimate, value in zip((found.K, found.damping, found.mass_scale), true, strict=True):
         assert abs(estimate / value - 1.0) < 0.03
 
 

@@ -36,10 +36,12 @@ MIN_ROWS = 10.0
 
 @dataclass(frozen=True)
 class Estimates:
-    """What the estimators believe of the plant: ``K`` [m], the passive joint's viscous friction
-    ``friction`` [N m s/rad] in the plant's units and the uniform ``mass_scale`` [-]."""
+    """What the estimators believe of the plant: ``K`` [m], the passive joint's viscous
+    ``damping`` [N m s/rad] and dry ``friction`` [N m] in the plant's units, and the uniform
+    ``mass_scale`` [-]."""
 
     K: float
+    damping: float
     friction: float
     mass_scale: float
 

@@ -60,14 +60,16 @@ from passive_arm.exceptions import InvalidControllerSettingError
 from passive_arm.flat import LinkState, gamma
 from passive_arm.linearization import Measurement, measure, partial_linearization
 from passive_arm.model import Arm
+from passive_arm.plants.base import COULOMB_SPEED
 from passive_arm.plants.errors import perturbed
 from passive_arm.trajectory import Plan
 
 CONFIDENCE = 3.0
 """An estimate is used once it lies this many standard errors away from its prior."""
-QDD3_TIME_CONSTANT = 0.02
-"""Low-pass time constant [s] of the predicted passive acceleration in D9's delta': unfiltered,
-the one-sample loop through delta' grew a two-sample oscillation (measured at gamma ~ 0.15)."""
+SMALLEST_DELTA = 1e-3
+"""The passive friction's share of the CP acceleration [m/s^2] (b qd3 + f)/(m3 d3) per unit rate
+below which an estimate is not used: on noise-free runs the regression's standard errors shrink
+until a friction of 5e-5 N m passed the confidence test on the exact plant (measured)."""
 RETRY_PERIODS = 10
 """Periods between two rescue attempts while no plan from the measured state exists."""
 _OPTIONAL = ("observer_bandwidth", "replan_period", "torque_limits")
@@ -144,7 +146,6 @@ class RobustController(FlatFamily):
                 f"a min |gamma| the plan's start, goal and duration allow (the compensator "
                 f"values found keep {kept:.4g} m/s^2)",
             )  # fmt: skip
-        self._qdd3_gain = min(1.0, period / QDD3_TIME_CONSTANT)
 
     def _check(self, options: dict[str, object]) -> None:
         """Refuse option values the controller cannot use, naming the option."""
@@ -192,7 +193,7 @@ class RobustController(FlatFamily):
     def estimates(self) -> Estimates:
         """The plant as currently estimated (the nominal values before any data)."""
         scale = self._mass.scale if self.estimate_mass else 1.0
-        return Estimates(self._K_hat, scale * self._friction, scale)
+        return Estimates(self._K_hat, scale * self._friction, scale * self._dry, scale)
 
     @property
     def reference(self) -> tuple[float, Plan]:
@@ -208,7 +209,7 @@ class RobustController(FlatFamily):
         self._state = self.boundary[0], self.boundary[1]
         goal = self.boundary[2], self.boundary[3]
         self._replanner = Replanner(self.plan, goal, self.margin, self.guard.gamma_threshold)
-        self._K_hat, self._friction, self._k, self._qdd3 = arm.K, 0.0, 0, 0.0
+        self._K_hat, self._friction, self._dry, self._k = arm.K, 0.0, 0.0, 0
         self._next_rescue = 0
         self._inputs: tuple[float, float, float] | None = None
         self._link = PassiveLinkEstimator(
@@ -273,7 +274,7 @@ class RobustController(FlatFamily):
         """Feed the estimators one sample; the base observer's disturbance estimate [m/s^2]."""
         self._k += 1
         if self.estimate_link:
-            self._link.add(m.thetad, q[2], m.xd, m.yd, c, s)
+            self._link.add(m.thetad, q[2], m.xd, m.yd, c, s, qd[2])
         if self.estimate_mass:
             energy = float(self._data.kinetic_energy + self._data.potential_energy)
             self._mass.add(energy, qd, self._friction)
@@ -283,12 +284,12 @@ class RobustController(FlatFamily):
 
     def _torques(self, m: Measurement, qd: list[float], ax: float, ay: float) -> Array:
         """Partial linearization (D2) for base acceleration (ax, ay) with the estimated friction
-        in the passive row, h3 + b qd3 (D9), times the estimated mass scale (D8), within the
-        torque limits if given."""
-        if self._friction:
-            m = m._replace(h3=m.h3 + self._friction * qd[2])
-        tau1, tau2, _, _, qdd3 = partial_linearization(m, ax, ay)
-        self._qdd3 += self._qdd3_gain * (qdd3 - self._qdd3)
+        in the passive row, h3 + b qd3 + f tanh(qd3 / v_s) (D9, D12), times the estimated mass
+        scale (D8), within the torque limits if given."""
+        if self._friction or self._dry:
+            loss = self._friction * qd[2] + self._dry * math.tanh(qd[2] / COULOMB_SPEED)
+            m = m._replace(h3=m.h3 + loss)
+        tau1, tau2, *_ = partial_linearization(m, ax, ay)
         if self.estimate_mass:
             tau1, tau2 = self._mass.scale * tau1, self._mass.scale * tau2
         if self.torque_limits is not None:
@@ -299,13 +300,17 @@ class RobustController(FlatFamily):
         return np.array((tau1, tau2))
 
     def _friction_term(self, qd3: float) -> tuple[float, float]:
-        """D9's delta = -omega3 b qd3 / (m3 d3) [m/s^2] and its rate from the low-passed
-        predicted passive acceleration (zero without a friction estimate)."""
-        if not self._friction:
+        """D11's delta = -omega3 (b qd3 + f tanh(qd3 / v_s)) / (m3 d3) [m/s^2] (D14: the dry
+        friction too), and a zero rate: delta' needs the passive acceleration, and taking it
+        from the linearization's prediction at the last sample closed a loop that diverged on
+        the UR5 (passive damping 0.001: 1.8 mm at T without the rate, a speed-limit stop at
+        1.4 s with it; on rrr with 0.01 the rate gave 2.3 mm instead of 5.2 mm); the dry part's
+        rate, a near step at each reversal, broke the law outright. Zero without an estimate."""
+        if not (self._friction or self._dry):
             return 0.0, 0.0
         arm = self.plan.arm
-        k = -float(arm.twists[2].omega) * self._friction / (arm.m3 * arm.d3)
-        return k * qd3, k * self._qdd3
+        k = -float(arm.twists[2].omega) / (arm.m3 * arm.d3)
+        return k * (self._friction * qd3 + self._dry * math.tanh(qd3 / COULOMB_SPEED)), 0.0
 
     def _replan_due(self, t: float) -> bool:
         """At the first sample, then every ``replan_period`` until ``replan_stop`` before T."""
@@ -338,8 +343,12 @@ class RobustController(FlatFamily):
         if not self.estimate_link:
             return self._arm
         nominal = self.plan.arm
-        K, friction, K_error, friction_error = self._link.solve()
-        self._friction = friction if friction > CONFIDENCE * friction_error else 0.0
+        found = self._link.estimate()
+        K, K_error = found.K, found.K_error
+        beta = max(CONFIDENCE * found.beta_error, SMALLEST_DELTA)
+        phi = max(CONFIDENCE * found.phi_error, SMALLEST_DELTA)
+        self._friction = found.damping if found.beta > beta else 0.0
+        self._dry = found.friction if found.phi > phi else 0.0
         if not (abs(K - nominal.K) > CONFIDENCE * K_error and 0.5 < K / nominal.K < 1.5):
             K = nominal.K
         self._K_hat = K
