@@ -214,23 +214,32 @@ def control_table(repeats: int) -> list[Row]:
 
 
 class _TimedUpdate:
-    """A controller's update method, timed call by call."""
+    """A controller's update method, timed call by call: wall time and the calling thread's CPU
+    time (which a loaded machine inflates less)."""
 
-    def __init__(self, update: Callable[[float, object, object], np.ndarray]) -> None:
+    def __init__(self, update: Callable[..., np.ndarray]) -> None:
         self.update = update
         self.calls: list[float] = []
+        self.cpu: list[float] = []
 
-    def __call__(self, t: float, q: object, qd: object) -> np.ndarray:
-        begin = time.perf_counter()
-        out = self.update(t, q, qd)
+    def __call__(self, *args: object) -> np.ndarray:
+        begin, cpu = time.perf_counter(), time.thread_time()
+        out = self.update(*args)
+        self.cpu.append(time.thread_time() - cpu)
         self.calls.append(time.perf_counter() - begin)
         return out
 
 
+DEADLINE_S = 1e-3
+"""The control period whose deadline every update must meet (1 kHz)."""
+
+
 def controllers_table(t_end: float) -> list[Row]:
     """Each controller kind on the paper's tracking case (1 kHz, RK4 at 1 ms, plant with mass
-    x 1.1): the time to build it (TVLQR gains, the robust controller's first plan) and the wall
-    time of its update calls over the run (mean and median), measured side by side."""
+    x 1.1, the safety layer on): the time to build it (TVLQR gains, the robust controller's first
+    plan) and the time of its update calls over the run, re-plans included: mean, median, 99th
+    and 99.9th percentiles and the largest, and how many took longer than the 1 ms deadline
+    (wall time; thread CPU time beside it)."""
     arm = load_arm("rrr")
     plan = REST_TO_REST.plan(arm)
     q0, qd0 = initial_joints(plan, TRACKING_START)
@@ -243,12 +252,20 @@ def controllers_table(t_end: float) -> list[Row]:
         timed = _TimedUpdate(controller.update)
         controller.update = timed  # type: ignore[method-assign]  # the timing wrapper
         simulate(controller, q0, qd0, t_end, plant)
+        wall, cpu = np.array(timed.calls), np.array(timed.cpu)
         rows.append(
             {
                 "kind": kind,
                 "build_s": built,
-                "update_mean_us": 1e6 * statistics.fmean(timed.calls),
-                "update_median_us": 1e6 * statistics.median(timed.calls),
+                "update_mean_us": 1e6 * float(wall.mean()),
+                "update_median_us": 1e6 * float(np.median(wall)),
+                "p99_us": 1e6 * float(np.percentile(wall, 99)),
+                "p999_us": 1e6 * float(np.percentile(wall, 99.9)),
+                "max_us": 1e6 * float(wall.max()),
+                "over_deadline": int(np.sum(wall > DEADLINE_S)),
+                "cpu_p999_us": 1e6 * float(np.percentile(cpu, 99.9)),
+                "cpu_max_us": 1e6 * float(cpu.max()),
+                "calls": int(wall.size),
             }
         )
     return rows
@@ -557,14 +574,21 @@ def markdown(results: dict[str, object]) -> str:
     if "controllers" in results:
         lines += ["", "### The controllers on the paper's case (plant: mass x 1.1)", ""]
         lines += [
-            "| kind | build [s] | update, mean [µs] | median [µs] | mean × flat's |",
-            "|---|---|---|---|---|",
+            "Every update call of a 10 s run at 1 kHz, re-plans included, timed (wall; thread CPU "
+            "time in the last columns). The deadline is the 1 ms period.",
+            "",
+            "| kind | build [s] | mean [µs] | median | 99th | 99.9th | max | calls > 1 ms "
+            "| CPU 99.9th | CPU max | mean × flat's |",
+            "|---|---|---|---|---|---|---|---|---|---|---|",
         ]
         flat = results["controllers"][0]["update_mean_us"]  # type: ignore[index]
         for r in results["controllers"]:
             lines.append(
                 f"| {r['kind']} | {r['build_s']:.3g} | {r['update_mean_us']:.3g} | "
-                f"{r['update_median_us']:.3g} | {r['update_mean_us'] / flat:.2f} |"
+                f"{r['update_median_us']:.3g} | {r['p99_us']:.3g} | {r['p999_us']:.3g} | "
+                f"{r['max_us']:.3g} | {r['over_deadline']} of {r['calls']} | "
+                f"{r['cpu_p999_us']:.3g} | {r['cpu_max_us']:.3g} | "
+                f"{r['update_mean_us'] / flat:.2f} |"
             )
     if "safety" in results:
         lines += ["", "### The safety layer's cost per update", ""]

@@ -13,7 +13,7 @@ import warnings
 from collections.abc import Sequence
 
 import numpy as np
-from numpy.polynomial import Polynomial
+from numpy.polynomial import polynomial as P
 
 from passive_arm import kinematics, polynomial
 from passive_arm._numbers import check_finite, link_state, pair, real
@@ -80,7 +80,7 @@ def plan_motion(
     xi_s, xi_g = default_xi(arm, start, goal) if xi is None else pair("xi", xi)
     eta_s, eta_g = pair("eta", eta)
     _check_request(start, goal, duration, branch)
-    sign = _gamma_sign(arm, start, goal, xi_s, xi_g)
+    sign = gamma_sign(arm, start, goal, xi_s, xi_g)
     branch = kinematics.solve_point(arm, start.x, start.y, branch, "start").branch
     kinematics.solve_point(arm, goal.x, goal.y, None, "goal")
 
@@ -88,7 +88,7 @@ def plan_motion(
     flags_g = flat_outputs(goal.as_array(), xi_g, eta_g, arm.K, arm.gravity)
     try:
         coefficients = polynomial.septic_coefficients(flags_s.T, flags_g.T, duration)
-        t_min, gamma_min = _minimum_gamma(coefficients, duration, arm.gravity)
+        t_min, gamma_min = minimum_gamma(coefficients, duration, arm.gravity)
     except (ZeroDivisionError, OverflowError, np.linalg.LinAlgError) as error:
         raise UntrustedPlanError(duration, f"its polynomials overflow ({error})") from None
     if not (np.all(np.isfinite(coefficients)) and math.isfinite(gamma_min)):
@@ -153,7 +153,7 @@ def default_xi(
         "e.g. the value of the end where the link hangs or stands for both, or split the motion "
         "in two phases"
     )
-    _gamma_sign(arm, start, goal, xi_s, xi_g, GAMMA_THRESHOLD, hint)
+    gamma_sign(arm, start, goal, xi_s, xi_g, GAMMA_THRESHOLD, hint)
     return xi_s, xi_g
 
 
@@ -168,7 +168,7 @@ def _check_request(start: LinkState, goal: LinkState, duration: float, branch: i
         raise InvalidBranchError(branch)
 
 
-def _gamma_sign(
+def gamma_sign(
     arm: Arm,
     start: LinkState,
     goal: LinkState,
@@ -186,20 +186,25 @@ def _gamma_sign(
     return 1.0 if gamma_s > 0.0 else -1.0
 
 
-def _minimum_gamma(
+def minimum_gamma(
     coefficients: np.ndarray, duration: float, gravity: np.ndarray
 ) -> tuple[float, float]:
-    """Exact minimum over [0, T] of |gamma| = |y_ddot - g| and where it is reached."""
+    """Exact minimum over [0, T] of |gamma| = |y_ddot - g| and where it is reached: the roots of
+    the derivative of |y_ddot - g|^2, a polynomial in lambda = t / T (numpy's polynomial
+    functions on coefficient arrays: the re-plans inside the control loop call this)."""
     D2 = polynomial.derivative_matrix(2, duration)
-    w = [Polynomial(coefficients[i] @ D2.T) - gravity[i] for i in (0, 1)]
-    squared = w[0] ** 2 + w[1] ** 2
-    slope = squared.deriv()
-    scale = float(np.max(np.abs(slope.coef))) if slope.coef.size else 0.0
-    slope = slope.trim(1e-14 * scale) if scale > 0.0 else Polynomial([0.0])
-    roots = slope.roots() if slope.degree() > 0 else np.array([], dtype=complex)
-    lam = np.concatenate([[0.0, 1.0], roots[np.abs(roots.imag) < 1e-9].real])
+    w = [coefficients[i] @ D2.T for i in (0, 1)]
+    w[0][0] -= gravity[0]
+    w[1][0] -= gravity[1]
+    squared = P.polyadd(P.polymul(w[0], w[0]), P.polymul(w[1], w[1]))
+    slope = P.polyder(squared)
+    scale = float(np.max(np.abs(slope))) if slope.size else 0.0
+    slope = P.polytrim(slope, 1e-14 * scale) if scale > 0.0 else np.zeros(1)
+    roots = P.polyroots(slope) if slope.size > 1 else np.array([], dtype=complex)
+    real = roots[np.abs(np.imag(roots)) < 1e-9].real
+    lam = np.concatenate([[0.0, 1.0], real])
     lam = lam[(lam >= 0.0) & (lam <= 1.0)]
-    values = squared(lam)
+    values = P.polyval(lam, squared)
     k = int(np.argmin(values))
     return float(lam[k] * duration), float(np.sqrt(max(values[k], 0.0)))
 

@@ -111,3 +111,14 @@ def boundary_matrix(duration: float) -> Array:
             D = derivative_matrix(k, duration)
             rows.append((lam ** np.arange(D.shape[0])) @ D)
     return np.array(rows)
+
+
+def flat_at(rows: Array, duration: float, t: float) -> Array:
+    """The derivatives (orders, 2) at one time t [s], clamped to [0, T], of the derivative
+    table ``rows`` (DEGREE + 1, orders * 2) of :func:`derivative_table`: a dot product on plain
+    floats, cheap enough for a controller's every step."""
+    lam = min(max(float(t), 0.0), duration) / duration
+    p = [1.0] * (DEGREE + 1)
+    for j in range(1, DEGREE + 1):
+        p[j] = p[j - 1] * lam
+    return np.asarray(np.dot(p, rows).reshape(-1, 2))

@@ -33,7 +33,7 @@ from passive_arm.model import Arm
 
 Array = NDArray[np.float64]
 
-_ORDERS = 5  # CP derivatives 0..4: the flat flags and the input v
+FLAT_ORDERS = 5  # CP derivatives 0..4: the flat flags and the input v
 _BLOCK = 4096  # samples evaluated together (see Plan._evaluate)
 
 MAX_SAMPLES = 10_000_000
@@ -117,7 +117,7 @@ class Plan:
     def flat(self, t: ArrayLike, orders: int = 5) -> Array:
         """CP derivatives 0..orders-1 (N, orders, 2) at times t [s]."""
         times = self._check_times(t)
-        if orders > _ORDERS:
+        if orders > FLAT_ORDERS:
             return polynomial.evaluate(self.coefficients, times, self.duration, orders)
         return self._flat(times)[:, :orders]
 
@@ -129,15 +129,11 @@ class Plan:
         reference, cheap enough to call at every control step."""
         if not math.isfinite(t):
             raise InvalidTimesError(self.duration, t, t)
-        lam = min(max(float(t), 0.0), self.duration) / self.duration
-        p = [1.0] * (polynomial.DEGREE + 1)
-        for j in range(1, polynomial.DEGREE + 1):
-            p[j] = p[j - 1] * lam
-        return np.asarray(np.dot(p, self._derivative_rows).reshape(_ORDERS, 2))
+        return polynomial.flat_at(self._derivative_rows, self.duration, t)
 
     @cached_property
     def _derivatives(self) -> Array:
-        return polynomial.derivative_table(self.coefficients, self.duration, _ORDERS)
+        return polynomial.derivative_table(self.coefficients, self.duration, FLAT_ORDERS)
 
     @cached_property
     def _derivative_rows(self) -> Array:
@@ -248,7 +244,7 @@ def raw_motion(
     polynomials ``coefficients`` (2, 8) over ``duration`` T [s] with gamma of ``sign``, angles
     not yet continuous: what the planner checks, and builds a plan's reference from."""
     times = _check_times(t, duration)
-    derivatives = polynomial.derivative_table(coefficients, duration, _ORDERS)
+    derivatives = polynomial.derivative_table(coefficients, duration, FLAT_ORDERS)
     flags = polynomial.evaluate_table(derivatives, times, duration)
     link = link_from_flat(flags, arm.K, sign, arm.gravity)
     ik = kinematics.solve_positions(arm, np.column_stack([link.x, link.y]))

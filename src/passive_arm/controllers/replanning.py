@@ -13,17 +13,23 @@ torques (32 and 7.4 N m instead of 107 and 23).
 
 from __future__ import annotations
 
-import warnings
 from collections.abc import Iterator
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Literal, NamedTuple
 
-from passive_arm import kinematics
-from passive_arm.exceptions import OverLimitWarning, PassiveArmError
-from passive_arm.flat import LinkState
+import numpy as np
+from numpy.typing import NDArray
+
+from passive_arm import kinematics, polynomial
+from passive_arm.exceptions import PassiveArmError
+from passive_arm.flat import LinkState, flat_outputs
 from passive_arm.model import Arm
 from passive_arm.optimize import optimize_compensator
-from passive_arm.planner import plan_motion
-from passive_arm.trajectory import Plan
+from passive_arm.planner import gamma_sign, minimum_gamma
+from passive_arm.trajectory import FLAT_ORDERS, Plan
+
+Array = NDArray[np.float64]
 
 CompensatorChoice = Literal["torque", "margin", "plan"]
 COMPENSATOR_CHOICES: tuple[str, ...] = ("torque", "margin", "plan")
@@ -39,6 +45,8 @@ and the torques grew from 27 to 15 700 N m in 0.1 s; with this margin that run r
 with 46 N m. The paper's and the optimized plans keep it above 0.48."""
 THIN = 0.8
 """A re-plan whose min |gamma| is below THIN times the wanted margin tries other goal values."""
+CHECKS = 129
+"""Samples on which a re-plan's reach and conditioning are checked."""
 
 
 DEFAULT_MARGIN = 0.05
@@ -56,7 +64,7 @@ class Boundary(NamedTuple):
     margin: float
 
 
-def margin(plan: Plan) -> float:
+def margin(plan: Plan | Replan) -> float:
     """The plan's min |gamma| [m/s^2]."""
     return abs(plan.min_gamma[1])
 
@@ -95,9 +103,9 @@ class Replanner:
 
     def best(
         self, arm: Arm, start: LinkState, t: float, compensator: tuple[float, float]
-    ) -> Plan | None:
-        """The plan with the widest margin among the candidates tried, None if none exists."""
-        found: Plan | None = None
+    ) -> Replan | None:
+        """The re-plan with the widest margin among the candidates tried, None if none exists."""
+        found: Replan | None = None
         for goal in self.candidates():
             plan = self.plan_from(arm, start, t, compensator, goal)
             if plan is not None and (found is None or margin(plan) > margin(found)):
@@ -120,29 +128,77 @@ class Replanner:
         t: float,
         compensator: tuple[float, float],
         goal: tuple[float, float],
-    ) -> Plan | None:
-        """The plan from ``start`` at time t [s] with ``compensator`` (xi, eta) to the goal
-        with ``goal`` (xi_g, eta_g), or None where none exists (singular, out of reach)."""
+    ) -> Replan | None:
+        """The reference from ``start`` at time t [s] with ``compensator`` (xi, eta) to the
+        plan's goal with ``goal`` (xi_g, eta_g) (:func:`replan`), None where none exists."""
         plan = self.plan
+        xi, eta = (compensator[0], goal[0]), (compensator[1], goal[1])
+        return replan(arm, start, plan.goal, plan.duration - t, xi, eta, plan, self.floor)
+
+
+@dataclass(frozen=True)
+class Replan:
+    """A re-planned reference: the CP's degree-7 polynomials ``coefficients`` (2, 8) over
+    ``duration`` [s] from the measured state to the plan's goal, with the compensator values
+    ``xi``, ``eta`` at its ends, the sign of gamma and ``min_gamma`` (t, gamma). It is what the
+    law tracks (:meth:`flat_at`): the joint trajectory a :class:`~passive_arm.trajectory.Plan`
+    samples on its grid is not built (the re-plans are made inside the control loop)."""
+
+    coefficients: Array = field(repr=False)
+    duration: float
+    xi: tuple[float, float]
+    eta: tuple[float, float]
+    sign: float
+    min_gamma: tuple[float, float]
+
+    @cached_property
+    def _rows(self) -> Array:
+        table = polynomial.derivative_table(self.coefficients, self.duration, FLAT_ORDERS)
+        return table.reshape(polynomial.DEGREE + 1, -1)
+
+    def flat_at(self, t: float) -> Array:
+        """CP derivatives 0..4 (5, 2) at one time t [s], clamped to [0, T]."""
+        return polynomial.flat_at(self._rows, self.duration, t)
+
+
+def replan(
+    arm: Arm,
+    start: LinkState,
+    goal: LinkState,
+    duration: float,
+    xi: tuple[float, float],
+    eta: tuple[float, float],
+    plan: Plan,
+    floor: float,
+) -> Replan | None:
+    """The polynomials from ``start`` to ``goal`` in ``duration`` [s] with compensator values
+    ``xi``, ``eta`` (Section 4), where they keep gamma of ``plan``'s sign with min |gamma| >=
+    ``floor`` [m/s^2] and the link-3 base within reach on ``plan``'s branch with the actuated
+    Jacobian's conditioning >= :data:`CONDITIONING_MARGIN` on :data:`CHECKS` samples; None
+    otherwise. The planner's other checks (the URDF's effort and velocity limits) are left to
+    the safety layer, which acts on what is commanded."""
+    if not duration > 0.0:
+        return None
+    try:
+        sign = gamma_sign(arm, start, goal, xi[0], xi[1])
+    except PassiveArmError:
+        return None
+    flags_s = flat_outputs(start.as_array(), xi[0], eta[0], arm.K, arm.gravity)
+    flags_g = flat_outputs(goal.as_array(), xi[1], eta[1], arm.K, arm.gravity)
+    with np.errstate(all="ignore"):
         try:
-            # a re-plan is the controller's own reference, not a plan handed to a user: the
-            # URDF's effort and velocity limits are not checked here (the controller's
-            # torque_limits and the plant's limits act on what is commanded)
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore", OverLimitWarning)
-                found = plan_motion(
-                    arm, start, plan.goal, plan.duration - t, (compensator[0], goal[0]),
-                    (compensator[1], goal[1]), plan.branch, self.floor, allow_over_limits=True,
-                )  # fmt: skip
-        except PassiveArmError:
+            coefficients = polynomial.septic_coefficients(flags_s.T, flags_g.T, duration)
+            t_min, gamma_min = minimum_gamma(coefficients, duration, arm.gravity)
+        except (ZeroDivisionError, OverflowError, np.linalg.LinAlgError):
             return None
-        if found.sign != plan.sign or conditioning(found) < CONDITIONING_MARGIN:
+        if sign != plan.sign or not (np.all(np.isfinite(coefficients)) and gamma_min >= floor):
             return None
-        return found
-
-
-def conditioning(plan: Plan) -> float:
-    """The smallest conditioning of the actuated Jacobian (|det J| over the product of its
-    columns' norms) on the plan's reference grid."""
-    points = kinematics.base_position(plan.arm, plan.reference.qa)
-    return float(kinematics.branch_positions(plan.arm, points, plan.branch)[1].min())
+        times = np.linspace(0.0, duration, CHECKS)
+        flat = polynomial.evaluate(coefficients, times, duration, 3)
+        w = flat[:, 2] - arm.gravity  # y_ddot - g = gamma (cos theta, sin theta) (D5)
+        theta = np.arctan2(sign * w[:, 1], sign * w[:, 0])
+        base = flat[:, 0] - arm.K * np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+        _, conditioning = kinematics.branch_positions(arm, base, plan.branch)
+    if not np.all(conditioning >= CONDITIONING_MARGIN):  # NaN where out of reach
+        return None
+    return Replan(coefficients, duration, xi, eta, sign, (t_min, sign * gamma_min))

@@ -50,6 +50,7 @@ from passive_arm.controllers.replanning import (
     COMPENSATOR_CHOICES,
     DEFAULT_MARGIN,
     CompensatorChoice,
+    Replan,
     Replanner,
     boundary_values,
 )
@@ -196,8 +197,9 @@ class RobustController(FlatFamily):
         return Estimates(self._K_hat, scale * self._friction, scale * self._dry, scale)
 
     @property
-    def reference(self) -> tuple[float, Plan]:
-        """The time [s] the reference being tracked started at, and the reference."""
+    def reference(self) -> tuple[float, Plan | Replan]:
+        """The time [s] the reference being tracked started at, and the reference (the plan,
+        or the last re-plan)."""
         return self._t_ref, self._reference
 
     def _reset(self, q: list[float], qd: list[float]) -> None:
@@ -205,7 +207,8 @@ class RobustController(FlatFamily):
         chosen start values; the first update re-plans from the measured state."""
         arm, h = self.plan.arm, self.period
         self._use(arm)
-        self._reference, self._t_ref = self.plan, 0.0
+        self._reference: Plan | Replan = self.plan
+        self._t_ref = 0.0
         self._state = self.boundary[0], self.boundary[1]
         goal = self.boundary[2], self.boundary[3]
         self._replanner = Replanner(self.plan, goal, self.margin, self.guard.gamma_threshold)
