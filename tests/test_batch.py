@@ -15,7 +15,8 @@ from passive_arm.tracking import initial_joints
 
 @pytest.mark.parametrize("kind", list(CONTROLLERS))
 def test_a_batch_of_one_is_the_sampled_data_run(plan, kind) -> None:
-    controller = make_controller(plan, kind, 2e-3)
+    controller = make_controller(plan, kind, 2e-3, safety=False)
+    assert controller.vectorized == (kind != "robust")  # the robust runs go one by one
     q0, qd0 = initial_joints(plan, TRACKING_START)
     batch = simulate_batch(controller, q0[None], qd0[None], 1.0)
     single = track(plan, TRACKING_START, controller=controller, control_period=2e-3, t_end=1.0)
@@ -35,13 +36,16 @@ def test_per_run_errors_equal_perturbed_plants_and_events_are_per_run(rrr, plan)
     q0, qd0 = initial_joints(plan, TRACKING_START)
     scales, k_scales = np.array([0.97, 1.0, 1.05]), np.array([1.0, 1.02, 0.99])
     plant = PinocchioPlant(rrr, PlantErrors(scales, k_scales, [0.0, 0.0, 0.002]))
-    controller = make_controller(plan, "flat", 2e-3)
+    controller = make_controller(plan, "flat", 2e-3, safety=False)
+    assert controller.vectorized
     batch = simulate_batch(controller, np.repeat(q0[None], 3, 0), np.repeat(qd0[None], 3, 0),
                            1.2, plant)  # fmt: skip
     for k in range(3):
         one = make_plant(rrr, mass_scale=float(scales[k]), K_scale=float(k_scales[k]),
                          passive_damping=[0.0, 0.0, 0.002][k])  # fmt: skip
-        single = track(plan, TRACKING_START, control_period=2e-3, t_end=1.2, plant=one)
+        single = track(
+            plan, TRACKING_START, control_period=2e-3, t_end=1.2, plant=one, safety=False
+        )
         assert np.allclose(batch.q[k], single.q, atol=1e-8)
         assert [(e.kind, e.time) for e in batch.events[k]] == [
             (e.kind, e.time) for e in single.events

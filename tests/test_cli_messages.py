@@ -84,12 +84,13 @@ def test_a_diverged_hold_names_the_stop_not_the_step_or_the_poles() -> None:
     """The reproduction of /work/shared/findings (a plant 1.3 % heavier, 2 cm off): the guard
     stops at 1.167 s, the hold brakes the base at a = -2 v and the elbow straightens (the
     actuated Jacobian's determinant goes through zero) before it stops; seen to diverge at
-    2.08 s. Here the run is the same up to 2.1 s."""
+    2.08 s. Here the run is the same up to 2.1 s, without the safety layer (which now brings
+    this run to a safe stop where the URDF gives limits; an arm without them still holds so)."""
     arm = load_arm("rrr")
     plan = REST_TO_REST.plan(arm)
     plant = make_plant(arm, mass_scale=1.0132, K_scale=0.99947, passive_damping=0.000171)
     start = LinkState(0.4802, 0.9971, 0.0)
-    result = track(plan, start, control_period=1e-3, t_end=2.1, plant=plant)
+    result = track(plan, start, control_period=1e-3, t_end=2.1, plant=plant, safety=False)
     kinds = [e.kind for e in result.events]
     assert kinds == [EventKind.SINGULARITY, EventKind.DIVERGED] and result.mode[-1] == Mode.HOLD
     advice = divergence_advice(result, arm)

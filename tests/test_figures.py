@@ -237,7 +237,12 @@ def _robustness_table(sizes: list[float]) -> SweepTable[RobustnessRow]:
         case = RobustnessCase(k, k, 1.0 + s, 1.0 - s, 0.004 * k / len(sizes), 0.01, 0.0, "flat", k)
         ok = s < 0.02
         event = "end_of_plan" if ok else "singularity"
-        rows.append(RobustnessRow(case, 0.001 if ok else 1.0, 0.1, event, 1.0, not ok, 1.0, 1.0))
+        row = RobustnessRow(
+            case=case, final_error=0.001 if ok else 1.0, max_error=0.1, first_event=event,
+            first_event_time=1.0, stopped=not ok, outcome="tracked" if ok else "held",
+            peak_tau1=1.0, peak_tau2=1.0, peak_speed=1.0,
+        )  # fmt: skip
+        rows.append(row)
     return SweepTable(tuple(rows))
 
 

@@ -23,6 +23,9 @@ from passive_arm.controllers.gains import DEFAULT_POLES, Gains
 from passive_arm.controllers.inputs import measured_joints
 from passive_arm.controllers.law import FlatLaw, LinkMeasurement, flat_law
 from passive_arm.controllers.robust import RobustController
+from passive_arm.controllers.safe_stop import Brake, SafeStop, stop_distance
+from passive_arm.controllers.safety import SafetyLimits, SafetyMonitor, Violation
+from passive_arm.controllers.safety_layer import SafetyLayer, StopStart
 from passive_arm.controllers.tvlqr import LQRWeights, TVLQRController
 from passive_arm.exceptions import (
     InvalidControllerOptionError,
@@ -95,6 +98,7 @@ __all__ = [
     "CONTROLLERS",
     "DEFAULT_GUARD",
     "DEFAULT_POLES",
+    "Brake",
     "ContinuousLaw",
     "Controller",
     "FlatController",
@@ -105,11 +109,18 @@ __all__ = [
     "LQRWeights",
     "LinkMeasurement",
     "RobustController",
+    "SafeStop",
+    "SafetyLayer",
+    "SafetyLimits",
+    "SafetyMonitor",
+    "StopStart",
     "TVLQRController",
+    "Violation",
     "compensator_step",
     "controller_options",
     "controllers_for",
     "flat_law",
     "make_controller",
     "measured_joints",
+    "stop_distance",
 ]

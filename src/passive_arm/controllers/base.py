@@ -31,6 +31,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from passive_arm.controllers.inputs import control_time, measured_batch, measured_joints
+from passive_arm.controllers.safety_layer import safety_for
 from passive_arm.controllers.sensing import Measurements, Sensing
 from passive_arm.events import MODES, Event, EventKind, Mode
 from passive_arm.exceptions import (
@@ -165,7 +166,12 @@ class Controller(ABC):
     """Whether the kind's law also steps B runs at once as (B, 3) arrays."""
 
     def __init__(
-        self, plan: Plan, period: float, measurements: Measurements = "state", latency: int = 0
+        self,
+        plan: Plan,
+        period: float,
+        measurements: Measurements = "state",
+        latency: int = 0,
+        safety: object = None,
     ) -> None:
         real = isinstance(period, numbers.Real) and not isinstance(period, bool)  # type: ignore[unreachable]
         if not (real and np.isfinite(period) and period > 0.0):
@@ -179,9 +185,12 @@ class Controller(ABC):
         sensing = Sensing(plan.arm, self.period, measurements, latency, duration=plan.duration)
         self.measurements, self.latency = sensing.measurements, sensing.latency
         self._sensing = None if sensing.passthrough else sensing
-        self.vectorized = self.vectorizes and self._sensing is None
+        self.safety = safety_for(plan.arm, self.period, safety)
+        """The safety layer (:class:`~passive_arm.controllers.safety_layer.SafetyLayer`), None
+        where the option turned it off or the URDF gives no limits."""
+        self.vectorized = self.vectorizes and self._sensing is None and self.safety is None
         """Whether ``reset``/``update`` also take B runs at once (a kind whose law vectorizes,
-        with neither an observer nor a latency to predict)."""
+        with neither an observer, a latency to predict nor the safety layer)."""
         self.events: list[Event] = []
         self.recorded: tuple[Any, ...] = (math.nan,) * len(self.channels)
         """The channels' values of the last update (see :attr:`channels`)."""
@@ -214,6 +223,8 @@ class Controller(ABC):
         self.events = []
         self._mode = Mode.TRACK
         self._clock = []
+        if self.safety is not None:
+            self.safety.reset()
         if self._sensing is not None:
             self._sensing.reset(q, qd)
             qd = [0.0, 0.0, 0.0] if qd is None else qd
@@ -244,12 +255,17 @@ class Controller(ABC):
         sensing = self._sensing
         if sensing is not None:
             q, qd = sensing.estimate(q, qd)
-            tau = self._update(t + sensing.lead, q, qd)
-            sensing.sent(tau)
-            return tau
-        if qd is None:
+            t += sensing.lead
+        elif qd is None:
             raise MeasurementModeError("state")
-        return self._update(t, q, qd)
+        if self.safety is None:
+            tau = self._update(t, q, qd)
+        else:  # a non-finite measurement is the layer's to stop on
+            q_f, qd_f = measured_joints(q, qd, finite=False)
+            tau = self.safety.step(self, t, q_f, qd_f, lambda: self._update(t, q_f, qd_f))
+        if sensing is not None:
+            sensing.sent(tau)
+        return tau
 
     def _update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
         if self._runs is None:
@@ -350,6 +366,7 @@ class Controller(ABC):
         twin._started = False
         twin._clock = []
         twin._sensing = copy.deepcopy(self._sensing)
+        twin.safety = copy.deepcopy(self.safety)
         return twin
 
     @property

@@ -30,9 +30,11 @@ def control_time(t: object) -> float:
     return value
 
 
-def measured_joints(q: ArrayLike, qd: ArrayLike) -> tuple[list[float], list[float]]:
+def measured_joints(
+    q: ArrayLike, qd: ArrayLike, finite: bool = True
+) -> tuple[list[float], list[float]]:
     """The measured joint positions and velocities as three floats each, refused with the
-    package's error when they are not three finite numbers each."""
+    package's error when they are not three numbers each, or (``finite``) not finite."""
     if isinstance(q, list) and isinstance(qd, list) and len(q) == len(qd) == 3:  # simulator
         values = q + qd
         if all(type(v) is float for v in values) and math.isfinite(sum(values)):
@@ -47,7 +49,7 @@ def measured_joints(q: ArrayLike, qd: ArrayLike) -> tuple[list[float], list[floa
             raise InvalidMeasurementError(name, value)
         floats: list[float] = array.tolist()
         out.append(floats)
-    if not np.all(np.isfinite(out)):
+    if finite and not np.all(np.isfinite(out)):
         raise NonFiniteInputError("the measured joint positions and velocities", out)
     return out[0], out[1]
 

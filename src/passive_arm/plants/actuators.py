@@ -52,7 +52,7 @@ class TorqueLimits(PlantWrapper):
                 if run not in self._saturated:
                     row = wanted if run is None else wanted[run]
                     detail = f"torques {np.round(row, 3).tolist()} clipped to limits"
-                    self._saturated[run] = Event(t, EventKind.TORQUE_SATURATION, detail, run)
+                    self._saturated[run] = Event(t, EventKind.TORQUE_SATURATION, detail, run=run)
         return applied
 
     def reset(self) -> None:
