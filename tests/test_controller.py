@@ -57,7 +57,7 @@ def test_simulation_rejects_a_bad_step(rrr) -> None:
 
 
 def test_controller_refuses_non_finite_measurements(rrr) -> None:
-    controller = FlatController(REST_TO_REST.plan(rrr))
+    controller = FlatController(REST_TO_REST.plan(rrr), safety=False)  # with it: a safe stop
     q = np.array([0.3, 1.0, 0.2])
     controller.reset(q, np.zeros(3))
     with pytest.raises(NonFiniteInputError, match="the measured joint positions and velocities"):

@@ -74,8 +74,9 @@ def short(rrr):
 def test_every_kind_follows_the_template(short, kind) -> None:
     """Refused before reset; torques (2,) and its channels at each update; hold from T on with
     one end_of_plan event; a reset starts afresh; the loop's clock is checked. The measurements
-    are the plan's own joints (a perfect tracking run)."""
-    controller = make_controller(short, kind, period=0.01)
+    are the plan's own joints (a perfect tracking run; the safety layer off: this quick plan
+    asks for far more than the URDF's effort limits)."""
+    controller = make_controller(short, kind, period=0.01, safety=False)
     joints = short.joints(np.minimum(0.01 * np.arange(103), 1.0))
     q, qd = joints.q[0], joints.qd[0]
     with pytest.raises(ControllerStateError, match="call reset"):
@@ -113,11 +114,15 @@ def test_the_clock_refuses_a_loop_at_another_rate(plan) -> None:
 
 def test_mass_error_is_reported_as_a_singularity_event(rrr, plan) -> None:
     controller = make_controller(plan, "flat", period=1e-3)
-    result = track(
-        plan, TRACKING_START, control_period=1e-3, t_end=1.5, plant=make_plant(rrr, mass_scale=1.1)
-    )
-    assert [e.kind for e in result.events] == ["singularity"]
+    plant = make_plant(rrr, mass_scale=1.1)
+    bare = track(plan, TRACKING_START, control_period=1e-3, t_end=1.5, plant=plant, safety=False)
+    assert [e.kind for e in bare.events] == ["singularity"]
     assert controller.compensator is None  # before reset there is no compensator state
+    # with the safety layer (the default) the hold is a safe stop, within the torque limits
+    safe = track(plan, TRACKING_START, control_period=1e-3, t_end=1.5, plant=plant)
+    kinds = [e.kind for e in safe.events]
+    assert kinds.index("singularity") < kinds.index("safe_stop")
+    assert np.all(np.abs(safe.tau) <= rrr.effort_limits[:2])
 
 
 @pytest.mark.parametrize(
@@ -130,7 +135,7 @@ def test_mass_error_is_reported_as_a_singularity_event(rrr, plan) -> None:
     ],
 )
 def test_bad_measurements(plan, q, qd, error, message) -> None:
-    controller = make_controller(plan, "flat")
+    controller = make_controller(plan, "flat", safety=False)  # the layer stops on a NaN
     controller.reset(*initial_joints(plan, TRACKING_START))
     with pytest.raises(error, match=message):
         controller.update(0.0, q, qd)

@@ -115,20 +115,26 @@ def test_a_replan_from_the_plan_is_the_rest_of_the_plan(plan) -> None:
     compensator = (float(link.xi[0]), float(link.eta[0]))
     rest = replanner.plan_from(plan.arm, start, t, compensator, replanner.goal)
     assert rest is not None
-    s = np.linspace(0.0, plan.duration - t, 7)
-    assert np.allclose(rest.flat(s), plan.flat(t + s), rtol=1e-7, atol=1e-9)
+    for s in np.linspace(0.0, plan.duration - t, 7):
+        assert np.allclose(rest.flat_at(s), plan.flat_at(t + s), rtol=1e-7, atol=1e-9)
 
 
 def test_the_rescue_keeps_a_frictional_run_going(plan) -> None:
     """With a friction of 0.01 it does not estimate, gamma comes within the rescue margin in the
     link's first spin: the compensator is restarted and the run reaches the goal, never holding
     before T."""
-    controller = make_controller(plan, "robust", estimate_link=False)
+    controller = make_controller(plan, "robust", estimate_link=False, safety=False)
     result = _run(controller, plan, plan.duration, passive_damping=0.01)
     kinds = [e.kind for e in result.events]
     assert "replan" in kinds and "singularity" not in kinds
     assert all(m == "track" for m, t in zip(result.mode, result.t, strict=True) if t < 10.0)
     assert _model_cp_error(result, plan) < 0.01
+    # that run needs 745 N m on joint 1: within the URDF's 500 N m (the safety layer, the
+    # default) it saturates but does not stop
+    limited = _run(make_controller(plan, "robust", estimate_link=False), plan, plan.duration,
+                   passive_damping=0.01)  # fmt: skip
+    assert not {"singularity", "safe_stop", "diverged"} & {e.kind for e in limited.events}
+    assert np.all(np.abs(limited.tau) <= plan.arm.effort_limits[:2])
 
 
 def test_a_plan_shorter_than_the_estimation_window_is_refused(rrr) -> None:

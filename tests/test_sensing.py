@@ -24,11 +24,11 @@ H = 1e-3
 
 
 @pytest.fixture(scope="module")
-def plan(rrr):  # type: ignore[no-untyped-def]
+def plan(rrr):
     return REST_TO_REST.plan(rrr)
 
 
-def _closed_loop(plan, sensing, steps, qd_guess=None):  # type: ignore[no-untyped-def]
+def _closed_loop(plan, sensing, steps, qd_guess=None):
     """The flat controller on the exact plant through ``sensing``, the torques delayed by its
     latency (zero for the first L periods); the estimates given and the true states (N, 6) at
     t_1 .. t_N."""
@@ -49,7 +49,7 @@ def _closed_loop(plan, sensing, steps, qd_guess=None):  # type: ignore[no-untype
         queue.append(tau.tolist())
         applied = queue.pop(0)
 
-        def rates(t, s, a=applied):  # type: ignore[no-untyped-def]
+        def rates(t, s, a=applied):
             return [*s[3:], *plant.accelerations(s[:3], s[3:], a)]
 
         x = rk4_step(rates, k * H, x, H)
@@ -57,7 +57,7 @@ def _closed_loop(plan, sensing, steps, qd_guess=None):  # type: ignore[no-untype
     return np.array(estimates), np.array(states)
 
 
-def test_gains_place_the_three_error_poles(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_gains_place_the_three_error_poles(rrr) -> None:
     l1, l2, l3 = observer_gains(60.0, H)
     A = np.array([[1.0, H, H * H / 2], [0.0, 1.0, H], [0.0, 0.0, 1.0]])
     error = (np.eye(3) - np.outer([l1, l2, l3], [1.0, 0.0, 0.0])) @ A
@@ -66,7 +66,7 @@ def test_gains_place_the_three_error_poles(rrr) -> None:  # type: ignore[no-unty
     assert np.allclose(np.poly(error), np.poly([math.exp(-60.0 * H)] * 3), atol=1e-12)
 
 
-def test_velocity_estimate_converges_from_a_wrong_initial_velocity(plan) -> None:  # type: ignore[no-untyped-def]
+def test_velocity_estimate_converges_from_a_wrong_initial_velocity(plan) -> None:
     sensing = Sensing(plan.arm, H, "positions")
     estimates, states = _closed_loop(plan, sensing, 800, qd_guess=[0.5, -0.5, 1.0])
     error = np.abs(estimates[1:, 3:] - states[:-1, 3:]).max(axis=1)  # estimate k is of t_k
@@ -77,7 +77,7 @@ def test_velocity_estimate_converges_from_a_wrong_initial_velocity(plan) -> None
 
 
 @pytest.mark.parametrize(("measurements", "latency"), [("state", 3), ("positions", 2)])
-def test_prediction_is_the_plant_state_latency_periods_ahead(plan, measurements, latency) -> None:  # type: ignore[no-untyped-def]
+def test_prediction_is_the_plant_state_latency_periods_ahead(plan, measurements, latency) -> None:
     sensing = Sensing(plan.arm, H, measurements, latency, duration=plan.duration)
     _, qd0 = initial_joints(plan, TRACKING_START)
     estimates, states = _closed_loop(plan, sensing, 300, qd_guess=qd0.tolist())
@@ -87,7 +87,7 @@ def test_prediction_is_the_plant_state_latency_periods_ahead(plan, measurements,
     assert sensing.lead == latency * H
 
 
-def test_prediction_on_a_wrong_model_stays_near_the_full_integration(plan) -> None:  # type: ignore[no-untyped-def]
+def test_prediction_on_a_wrong_model_stays_near_the_full_integration(plan) -> None:
     """On a plant 10 % heavier than the model the incremental prediction (one RK4 step a period)
     stays within 0.1 % of the distance the state travels in the latency from the L periods
     integrated anew from the same measured state (4 L ABA calls). Without the check every L
@@ -108,7 +108,7 @@ def test_prediction_on_a_wrong_model_stays_near_the_full_integration(plan) -> No
         full = x
         for tau_i in queue:  # the torques in flight, oldest first
 
-            def model_rates(t, s, a=tau_i):  # type: ignore[no-untyped-def]
+            def model_rates(t, s, a=tau_i):
                 return [*s[3:], *model.accelerations(s[:3], s[3:], a)]
 
             full = rk4_step(model_rates, 0.0, full, H)
@@ -118,14 +118,14 @@ def test_prediction_on_a_wrong_model_stays_near_the_full_integration(plan) -> No
         sensing.sent(tau)
         applied, queue = queue[0], [*queue[1:], tau.tolist()]
 
-        def rates(t, s, a=applied):  # type: ignore[no-untyped-def]
+        def rates(t, s, a=applied):
             return [*s[3:], *plant.accelerations(s[:3], s[3:], a)]
 
         x = rk4_step(rates, k * H, x, H)
     assert max(gaps[latency:]) < 1e-3 * max(travels)
 
 
-def test_state_without_latency_passes_the_measurement_through(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_state_without_latency_passes_the_measurement_through(rrr) -> None:
     sensing = Sensing(rrr, H)
     q, qd = [0.1, 0.2, 0.3], [0.0, 0.0, 0.0]
     sensing.reset(q, qd)
@@ -151,18 +151,18 @@ def test_state_without_latency_passes_the_measurement_through(rrr) -> None:  # t
          "reduce the latency"),
     ],
 )  # fmt: skip
-def test_bad_latency_is_refused(plan, latency, message) -> None:  # type: ignore[no-untyped-def]
+def test_bad_latency_is_refused(plan, latency, message) -> None:
     with pytest.raises(InvalidLatencyError) as info:
         Sensing(plan.arm, H, "state", latency, duration=plan.duration)
     assert str(info.value) == message
     assert isinstance(info.value, ValueError)
 
 
-def test_whole_float_latency_is_taken(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_whole_float_latency_is_taken(rrr) -> None:
     assert Sensing(rrr, H, "state", 2.0).latency == 2
 
 
-def test_unknown_measurement_mode_is_refused(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_unknown_measurement_mode_is_refused(rrr) -> None:
     with pytest.raises(UnknownChoiceError, match=r"unknown measurement mode 'velocity'; "):
         Sensing(rrr, H, "velocity")
     with pytest.raises(UnknownChoiceError) as info:
@@ -170,29 +170,29 @@ def test_unknown_measurement_mode_is_refused(rrr) -> None:  # type: ignore[no-un
     assert str(info.value) == "unknown measurement mode 'velocity'; choose 'state' or 'positions'"
 
 
-def test_measurements_of_the_other_mode_are_refused(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_measurements_of_the_other_mode_are_refused(rrr) -> None:
     q = [0.1, 0.2, 0.3]
     positions = Sensing(rrr, H, "positions")
     positions.reset(q)
     with pytest.raises(MeasurementModeError) as info:
         positions.estimate(q, [0.0, 0.0, 0.0])
     assert str(info.value) == (
-        "this sensing front end measures joint positions only (measurements='positions'): pass "
-        "q alone, it estimates the velocities"
+        "this controller measures joint positions only (measurements='positions'): pass q alone, "
+        "as update(t, q); it estimates the velocities"
     )
     state = Sensing(rrr, H, "state", 1)
     with pytest.raises(MeasurementModeError) as info:
         state.reset(q)
     assert str(info.value) == (
-        "this sensing front end measures the whole state (measurements='state'): pass q and "
-        "qd, or build it with measurements='positions'"
+        "this controller measures the whole state (measurements='state'): pass q and qd, as "
+        "update(t, q, qd), or make it with measurements='positions'"
     )
     state.reset(q, [0.0, 0.0, 0.0])
     with pytest.raises(MeasurementModeError):
         state.estimate(q)
 
 
-def test_calls_out_of_order_are_refused(rrr) -> None:  # type: ignore[no-untyped-def]
+def test_calls_out_of_order_are_refused(rrr) -> None:
     sensing = Sensing(rrr, H, "positions", 1)
     q = [0.1, 0.2, 0.3]
     with pytest.raises(ControllerStateError, match=r"^call reset\(q, qd\) with the measured"):
@@ -211,7 +211,7 @@ def test_calls_out_of_order_are_refused(rrr) -> None:  # type: ignore[no-untyped
 
 
 @pytest.mark.parametrize("mass_scale", [0.8, 1.25])
-def test_a_mass_scale_given_to_the_model_is_the_scaled_arm(plan, mass_scale) -> None:  # type: ignore[no-untyped-def]
+def test_a_mass_scale_given_to_the_model_is_the_scaled_arm(plan, mass_scale) -> None:
     """D8: the model with every inertia times s (what Sensing.use_model sets) steps as the plant
     of the scaled arm."""
     step = ModelStep(plan.arm, H)
@@ -222,7 +222,7 @@ def test_a_mass_scale_given_to_the_model_is_the_scaled_arm(plan, mass_scale) -> 
         x = rng.normal(size=6).tolist()
         tau = rng.normal(size=2).tolist()
 
-        def rates(t, s, a=tau):  # type: ignore[no-untyped-def]
+        def rates(t, s, a=tau):
             return [*s[3:], *plant.accelerations(s[:3], s[3:], a)]
 
         assert np.allclose(step(x, tau), rk4_step(rates, 0.0, x, H), atol=1e-13)

@@ -262,7 +262,10 @@ class Controller(ABC):
             tau = self._update(t, q, qd)
         else:  # a non-finite measurement is the layer's to stop on
             q_f, qd_f = measured_joints(q, qd, finite=False)
-            tau = self.safety.step(self, t, q_f, qd_f, lambda: self._update(t, q_f, qd_f))
+            elapsed = self._tick(t)  # the loop's clock, checked whatever the layer decides
+            tau = self.safety.step(
+                self, t, q_f, qd_f, lambda: self._advanced_law(t, q_f, qd_f, elapsed)
+            )
         if sensing is not None:
             sensing.sent(tau)
         return tau
@@ -272,7 +275,14 @@ class Controller(ABC):
             q, qd = measured_joints(q, qd)
         else:
             q, qd = measured_batch(q, qd, self._runs)
-        elapsed = self._tick(t)  # after the checks: a refused update does not count
+        return self._advanced_law(
+            t, q, qd, self._tick(t)
+        )  # ticked after the checks: a refused update
+        # does not count
+
+    def _advanced_law(self, t: float, q: ArrayLike, qd: ArrayLike, elapsed: float | None) -> Array:
+        """The kind's state advanced over ``elapsed`` [s] (None at the first update), then its
+        torques at t with the feedforward."""
         if elapsed is not None:
             if self._runs is None:
                 self._advance(elapsed)

@@ -49,6 +49,7 @@ from passive_arm.controllers.law import LinkMeasurement, flat_law
 from passive_arm.controllers.replanning import (
     COMPENSATOR_CHOICES,
     DEFAULT_MARGIN,
+    Boundary,
     CompensatorChoice,
     Replan,
     Replanner,
@@ -84,9 +85,11 @@ class RobustController(FlatFamily):
     * ``poles`` [1/s], ``guard``: the CP error dynamics and the gamma threshold / hold law, as for
       the flat controller;
     * ``compensator``, ``margin`` [m/s^2]: boundary values (xi, eta) with the least peak torque
-      at min |gamma| >= margin (``"torque"``), the largest min |gamma| (``"margin"``), or the
-      plan's (``"plan"``). At 0.05 the peaks are 55 and 14 N m, within 80 % of the paper's
-      plan's; at 0.07 joint 2 needs more than that and the torque-limited run failed;
+      at min |gamma| >= margin (``"torque"``), the largest min |gamma| (``"margin"``), the
+      plan's (``"plan"``), or values found already (another controller's ``boundary``: the
+      optimization is the costly part of building one). At 0.05 the peaks are 55 and 14 N m,
+      within 80 % of the paper's plan's; at 0.07 joint 2 needs more than that and the
+      torque-limited run failed;
     * ``observer_bandwidth`` [rad/s] (None: no observer), ``replan_period`` [s] (None: at t = 0
       only), ``replan_stop`` [s] (no re-plan that close to T), ``forgetting``,
       ``mass_forgetting`` (per regression row): re-planning every 0.05 s or 0.2 s made the
@@ -110,7 +113,7 @@ class RobustController(FlatFamily):
         *,
         poles: Sequence[float] = DEFAULT_POLES,
         guard: Guard = DEFAULT_GUARD,
-        compensator: CompensatorChoice = "torque",
+        compensator: CompensatorChoice | Boundary = "torque",
         margin: float | None = None,
         observer_bandwidth: float | None = 30.0,
         estimate_link: bool = True,
@@ -139,9 +142,13 @@ class RobustController(FlatFamily):
         self.window = max(1, round(estimation_window / period))
         self.forgetting, self.mass_forgetting = float(forgetting), float(mass_forgetting)
         self.torque_limits = None if torque_limits is None else tuple(map(float, torque_limits))
-        self.boundary = boundary_values(plan, compensator, self.margin)
+        if isinstance(compensator, Boundary):
+            self.boundary = compensator  # values found already (e.g. another controller's)
+        else:
+            self.boundary = boundary_values(plan, compensator, self.margin)
         kept = self.boundary.margin
-        if margin is not None and compensator != "plan" and kept < self.margin * (1.0 - 1e-6):
+        chosen = compensator not in ("plan",) and not isinstance(compensator, Boundary)
+        if margin is not None and chosen and kept < self.margin * (1.0 - 1e-6):
             raise InvalidControllerSettingError(
                 self.kind, "margin", margin,
                 f"a min |gamma| the plan's start, goal and duration allow (the compensator "
@@ -165,8 +172,10 @@ class RobustController(FlatFamily):
         def positive(value: object) -> bool:
             return number(value) and math.isfinite(float(value)) and float(value) > 0.0  # type: ignore[arg-type]
 
-        if options["compensator"] not in COMPENSATOR_CHOICES:
-            raise bad("compensator", "one of " + ", ".join(map(repr, COMPENSATOR_CHOICES)))
+        given = options["compensator"]
+        if not (isinstance(given, Boundary) or given in COMPENSATOR_CHOICES):
+            choices = ", ".join(map(repr, COMPENSATOR_CHOICES))
+            raise bad("compensator", f"one of {choices}, or a Boundary (a controller's .boundary)")
         for name in ("estimate_link", "estimate_mass"):
             if not isinstance(options[name], (bool, np.bool_)):
                 raise bad(name, "True or False")

@@ -8,12 +8,13 @@ torques within the actuators' limits and rate limits (clipped, each kind of limi
 once). Tracking is given up, for good, on a state beyond a limit (speeds, the position where the
 brake would stop, the passive joint's speed, the actuated pair's singularity, a non-finite
 measurement), on torques that are not finite, on the kind's own give-up before the plan's end
-(its singularity guard, a re-plan that found no plan: a hold before T) and on any error the law
-raises. From then on the arm is braked to rest in joint space
-(:class:`~passive_arm.controllers.safe_stop.SafeStop`, mode ``safe_stop``), never through the base
-Jacobian's inverse; events say what was met, with its value and limit, when the stop began with
-its predicted distances (docs/derivations.md, D16) and when the actuated joints came to rest. A run
-within every limit runs exactly as without the layer.
+(its singularity guard, a re-plan that found no plan: a hold before T) and on an arithmetic error
+of the law (a misuse, such as a clock that does not advance, still raises). From then on the arm
+is braked to rest in joint space (:class:`~passive_arm.controllers.safe_stop.SafeStop`, mode
+``safe_stop``), never through the base Jacobian's inverse; events say what was met, with its
+value and limit, when the stop began with its predicted distances (docs/derivations.md, D16) and
+when the actuated joints came to rest. A run within every limit runs exactly as without the
+layer.
 """
 
 from __future__ import annotations
@@ -27,7 +28,7 @@ import numpy as np
 from passive_arm.controllers.safe_stop import Brake, SafeStop
 from passive_arm.controllers.safety import SafetyLimits, SafetyMonitor, Violation
 from passive_arm.events import Event, EventKind, Mode
-from passive_arm.exceptions import InvalidSafetyLimitError, InvalidTypeError, PassiveArmError
+from passive_arm.exceptions import InvalidSafetyLimitError, InvalidTypeError
 from passive_arm.model import Arm
 
 if TYPE_CHECKING:
@@ -108,8 +109,8 @@ class SafetyLayer:
                 before = controller.mode
                 try:
                     tau = law()
-                except (PassiveArmError, ArithmeticError, np.linalg.LinAlgError) as error:
-                    violation = _error(error)
+                except (ArithmeticError, np.linalg.LinAlgError) as error:
+                    violation = _error(error)  # the law's arithmetic failed; misuse still raises
                 else:
                     violation = self._kind_gave_up(controller, t, before)
                     if violation is None:

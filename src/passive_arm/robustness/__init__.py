@@ -1,10 +1,19 @@
 """How tracking survives a real arm: the scenario table (one model error at a time, then all
-together; :mod:`~passive_arm.robustness.scenarios`) and the Monte Carlo study of one controller
-over random plants (:mod:`~passive_arm.robustness.monte_carlo`, a thin call of the tracking
-sweep)."""
+together; :mod:`~passive_arm.robustness.scenarios`), the Monte Carlo study of one controller over
+random plants (:mod:`~passive_arm.robustness.monte_carlo`, a thin call of the tracking sweep) and
+the robustness benchmark after RealAIGym's (:mod:`~passive_arm.robustness.benchmark`: one real-arm
+condition at a time, :mod:`~passive_arm.robustness.axes`, and all of them combined)."""
 
 from __future__ import annotations
 
+from passive_arm.robustness.axes import Axis, Conditions, benchmark_axes
+from passive_arm.robustness.benchmark import (
+    BenchmarkCase,
+    BenchmarkResult,
+    BenchmarkRow,
+    benchmark,
+    combined,
+)
 from passive_arm.robustness.monte_carlo import monte_carlo
 from passive_arm.robustness.scenarios import (
     MARKDOWN_HEADER,
@@ -18,9 +27,17 @@ from passive_arm.sweeps.tracking import random_plant_errors, wilson_interval
 
 __all__ = [
     "MARKDOWN_HEADER",
+    "Axis",
+    "BenchmarkCase",
+    "BenchmarkResult",
+    "BenchmarkRow",
+    "Conditions",
     "Scenario",
     "ScenarioResult",
     "Summary",
+    "benchmark",
+    "benchmark_axes",
+    "combined",
     "monte_carlo",
     "random_plant_errors",
     "robustness_scenarios",

@@ -1,0 +1,156 @@
+"""The robustness benchmark's axes: one real-arm condition each, from none to severe.
+
+After RealAIGym's robustness benchmark (dfki-ric-underactuated-lab/double_pendulum,
+``leaderboard/*/robustness_v2``): each axis varies one condition in equal steps while the others
+stay nominal. The ranges are the issue's for the paper's 3R arm; a range that is physical is
+scaled to another arm's own size, so that a light passive link (the UR5's wrist, m3 d3 = 0.018
+kg m against the 3R arm's 0.5) is not asked to survive 28 times the 3R arm's friction:
+
+* passive-joint friction (viscous, dry) by m3 d3 / 0.5 kg m,
+* actuated-joint torques (dry friction, torque noise, pushes) by the plan's peak |tau1| / 107 N m,
+* rotor inertia by the arm's M11 at the plan's start / 16.5 kg m^2,
+
+the 3R arm's values in the paper's rest-to-rest plan. A level of an axis is a
+:class:`Conditions`: the plant's options (:func:`~passive_arm.plants.make_plant`) and the
+controller's (its sensing and latency).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from passive_arm.plants import Push
+from passive_arm.trajectory import Plan
+
+REFERENCE_M3D3 = 0.5
+"""m3 d3 [kg m] of the 3R arm's passive link, the reference of the passive ranges."""
+REFERENCE_TORQUE = 107.0
+"""Peak |tau1| [N m] of the paper's rest-to-rest plan on the 3R arm: the torque ranges'
+reference."""
+REFERENCE_INERTIA = 16.46
+"""M11 [kg m^2] of the 3R arm at that plan's start, the rotor-inertia range's reference."""
+
+
+@dataclass(frozen=True)
+class Conditions:
+    """One level of one axis: ``plant`` options of :func:`~passive_arm.plants.make_plant` and
+    ``controller`` options of :func:`~passive_arm.controllers.make_controller`."""
+
+    plant: dict[str, Any] = field(default_factory=dict)
+    controller: dict[str, Any] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class Axis:
+    """An axis: its ``name``, the ``unit`` of its ``values`` (the steps, already scaled to the
+    arm), the ``scale`` applied to the 3R arm's range, and how a value becomes conditions."""
+
+    name: str
+    unit: str
+    values: tuple[float, ...]
+    scale: float
+    kind: str
+
+    def conditions(self, value: float, seed: int, plan: Plan, period: float) -> Conditions:
+        """The plant's and the controller's options at ``value`` (``seed``: random pushes)."""
+        k = self.kind
+        if k in ("mass_scale", "K_scale", "passive_damping", "rotor_inertia"):
+            return Conditions({k: value})
+        if k == "passive_friction":
+            return Conditions({"friction": (0.0, 0.0, value)})
+        if k == "actuated_friction":
+            return Conditions({"friction": (value, value, 0.0)})
+        if k == "encoder":
+            return Conditions({"encoder_counts": round(value)}, {"measurements": "positions"})
+        if k == "velocity_noise":
+            return Conditions({"noise": (0.0, value)})
+        if k == "torque_noise":
+            return Conditions({"torque_noise": value})
+        if k == "actuator_response":
+            return Conditions({"actuator_response": value})
+        if k == "latency":
+            periods = round(value / period)
+            return Conditions({"delay": periods}, {"latency": periods})
+        return Conditions({"pushes": pushes(value, seed, plan.duration)})
+
+
+def pushes(amplitude: float, seed: int, duration: float, count: int = 2) -> tuple[Push, ...]:
+    """``count`` torque pulses of |``amplitude``| [N m] with random signs, each on joint 1 or 2,
+    lasting U(50, 100) ms, starting at random times in [0.1 T, 0.8 T] at least 0.5 s apart."""
+    if amplitude == 0.0:
+        return ()
+    rng = np.random.default_rng([seed, 77])
+    out: list[Push] = []
+    starts: list[float] = []
+    while len(out) < count:
+        start = float(rng.uniform(0.1, 0.8) * duration)
+        if all(abs(start - s) >= 0.5 for s in starts):
+            starts.append(start)
+            sign = 1.0 if rng.random() < 0.5 else -1.0
+            joint = 1 + int(rng.integers(2))
+            out.append(Push(start, float(rng.uniform(0.05, 0.1)), joint, sign * amplitude))
+    return tuple(out)
+
+
+def benchmark_axes(plan: Plan, steps: int = 21) -> tuple[Axis, ...]:
+    """The axes for ``plan``'s arm, ``steps`` levels each (the issue's 21), scaled to it."""
+    arm = plan.arm
+    passive = arm.m3 * arm.d3 / REFERENCE_M3D3
+    torque = float(np.abs(plan.torques(plan.times(2001))[:, 0]).max()) / REFERENCE_TORQUE
+    inertia = float(arm.mass_matrix(plan.joints([0.0]).q[0])[0, 0]) / REFERENCE_INERTIA
+
+    def line(low: float, high: float, scale: float = 1.0) -> tuple[float, ...]:
+        return tuple((scale * np.linspace(low, high, steps)).tolist())
+
+    counts = tuple((2.0 ** np.linspace(20.0, 12.0, steps)).round().tolist())
+    torque_unit = "N m" if arm.joint_types[0] == "R" else "N"
+    return (
+        Axis("mass scale", "", line(0.75, 1.25), 1.0, "mass_scale"),
+        Axis("K scale", "", line(0.8, 1.2), 1.0, "K_scale"),
+        Axis("passive damping", "N m s/rad", line(0.0, 0.05, passive), passive, "passive_damping"),
+        Axis("passive dry friction", "N m", line(0.0, 0.05, passive), passive, "passive_friction"),
+        Axis(
+            "actuated dry friction",
+            torque_unit,
+            line(0.0, 5.0, torque),
+            torque,
+            "actuated_friction",
+        ),
+        Axis("rotor inertia", "kg m^2", line(0.0, 0.1, inertia), inertia, "rotor_inertia"),
+        Axis("encoder counts", "per revolution", counts, 1.0, "encoder"),
+        Axis("velocity noise", "rad/s", line(0.0, 0.1), 1.0, "velocity_noise"),
+        Axis("torque noise", torque_unit, line(0.0, 2.0, torque), torque, "torque_noise"),
+        Axis("actuator response", "", line(2.0, 0.1), 1.0, "actuator_response"),
+        Axis("latency", "s", line(0.0, 0.02), 1.0, "latency"),
+        Axis("pushes", torque_unit, line(5.0, 20.0, torque), torque, "pushes"),
+    )
+
+
+def moderate_conditions(
+    axes: tuple[Axis, ...], rng: np.random.Generator, plan: Plan, period: float, seed: int
+) -> Conditions:
+    """One plant of the combined Monte Carlo: every axis at once, each at a level drawn
+    uniformly from its first half (nominal to halfway to its most severe level)."""
+    plant: dict[str, Any] = {"friction": [0.0, 0.0, 0.0]}
+    controller: dict[str, Any] = {}
+    for axis in axes:
+        first, last = axis.values[0], axis.values[-1]
+        if axis.kind in ("mass_scale", "K_scale"):  # centred on 1: either side
+            spread = 0.5 * (last - first) / 2.0
+            value = 1.0 + float(rng.uniform(-spread, spread))
+        elif axis.kind == "encoder":
+            value = float(2.0 ** rng.uniform(16.0, 20.0))
+        else:
+            value = first + float(rng.uniform(0.0, 0.5)) * (last - first)
+        found = axis.conditions(value, seed, plan, period)
+        for key, item in found.plant.items():
+            if key == "friction":
+                plant["friction"] = [a + b for a, b in zip(plant["friction"], item, strict=True)]
+            else:
+                plant[key] = item
+        controller.update(found.controller)
+    plant["friction"] = tuple(plant["friction"])
+    return Conditions(plant, controller)
