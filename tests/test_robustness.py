@@ -77,3 +77,30 @@ def test_robust_beats_flat_on_every_perturbed_scenario(rrr) -> None:
         assert robust.final_error < flat.final_error, name
         assert robust.final_error < 0.01, name
     assert all(by[(name, "flat")].stopped for name in ("mass x1.1", "K x1.05", "combination"))
+
+
+def test_a_small_benchmark_has_its_table_and_the_exact_steps_succeed() -> None:
+    """Three levels of each of the twelve axes on the Panda's demo task shortened to 1 s: one
+    row per level, a score per axis in [0, 1], and every level that is the nominal plant (the
+    middle of the scales, the first of the axes that start from none) succeeds."""
+    import dataclasses
+
+    from passive_arm import load_arm
+    from passive_arm.robustness import benchmark, benchmark_axes
+    from passive_arm.tasks import preset_task
+
+    arm = load_arm("panda")
+    plan = dataclasses.replace(preset_task(arm), duration=1.0).plan(arm)
+    result = benchmark(plan, "flat", steps=3)
+    axes = benchmark_axes(plan, 3)
+    assert len(axes) == 12 and len(result.rows) == 36
+    assert [r.case.index for r in result.rows] == list(range(36))
+    assert all(0.0 <= score <= 1.0 for score in result.scores.values())
+    assert result.overall == pytest.approx(sum(result.scores.values()) / 12)
+    nominal = {"mass_scale": 1.0, "K_scale": 1.0, "actuator_response": 1.05}
+    for axis in axes:
+        values, success = result.curve(axis.name)
+        assert values.tolist() == pytest.approx(list(axis.values))
+        exact = nominal.get(axis.kind, 0.0)
+        if exact in axis.values and axis.kind != "actuator_response":
+            assert success[list(axis.values).index(exact)] == 1.0, axis.name

@@ -159,6 +159,9 @@ def _add_robustness(commands: argparse._SubParsersAction[Parser]) -> None:
     robustness.add_argument(
         "--engine", choices=ENGINES, default="pinocchio", help="the plants' rigid-body engine"
     )
+    from passive_arm._cli_benchmark import add_benchmark_arguments
+
+    add_benchmark_arguments(robustness)
 
 
 def _add_ur5(commands: argparse._SubParsersAction[Parser]) -> None:

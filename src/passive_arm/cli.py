@@ -240,6 +240,12 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
 def _run_robustness(args: argparse.Namespace) -> None:
     from passive_arm.robustness import MARKDOWN_HEADER, run_robustness
 
+    if args.benchmark:
+        from passive_arm._cli_benchmark import run_benchmark
+
+        run_benchmark(args)
+        return
+
     plan = REST_TO_REST.plan(load_arm("rrr"))
     rows = run_robustness(
         plan,

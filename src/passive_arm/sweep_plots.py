@@ -6,11 +6,14 @@ without pyplot (headless and in notebooks alike).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 from matplotlib.colors import ListedColormap
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
+from passive_arm.robustness.benchmark import BenchmarkResult
 from passive_arm.sweeps import RobustnessRow, SweepTable, WorkspaceRow, success_by_error_size
 
 MAP_VALUES = {
@@ -81,4 +84,31 @@ def workspace_map(
               loc="upper left", framealpha=0.8)  # fmt: skip
     ax.set(xlabel="goal x [m]", ylabel="goal y [m]", aspect="equal",
            title=title or "where the arm can go, and at what cost")  # fmt: skip
+    return fig
+
+
+def benchmark_curves(results: Sequence[BenchmarkResult]) -> Figure:
+    """The robustness benchmark: for each axis, which levels each controller succeeded at (1)
+    or not (0), one curve per controller, the axis's score in the legend."""
+    axes = results[0].axes
+    columns = 4
+    rows = -(-len(axes) // columns)
+    fig = Figure(figsize=(3.2 * columns, 2.3 * rows), layout="constrained")
+    grid = fig.subplots(rows, columns, squeeze=False)
+    for k, axis in enumerate(axes):
+        ax = grid[k // columns][k % columns]
+        for n, result in enumerate(results):
+            values, success = result.curve(axis.name)
+            ax.step(values, success + 0.04 * n, where="mid", marker="o", ms=3,
+                    label=f"{result.kind} {result.score(axis.name):.2f}")  # fmt: skip
+        ax.set(ylim=(-0.15, 1.25), yticks=(0, 1), yticklabels=("fail", "ok"))
+        ax.set_xlabel(f"{axis.name}" + (f" [{axis.unit}]" if axis.unit else ""), fontsize=8)
+        if axis.kind == "encoder":
+            ax.set_xscale("log", base=2)
+        ax.legend(fontsize=6, loc="lower left")
+        ax.tick_params(labelsize=7)
+    for k in range(len(axes), rows * columns):
+        grid[k // columns][k % columns].set_visible(False)
+    overall = ", ".join(f"{r.kind} {r.overall:.2f}" for r in results)
+    fig.suptitle(f"robustness benchmark, {results[0].arm}: overall {overall}", fontsize=10)
     return fig

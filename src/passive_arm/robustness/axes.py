@@ -79,19 +79,18 @@ class Axis:
 
 def pushes(amplitude: float, seed: int, duration: float, count: int = 2) -> tuple[Push, ...]:
     """``count`` torque pulses of |``amplitude``| [N m] with random signs, each on joint 1 or 2,
-    lasting U(50, 100) ms, starting at random times in [0.1 T, 0.8 T] at least 0.5 s apart."""
+    lasting U(50, 100) ms, one starting at a random time in each of ``count`` equal slots of
+    [0.1 T, 0.8 T] (so that they never overlap)."""
     if amplitude == 0.0:
         return ()
     rng = np.random.default_rng([seed, 77])
-    out: list[Push] = []
-    starts: list[float] = []
-    while len(out) < count:
-        start = float(rng.uniform(0.1, 0.8) * duration)
-        if all(abs(start - s) >= 0.5 for s in starts):
-            starts.append(start)
-            sign = 1.0 if rng.random() < 0.5 else -1.0
-            joint = 1 + int(rng.integers(2))
-            out.append(Push(start, float(rng.uniform(0.05, 0.1)), joint, sign * amplitude))
+    slot = 0.7 * duration / count
+    out = []
+    for k in range(count):
+        start = 0.1 * duration + slot * (k + float(rng.uniform(0.0, 0.8)))
+        sign = 1.0 if rng.random() < 0.5 else -1.0
+        joint = 1 + int(rng.integers(2))
+        out.append(Push(start, float(rng.uniform(0.05, 0.1)), joint, sign * amplitude))
     return tuple(out)
 
 
