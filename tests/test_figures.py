@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
+from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -22,7 +23,7 @@ from passive_arm import REST_TO_REST, load_arm, plots, ur5
 from passive_arm.exceptions import InvalidSweepError
 from passive_arm.model import Arm
 from passive_arm.results import TrackingResult
-from passive_arm.sweep_plots import REFUSALS, success_curves, workspace_map
+from passive_arm.sweep_plots import REFUSALS, benchmark_curves, success_curves, workspace_map
 from passive_arm.sweeps import RobustnessCase, RobustnessRow, SweepTable, WorkspaceRow
 from passive_arm.trajectory import Plan, PlanSample
 
@@ -48,7 +49,7 @@ def _check_reader_needs(fig: Figure, colour_label: str | None) -> None:
     canvas = fig.bbox.padded(1.0)
     assert fig.get_suptitle(), "the figure has a title"
     drawn = [fig._suptitle.get_window_extent(renderer)]  # type: ignore[union-attr]
-    drawn += [ax.get_tightbbox(renderer) for ax in fig.axes]  # labels, ticks, titles, legends
+    drawn += [ax.get_tightbbox(renderer) for ax in fig.axes if ax.get_visible()]  # + its text
     for box in drawn:
         assert box is not None and _inside(box, canvas), (box, canvas)
     bars = [ax for ax in fig.axes if ax.get_label() == "<colorbar>"]
@@ -61,6 +62,11 @@ def _check_reader_needs(fig: Figure, colour_label: str | None) -> None:
         if legend is not None:
             overlap = Bbox.intersection(legend.get_window_extent(renderer), ax.bbox)
             assert overlap is None or overlap.width * overlap.height < 1.0, "legend on the data"
+    for legend in fig.legends:
+        box = legend.get_window_extent(renderer)
+        for ax in fig.axes:
+            overlap = Bbox.intersection(box, ax.bbox) if ax.get_visible() else None
+            assert overlap is None or overlap.width * overlap.height < 1.0, "legend on a panel"
 
 
 def _labels(fig: Figure) -> list[str]:
@@ -257,3 +263,26 @@ def test_success_curves_say_robot_runs_ranges_and_interval() -> None:
     points = exact.axes[0].lines[0].get_xdata()
     assert list(points) == [0.0]  # zero model error at 0 %, not at 1e-11 %
     assert "mass within" not in exact.get_suptitle() and "K within" not in exact.get_suptitle()
+
+
+def test_the_benchmark_curves_keep_their_legend_off_the_panels() -> None:
+    """Made-up results of two controllers on five axes (the benchmark's runs are tested in
+    tests/test_robustness.py): one legend, under the panels; each panel's scores in its title."""
+    from passive_arm.robustness.axes import Axis
+    from passive_arm.robustness.benchmark import BenchmarkResult
+
+    axes = tuple(Axis(f"axis {k}", "m", (0.0, 0.5, 1.0), 1.0, "mass_scale") for k in range(5))
+    results = []
+    for kind, worst in (("flat", 1), ("robust", 3)):
+        rows = tuple(
+            SimpleNamespace(case=SimpleNamespace(axis=a.name, step=j, value=v), success=j < worst)
+            for a in axes
+            for j, v in enumerate(a.values)
+        )
+        results.append(BenchmarkResult(kind, "panda", axes, rows))  # type: ignore[arg-type]
+    fig = _rendered(benchmark_curves(results))
+    _check_reader_needs(fig, None)
+    assert len(fig.legends) == 1 and [t.get_text() for t in fig.legends[0].get_texts()] == [
+        "flat", "robust",
+    ]  # fmt: skip
+    assert fig.axes[0].get_title() == "score: flat 0.33, robust 1.00"

@@ -163,6 +163,9 @@ def _add_robustness(commands: argparse._SubParsersAction[Parser]) -> None:
         "--scenarios", nargs="+", metavar="NAME",
         help="only these rows of the table, by name ('exact', 'mass x1.1', ...; default: all)",
     )  # fmt: skip
+    from passive_arm._cli_benchmark import add_benchmark_arguments
+
+    add_benchmark_arguments(robustness)
 
 
 def _add_ur5(commands: argparse._SubParsersAction[Parser]) -> None:

@@ -226,6 +226,12 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
 def _run_robustness(args: argparse.Namespace) -> None:
     from passive_arm.robustness import MARKDOWN_HEADER, robustness_scenarios, run_robustness
 
+    if args.benchmark:
+        from passive_arm._cli_benchmark import run_benchmark
+
+        run_benchmark(args)
+        return
+
     plan = REST_TO_REST.plan(load_arm("rrr"))
     known = [s.name for s in robustness_scenarios(plan.arm, (1.0, 1.0))]
     scenarios = args.scenarios or known

@@ -8,6 +8,7 @@ beside or under the data.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 from matplotlib.colors import ListedColormap
@@ -24,6 +25,7 @@ from passive_arm._plot_parts import (
 from passive_arm._plot_parts import title as set_title
 from passive_arm.exceptions import InvalidSweepError, UnknownChoiceError
 from passive_arm.model import Arm
+from passive_arm.robustness.benchmark import BenchmarkResult
 from passive_arm.sweeps import RobustnessRow, SweepTable, WorkspaceRow, success_by_error_size
 
 MAP_VALUES = {
@@ -199,3 +201,33 @@ def _workspace_title(rows: tuple[WorkspaceRow, ...], arm: Arm | None) -> str:
         f"{who}plans from rest at ({start.start_x:.3g} m, {start.start_y:.3g} m, "
         f"{math.degrees(start.start_theta):.4g}°) to goals at rest, link at {goal}, T = {duration}"
     )
+
+
+def benchmark_curves(results: Sequence[BenchmarkResult]) -> Figure:
+    """The robustness benchmark: for each axis, which levels each controller succeeded at (1)
+    or not (0), one curve per controller; each panel's title gives the axis's scores, one legend
+    under the panels names the controllers."""
+    axes = results[0].axes
+    columns = 4
+    rows = -(-len(axes) // columns)
+    fig = new_figure(3.2 * columns, 2.4 * rows + 0.8)
+    grid = fig.subplots(rows, columns, squeeze=False)
+    for k, axis in enumerate(axes):
+        ax = grid[k // columns][k % columns]
+        for n, result in enumerate(results):
+            values, success = result.curve(axis.name)
+            ax.step(values, success + 0.04 * n, where="mid", marker="o", ms=3, label=result.kind)
+        ax.set(ylim=(-0.15, 1.25), yticks=(0, 1), yticklabels=("fail", "ok"))
+        ax.set_xlabel(f"{axis.name}" + (f" [{axis.unit}]" if axis.unit else ""), fontsize=8)
+        if axis.kind == "encoder":
+            ax.set_xscale("log", base=2)
+        scores = ", ".join(f"{r.kind} {r.score(axis.name):.2f}" for r in results)
+        ax.set_title(f"score: {scores}", fontsize=7)
+        ax.tick_params(labelsize=7)
+    for k in range(len(axes), rows * columns):
+        grid[k // columns][k % columns].set_visible(False)
+    handles, labels = grid[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside lower center", ncols=len(results), fontsize="small")
+    overall = ", ".join(f"{r.kind} {r.overall:.2f}" for r in results)
+    set_title(fig, f"robustness benchmark, {results[0].arm}: overall {overall}", 3.2 * columns)
+    return fig
