@@ -4,16 +4,24 @@ time, :mod:`passive_arm.robustness.benchmark`), a thin layer over its public API
 from __future__ import annotations
 
 import argparse
+import collections
 import csv
+import math
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from passive_arm.export import atomic_write, check_output_path
 from passive_arm.flat import LinkState
 from passive_arm.model import load_arm
 from passive_arm.presets import ROBOT_NAMES
-from passive_arm.robustness import BenchmarkResult, benchmark, benchmark_axes, combined
+from passive_arm.robustness import (
+    BenchmarkResult,
+    BenchmarkRow,
+    benchmark,
+    benchmark_axes,
+    combined,
+)
 from passive_arm.tasks import REST_TO_REST, TRACKING_START, preset_task
 from passive_arm.trajectory import Plan
 
@@ -33,6 +41,11 @@ def add_benchmark_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--combined", type=int, default=0, metavar="RUNS",
         help="also the Monte Carlo of RUNS plants combining moderate levels of every axis",
+    )  # fmt: skip
+    parser.add_argument(
+        "--hostile", type=int, default=0, metavar="RUNS",
+        help="also the hostile sweep: RUNS plants combining up to twice the benchmark's ranges, "
+        "the safety layer on",
     )  # fmt: skip
     parser.add_argument("--workers", type=int, metavar="W", help="W local worker processes")
     parser.add_argument("--seed", type=int, default=0, help="of the pushes, noise and plants")
@@ -81,6 +94,12 @@ def run_benchmark(args: argparse.Namespace) -> None:
             f"({100 * successes / len(rows):.1f} %, 95 % interval {100 * low:.1f} to "
             f"{100 * high:.1f} %)"
         )
+    for kind in args.controllers if args.hostile else ():
+        rows, _ = combined(
+            plan, kind, start, runs=args.hostile, seed=args.seed, workers=args.workers,
+            severity="hostile", progress=_progress(f"{kind}, hostile"),
+        )  # fmt: skip
+        print(hostile_summary(kind, rows))
     if args.out is not None:
         write_rows(results, args.out)
     if args.plot is not None:
@@ -101,6 +120,25 @@ def score_table(results: list[BenchmarkResult]) -> str:
         lines.append(f"| {axis.name}, {span} | {scores} |")
     lines.append("| **overall** | " + " | ".join(f"**{r.overall:.2f}**" for r in results) + " |")
     return "\n".join(lines)
+
+
+def hostile_summary(kind: str, rows: Sequence[BenchmarkRow]) -> str:
+    """What the safety layer did on the hostile sweep: how the runs ended, the largest
+    commanded torque against its limit, the largest speeds and travel after a stop."""
+    ended = collections.Counter(r.outcome for r in rows)
+    finite = [r for r in rows if not r.error]
+    worst = max((r.peak_command for r in finite), default=math.nan)
+    speed = max((r.peak_speed for r in finite), default=math.nan)
+    passive = max((r.peak_passive_speed for r in finite), default=math.nan)
+    travel = max((r.travel for r in finite), default=math.nan)
+    not_at_rest = sum(not r.at_rest for r in rows if r.outcome != "tracked")
+    return (
+        f"{kind}: hostile sweep of {len(rows)} plants: "
+        + ", ".join(f"{n} {name}" for name, n in ended.most_common())
+        + f"; largest commanded torque {worst:.3g} of its limit, largest actuated speed "
+        f"{speed:.3g}, passive {passive:.3g}; largest travel after a safe stop {travel:.3g}; "
+        f"{not_at_rest} stopped runs not at rest at the end"
+    )
 
 
 def write_rows(results: list[BenchmarkResult], path: Path) -> None:

@@ -62,6 +62,9 @@ class TrackingResult:
     modes: NDArray[np.int8] = field(repr=False)
     events: tuple[Any, ...]
     channels: Mapping[str, Array] = field(default_factory=dict, repr=False)
+    commanded: Array | None = field(default=None, repr=False)
+    """The torques the controller returned (..., N, 2), before the actuators (delay, lag, noise,
+    limits, pushes) made them ``tau``."""
 
     @property
     def runs(self) -> int | None:
@@ -97,6 +100,7 @@ class TrackingResult:
         return TrackingResult(
             self.t, self.q[b], self.qd[b], self.tau[b], self.cp[b], self.cp_reference,
             self.modes[b], self.events[b], {k: v[b] for k, v in self.channels.items()},
+            None if self.commanded is None else self.commanded[b],
         )  # fmt: skip
 
     @property
@@ -132,15 +136,17 @@ class Recorder:
         lead = () if runs is None else (runs,)
         self.states = np.empty((steps + 1, *lead, 6))
         self.applied = np.empty((steps + 1, *lead, 2))
+        self.commanded = np.empty((steps + 1, *lead, 2))
         self.mode_codes = np.empty((steps + 1, *lead), dtype=np.int8)
         self.recorded = np.empty((steps + 1, len(controller.channels), *lead))
         self.events: list[Event] = []
         self.count = 0
 
-    def store(self, k: int, state: Any, tau: Any, mode: Any, channels: Any) -> bool:
+    def store(self, k: int, state: Any, tau: Any, mode: Any, channels: Any, commanded: Any) -> bool:
         """Store step k; False once the last step is stored."""
         self.states[k] = state
         self.applied[k] = tau
+        self.commanded[k] = commanded
         self.mode_codes[k] = mode
         if channels:
             self.recorded[k] = channels
@@ -171,6 +177,7 @@ class Recorder:
             modes=np.moveaxis(self.mode_codes[:count], 0, -1),
             events=events,
             channels=dict(zip(self.controller.channels, recorded, strict=True)),
+            commanded=np.moveaxis(self.commanded[:count], 0, -2),
         )
 
 
@@ -198,4 +205,7 @@ def stack(results: Sequence[TrackingResult], steps: int) -> TrackingResult:
         channels={
             name: np.stack([padded(r.channels[name]) for r in results]) for name in first.channels
         },
+        commanded=np.stack(
+            [padded(r.tau if r.commanded is None else r.commanded) for r in results]
+        ),
     )

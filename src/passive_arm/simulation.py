@@ -135,6 +135,7 @@ def _sampled(
     """The sampled-data loop, once for both drivers: sense, update, actuate and hold at each
     control instant; record; integrate one step; stop where the state blew up."""
     held = run.start()
+    tau = held
     update, actuate, record, step, diverged = (
         controller.update, run.plant.actuate, run.record, run.step, run.diverged,
     )  # fmt: skip  # bound once: the loop runs at every step (benchmarks/README.md)
@@ -145,7 +146,7 @@ def _sampled(
             q, qd = run.sensed()
             tau = update(t, q) if positions else update(t, q, qd)
             held = run.hold(actuate(tau, t))
-        if not record(k, held):
+        if not record(k, held, tau):
             break
         step(t, dt, method)
         if diverged(k, dt):
@@ -217,8 +218,9 @@ class _Run(Recorder):
     def step(self, t: float, dt: float, method: Integrator) -> None:
         self.x = _advance(self.rates, t, self.x, dt, method)
 
-    def record(self, k: int, tau: Array) -> bool:
-        return self.store(k, self.x, tau, self.controller.mode.code, self.controller.recorded)
+    def record(self, k: int, tau: Array, commanded: Array) -> bool:
+        mode = self.controller.mode.code
+        return self.store(k, self.x, tau, mode, self.controller.recorded, commanded)
 
     def diverged(self, k: int, dt: float, x: list[float] | None = None) -> bool:
         """Whether the state (the joints, or ``x`` with the controller's own) blew up after step
@@ -267,7 +269,7 @@ class _BatchRun(Recorder):
         return self.x[0], self.x[1]
 
     def hold(self, tau: Array) -> Array:
-        self._held = np.where(self.alive[:, None], tau, 0.0)
+        self._held = tau if self._all_alive else np.where(self.alive[:, None], tau, 0.0)
         return self._held
 
     def step(self, t: float, dt: float, method: Integrator) -> None:
@@ -278,19 +280,24 @@ class _BatchRun(Recorder):
 
         with np.errstate(invalid="ignore", over="ignore"):
             q, qd = rk4_step(rates, t, self.x, dt)
-        fine = np.all(np.isfinite(q), axis=1) & np.all(np.isfinite(qd), axis=1)
-        fine &= np.max(np.abs(qd), axis=1, initial=0.0) <= DIVERGED_RATE
+            # a NaN speed fails the comparison too
+            fine = (np.abs(qd).max(axis=1) <= DIVERGED_RATE) & np.isfinite(q.sum(axis=1))
+        if fine.all():
+            self._newly = None
+            self.x = [q, qd]
+            return
         self._newly = self.alive & ~fine
         self.alive &= fine
-        self.x = [
-            np.where(self.alive[:, None], q, self.x[0]),
-            np.where(self.alive[:, None], qd, self.x[1]),
-        ]
+        self._all_alive = False
+        keep = self.alive[:, None]
+        self.x = [np.where(keep, q, self.x[0]), np.where(keep, qd, self.x[1])]
 
-    def record(self, k: int, tau: Array) -> bool:
+    def record(self, k: int, tau: Array, commanded: Array) -> bool:
         state = np.concatenate(self.x, axis=1)
-        state[~self.alive] = math.nan
-        return self.store(k, state, tau, self.controller.modes, self.controller.recorded)
+        if not self._all_alive:
+            state[~self.alive] = math.nan
+        modes, channels = self.controller.modes, self.controller.recorded
+        return self.store(k, state, tau, modes, channels, commanded)
 
     def diverged(self, k: int, dt: float) -> bool:
         if self._newly is None:
@@ -366,7 +373,7 @@ def simulate_continuous(
         controller.set_law_state(x[6:])
         tau = controller.evaluate(k * dt, measured[:3], measured[3:6])
         run.x = x[:6]
-        if not run.record(k, plant.actuate(tau, k * dt)):
+        if not run.record(k, plant.actuate(tau, k * dt), tau):
             break
         x = _advance(rates, k * dt, x, dt, integrator)
         run.x = x[:6]

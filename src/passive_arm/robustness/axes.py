@@ -128,22 +128,40 @@ def benchmark_axes(plan: Plan, steps: int = 21) -> tuple[Axis, ...]:
     )
 
 
-def moderate_conditions(
-    axes: tuple[Axis, ...], rng: np.random.Generator, plan: Plan, period: float, seed: int
+SEVERITIES: tuple[str, ...] = ("moderate", "hostile")
+"""How far the combined Monte Carlo draws each axis: ``moderate`` up to half way to its most
+severe level, ``hostile`` up to twice it (masses x 1 +- 0.5, K x 1 +- 0.4, 2^10 encoder counts,
+40 ms of latency, pushes of 50 N m on the 3R arm's scale)."""
+
+
+def combined_conditions(
+    axes: tuple[Axis, ...],
+    rng: np.random.Generator,
+    plan: Plan,
+    period: float,
+    seed: int,
+    severity: str = "moderate",
 ) -> Conditions:
     """One plant of the combined Monte Carlo: every axis at once, each at a level drawn
-    uniformly from its first half (nominal to halfway to its most severe level)."""
+    uniformly up to its share of the range (:data:`SEVERITIES`)."""
+    hostile = severity == "hostile"
     plant: dict[str, Any] = {"friction": [0.0, 0.0, 0.0]}
     controller: dict[str, Any] = {}
     for axis in axes:
         first, last = axis.values[0], axis.values[-1]
         if axis.kind in ("mass_scale", "K_scale"):  # centred on 1: either side
-            spread = 0.5 * (last - first) / 2.0
+            spread = (
+                {"mass_scale": 0.5, "K_scale": 0.4}[axis.kind] if hostile else 0.25 * (last - first)
+            )
             value = 1.0 + float(rng.uniform(-spread, spread))
         elif axis.kind == "encoder":
-            value = float(2.0 ** rng.uniform(16.0, 20.0))
+            value = float(2.0 ** rng.uniform(10.0 if hostile else 16.0, 20.0))
+        elif axis.kind == "actuator_response":
+            value = float(rng.uniform(0.1, 2.0) if hostile else rng.uniform(0.55, 1.5))
+        elif axis.kind == "pushes":
+            value = float(rng.uniform(0.0, 50.0 * axis.scale if hostile else last))
         else:
-            value = first + float(rng.uniform(0.0, 0.5)) * (last - first)
+            value = first + float(rng.uniform(0.0, 2.0 if hostile else 0.5)) * (last - first)
         found = axis.conditions(value, seed, plan, period)
         for key, item in found.plant.items():
             if key == "friction":

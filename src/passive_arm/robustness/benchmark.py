@@ -12,6 +12,7 @@ scheduler.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -26,10 +27,20 @@ from passive_arm.events import STOPS, outcome
 from passive_arm.exceptions import UnknownChoiceError, UnknownControllerError
 from passive_arm.flat import LinkState
 from passive_arm.plants import make_plant
-from passive_arm.robustness.axes import Axis, Conditions, benchmark_axes, moderate_conditions
+from passive_arm.robustness.axes import (
+    SEVERITIES,
+    Axis,
+    Conditions,
+    benchmark_axes,
+    combined_conditions,
+)
 from passive_arm.sweeps.tracking import check_tolerance, wilson_interval
 from passive_arm.tracking import track
 from passive_arm.trajectory import Plan, plan_of
+
+
+HOSTILE_SETTLE = 2.0
+"""Time [s] the hostile sweep's runs go on after T, for a stop begun near T to end at rest."""
 
 
 @dataclass(frozen=True)
@@ -48,8 +59,11 @@ class BenchmarkCase:
 @dataclass(frozen=True)
 class BenchmarkRow:
     """What a case's run did: success, the CP error at T [m] (NaN once diverged), how it ended
-    (:func:`~passive_arm.events.outcome`), its first stop and when, the peak applied torques;
-    ``error`` and ``message`` of a case that raised."""
+    (:func:`~passive_arm.events.outcome`), its first stop and when, the peak applied torques
+    [N m or N], the largest commanded torque as a fraction of its actuator's limit, the largest
+    actuated and passive joint speeds [rad/s or m/s], the largest actuated travel after a safe
+    stop began [rad or m] and whether the run ended at rest (or tracking); ``error`` and
+    ``message`` of a case that raised."""
 
     case: BenchmarkCase
     success: bool
@@ -59,6 +73,11 @@ class BenchmarkRow:
     stop_time: float
     peak_tau1: float
     peak_tau2: float
+    peak_command: float
+    peak_speed: float
+    peak_passive_speed: float
+    travel: float
+    at_rest: bool
     error: str = ""
     message: str = ""
 
@@ -75,6 +94,8 @@ class BenchmarkSetup:
     dt: float
     tolerance: float
     nominal: Controller | None = None
+    settle: float = 0.0
+    """Time [s] the runs go on after T (a stop near T then ends at rest within the run)."""
 
 
 @dataclass(frozen=True)
@@ -152,21 +173,27 @@ def combined(
     period: float = 1e-3,
     dt: float = 1e-3,
     chunk_size: int = 25,
+    severity: str = "moderate",
     progress: Callable[[int, int], None] | None = None,
     workers: int | None = None,
     scheduler: str | None = None,
 ) -> tuple[tuple[BenchmarkRow, ...], tuple[float, float]]:
-    """The Monte Carlo of ``runs`` plants that each combine every axis at a moderate level
-    (:func:`~passive_arm.robustness.axes.moderate_conditions`, each run its own generator from
-    ``seed``): the rows and the success rate's Wilson 95 % interval."""
+    """The Monte Carlo of ``runs`` plants that each combine every axis at a level of
+    ``severity`` (:func:`~passive_arm.robustness.axes.combined_conditions`: ``"moderate"``, or
+    ``"hostile"``, up to twice the benchmark's ranges), each run its own generator from ``seed``:
+    the rows and the success rate's Wilson 95 % interval."""
     plan = plan_of(plan)
     runs = whole_number("the number of runs", runs)
+    if severity not in SEVERITIES:
+        raise UnknownChoiceError("severity", severity, SEVERITIES)
     setup, chosen = _setup(plan, kind, initial, 21, None, tolerance, period, dt, progress)
+    if severity == "hostile":
+        setup = dataclasses.replace(setup, settle=HOSTILE_SETTLE)
     cases = []
     for run, child in enumerate(np.random.SeedSequence(seed).spawn(runs)):
         rng = np.random.default_rng(child)
         noise_seed = int(rng.integers(2**31))
-        conditions = moderate_conditions(chosen, rng, plan, period, noise_seed)
+        conditions = combined_conditions(chosen, rng, plan, period, noise_seed, severity)
         cases.append(BenchmarkCase(run, "combined", run, math.nan, conditions, noise_seed))
     rows = run_chunks(
         benchmark_chunk, setup, cases, chunk_size, progress, workers=workers, scheduler=scheduler
@@ -219,8 +246,8 @@ def benchmark_chunk(setup: BenchmarkSetup, cases: Sequence[BenchmarkCase]) -> li
             nan = math.nan
             rows.append(
                 BenchmarkRow(
-                    case, False, nan, "error", "error", nan, nan, nan, type(error).__name__,
-                    str(error),
+                    case, False, nan, "error", "error", nan, nan, nan, nan, nan, nan, nan, False,
+                    type(error).__name__, str(error),
                 )
             )  # fmt: skip
     return rows
@@ -239,7 +266,7 @@ def _run(setup: BenchmarkSetup, case: BenchmarkCase, controller: Controller) -> 
     plant = make_plant(plan.arm, seed=case.seed, **case.conditions.plant)
     result = track(
         plan, setup.initial, controller=controller, control_period=setup.period, dt=setup.dt,
-        plant=plant,
+        plant=plant, t_end=plan.duration + setup.settle,
     )  # fmt: skip
     stops = [e for e in result.events if e.kind in STOPS]
     ended = outcome(result.events)
@@ -248,7 +275,20 @@ def _run(setup: BenchmarkSetup, case: BenchmarkCase, controller: Controller) -> 
     finite = np.where(np.isfinite(result.tau), np.abs(result.tau), 0.0)
     peaks = finite.max(axis=0).tolist()
     first = stops[0] if stops else None
+    limits = plan.arm.effort_limits[:2]
+    command = result.tau if result.commanded is None else result.commanded
+    ratio = float(np.nanmax(np.abs(command) / limits)) if np.all(np.isfinite(limits)) else math.nan
+    speeds = np.abs(np.nan_to_num(result.qd, nan=0.0))
+    travel, rest = 0.0, True
+    layer = controller.safety
+    if ended == "safe_stop" and layer is not None and layer.stop_start is not None:
+        k = int(np.searchsorted(result.t, layer.stop_start.time - 1e-9))
+        travel = float(np.abs(result.q[k:, :2] - result.q[k, :2]).max())
+        rest = bool(np.all(np.abs(result.qd[-1, :2]) < layer.brake.rest_speed))
+    elif ended in ("held", "diverged"):
+        rest = False
     return BenchmarkRow(
         case, bool(success), float(final), ended, "" if first is None else str(first.kind),
-        math.nan if first is None else first.time, float(peaks[0]), float(peaks[1]),
+        math.nan if first is None else first.time, float(peaks[0]), float(peaks[1]), ratio,
+        float(speeds[:, :2].max()), float(speeds[:, 2].max()), travel, rest,
     )  # fmt: skip
