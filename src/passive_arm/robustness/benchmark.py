@@ -38,7 +38,6 @@ from passive_arm.sweeps.tracking import check_tolerance, wilson_interval
 from passive_arm.tracking import track
 from passive_arm.trajectory import Plan, plan_of
 
-
 HOSTILE_SETTLE = 2.0
 """Time [s] the hostile sweep's runs go on after T, for a stop begun near T to end at rest."""
 
