@@ -7,6 +7,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from passive_arm import (
     BUNDLED_ROBOTS,
@@ -21,6 +23,7 @@ from passive_arm import (
     Mode,
     PlanTooShortError,
     TVLQRController,
+    load_arm,
     make_controller,
     make_plant,
     plan_motion,
@@ -28,9 +31,16 @@ from passive_arm import (
     simulate_open_loop,
 )
 from passive_arm.controllers.base import MIN_PLAN_PERIODS
-from passive_arm.controllers.tvlqr import discretize
+from passive_arm.controllers.tvlqr import (
+    LQRWeights,
+    discretize,
+    goal_hold,
+    link_jacobian,
+    stabilizing_riccati,
+)
 from passive_arm.dynamics import forward_dynamics, inverse_dynamics, linearized_dynamics
-from passive_arm.kinematics import wrap_angle
+from passive_arm.kinematics import cp_position, link_angle, wrap_angle
+from passive_arm.tasks import preset_task
 from passive_arm.tracking import initial_joints
 
 
@@ -52,23 +62,33 @@ def short_plan(rrr):  # type: ignore[no-untyped-def]
     )  # fmt: skip
 
 
-def _state_error(plan, result) -> np.ndarray:  # type: ignore[no-untyped-def]
-    """|x - x_plan| along a run, revolute position errors wrapped [rad, rad/s]."""
-    reference = plan.sample(np.minimum(result.t, plan.duration)).joints
-    error = np.hstack((wrap_angle(result.q - reference.q), result.qd - reference.qd))
-    return np.asarray(np.linalg.norm(error, axis=1))
-
-
-def test_error_from_the_papers_off_path_start_decays(plan, controller) -> None:  # type: ignore[no-untyped-def]
+@pytest.fixture(scope="module")
+def off_path_run(plan, controller):  # type: ignore[no-untyped-def]
+    """The paper's tracking case on the exact model at 1 kHz, run on for 2 s of hold after T."""
     q0, qd0 = initial_joints(plan, TRACKING_START)
-    result = simulate(controller, q0, qd0, plan.duration)
-    error = _state_error(plan, result)
-    per_second = error[:-1].reshape(10, -1).max(axis=1)
-    assert np.all(np.diff(per_second) < 0.0)  # the worst error of each second shrinks
-    assert error[-1] < 0.1 * error[0]
-    assert result.error_at(plan.duration) < 0.8 * result.error_at(0.0)  # the CP error too
+    return simulate(controller, q0, qd0, plan.duration + 2.0)
+
+
+def _pose(arm, q: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
+    """The passive link's pose (CP, K theta) (N, 3) [m]."""
+    return np.column_stack((cp_position(arm, q), arm.K * link_angle(arm, q)))
+
+
+def test_from_the_papers_off_path_start_it_ends_within_a_millimetre_of_the_goal(
+    plan, off_path_run
+) -> None:  # type: ignore[no-untyped-def]
+    """Issue 19's goal: the CP within 1 mm of the goal at T, from 7.6 cm off, and the link's
+    whole pose (CP and K theta) too."""
+    result = off_path_run
+    assert result.error_at(0.0) > 0.07
+    assert result.error_at(plan.duration) <= 1e-3
+    k = int(np.argmin(np.abs(result.t - plan.duration)))
+    goal = plan.sample([plan.duration]).joints.q
+    pose_error = _pose(plan.arm, result.q[k : k + 1]) - _pose(plan.arm, goal)
+    pose_error[0, 2] = plan.arm.K * wrap_angle(pose_error[0, 2] / plan.arm.K)
+    assert np.linalg.norm(pose_error) <= 1e-3
     assert [(e.kind, e.time) for e in result.events] == [(EventKind.END_OF_PLAN, plan.duration)]
-    assert controller.mode == Mode.HOLD and controller.compensator is None
+    assert all(mode == Mode.TRACK for mode in np.array(result.mode)[result.t < plan.duration])
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
@@ -152,14 +172,84 @@ def test_after_the_plan_it_holds_the_goal_at_rest_with_the_last_gain(plan, contr
     assert controller.events == [] and controller.mode == Mode.TRACK
 
 
-def test_the_hold_keeps_the_arm_near_the_goal(plan, controller) -> None:  # type: ignore[no-untyped-def]
+def test_the_hold_keeps_the_arm_near_the_goal(plan, off_path_run) -> None:  # type: ignore[no-untyped-def]
     """At rest the arm holds still: the torques after T are those of rest at the goal, which
-    the plan's torques at T (an acceleration along link 3, xi_g) are not."""
-    q0, qd0 = initial_joints(plan, TRACKING_START)
-    result = simulate(controller, q0, qd0, plan.duration + 2.0)
+    the plan's torques at T (an acceleration along link 3, xi_g) are not; what moves the CP is
+    the passive joint's momentum left at T, which no feedback at rest changes (D13)."""
+    result = off_path_run
     after = result.t >= plan.duration
     drift = np.linalg.norm(result.cp[after] - result.cp[after][0], axis=1).max()
     assert drift < 0.1 * result.error_at(0.0)
+    assert np.all(np.asarray(result.mode)[after] == Mode.HOLD)
+
+
+@pytest.mark.parametrize("name", BUNDLED_ROBOTS)
+def test_link_jacobian_is_the_derivative_of_the_cp_and_of_k_theta(arms, name) -> None:  # type: ignore[no-untyped-def]
+    arm, eps = arms[name], 1e-6
+    for q in np.random.default_rng(5).uniform(-1.0, 1.0, (3, 3)):
+        steps = np.eye(3) * eps
+        numeric = np.array(
+            [_pose(arm, (q + d)[None])[0] - _pose(arm, (q - d)[None])[0] for d in steps]
+        )
+        assert np.allclose(link_jacobian(arm, q), numeric.T / (2.0 * eps), atol=1e-8)
+
+
+@pytest.mark.parametrize("name", BUNDLED_ROBOTS)
+def test_the_passive_momentum_is_the_cps_velocity_across_the_link(arms, name) -> None:  # type: ignore[no-untyped-def]
+    """M_3 qd = omega_3 m3 d3 n . c_dot (M_3 the passive joint's row of CRBA's M): the momentum
+    that no torque changes at rest in a horizontal plane is the CP's velocity across the link."""
+    arm = arms[name]
+    for q in np.random.default_rng(6).uniform(-1.0, 1.0, (3, 3)):
+        theta = float(link_angle(arm, q))
+        normal = np.array([-math.sin(theta), math.cos(theta)])
+        across = arm.twists[2].omega * arm.m3 * arm.d3 * normal @ link_jacobian(arm, q)[:2]
+        assert np.allclose(arm.mass_matrix(q)[2], across, atol=1e-12)
+
+
+def test_at_rest_the_hold_leaves_the_passive_momentum_alone(plan, controller) -> None:  # type: ignore[no-untyped-def]
+    """The goal's discrete model keeps (0, M_3) x (the momentum) and no input reaches it; the hold
+    gain weighs the actuated joints only and makes their closed loop stable (D13)."""
+    q_goal = plan.sample([plan.duration]).joints.q[0]
+    _, (A, B) = goal_hold(plan.arm, q_goal, controller.period)
+    momentum = np.concatenate((np.zeros(3), plan.arm.mass_matrix(q_goal)[2]))
+    assert np.allclose(momentum @ A[0], momentum, atol=1e-12)
+    assert np.allclose(momentum @ B[0], 0.0, atol=1e-12)
+    gain = controller.gains[-1]
+    assert not np.any(gain[:, [2, 5]])
+    actuated = np.ix_([0, 1, 3, 4], [0, 1, 3, 4])
+    assert np.abs(np.linalg.eigvals((A[0] - B[0] @ gain)[actuated])).max() < 1.0
+
+
+@pytest.mark.filterwarnings("ignore::passive_arm.exceptions.URDFDynamicsWarning")
+def test_with_gravity_in_the_plane_the_hold_steers_the_hanging_link_too() -> None:
+    arm = load_arm("ur5")
+    plan = preset_task(arm).plan(arm)
+    controller = make_controller(plan, "tvlqr", 0.01)
+    _, (A, B) = goal_hold(arm, plan.sample([plan.duration]).joints.q[0], 0.01)
+    gain = controller.gains[-1]
+    assert np.all(np.abs(gain[:, [2, 5]]).max(axis=0) > 0.0)
+    assert np.abs(np.linalg.eigvals(A[0] - B[0] @ gain)).max() < 1.0
+
+
+@settings(max_examples=20, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_stabilizing_riccati_solves_the_algebraic_equation(seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    A, B = rng.normal(size=(4, 4)), rng.normal(size=(4, 2))
+    L, N = rng.normal(size=(4, 4)), rng.normal(size=(2, 2))
+    Q, R = L @ L.T + 1e-3 * np.eye(4), N @ N.T + 1e-2 * np.eye(2)
+    P = stabilizing_riccati(A, B, Q, R)
+    assert P is not None
+    gain = np.linalg.solve(R + B.T @ P @ B, B.T @ P @ A)
+    residual = Q + A.T @ P @ A - A.T @ P @ B @ gain - P
+    assert np.abs(residual).max() <= 1e-8 * np.abs(P).max()
+    assert np.abs(np.linalg.eigvals(A - B @ gain)).max() < 1.0
+
+
+def test_stabilizing_riccati_refuses_a_mode_out_of_reach() -> None:
+    B = np.array([[0.0], [1.0]])
+    assert stabilizing_riccati(np.diag([1.5, 0.5]), B, np.eye(2), np.eye(1)) is None  # unstable
+    assert stabilizing_riccati(np.eye(2), B, np.diag([0.0, 1.0]), np.eye(1)) is None  # marginal
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
@@ -203,6 +293,11 @@ def test_with_a_heavier_arm_it_tracks_without_stopping(rrr, plan) -> None:  # ty
         ({"velocity_weight": -2.0}, "velocity_weight must be a finite number >= 0, got -2.0"),
         ({"torque_weight": 0.0}, "torque_weight must be a finite number > 0, got 0.0"),
         ({"torque_weight": "0.1"}, "torque_weight must be a finite number > 0, got '0.1'"),
+        ({"goal_weight": -1.0}, "goal_weight must be a finite number >= 0, got -1.0"),
+        ({"goal_rate_weight": math.inf}, "goal_rate_weight must be a finite number >= 0, got inf"),
+        ({"Q": np.diag([0.0, 0.0, 1.0, 1.0, 1.0, 1.0])}, r"Q must be a weight under which an LQR "
+         r"can hold the goal at rest, got no stabilizing gain for the states \['q1', 'q2', 'qd1', "
+         r"'qd2'\] at the goal"),
     ],
 )  # fmt: skip
 def test_bad_weights(short_plan, options, message) -> None:  # type: ignore[no-untyped-def]
@@ -217,6 +312,12 @@ def test_semi_definite_state_weight_is_accepted(short_plan) -> None:  # type: ig
     controller = TVLQRController(short_plan, 0.01, Q=Q, R=np.eye(2), final_weight=10.0)
     assert np.array_equal(controller.weights.Q, Q)
     assert np.array_equal(controller.weights.final, 10.0 * np.eye(6))
+    q_goal = short_plan.sample([short_plan.duration]).joints.q[0]
+    pose = link_jacobian(short_plan.arm, q_goal)
+    goal = controller.weights.goal * pose.T @ pose
+    assert np.allclose(controller.final_cost[:3, :3], 10.0 * np.eye(3) + goal)
+    with pytest.raises(InvalidWeightsError, match="goal_weight must be a finite number >= 0"):
+        LQRWeights(Q, np.eye(2), goal=-1.0)
     assert controller.gains.shape == (101, 2, 6) and np.all(np.isfinite(controller.gains))
 
 

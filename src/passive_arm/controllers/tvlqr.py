@@ -1,21 +1,27 @@
-"""Time-varying LQR on the joint state along a plan.
+"""Time-varying LQR on the joint state along a plan, aimed at the goal's centre of percussion.
 
 The joint dynamics are linearized along the plan in the middle of every control period and
 discretized for the zero-order hold of the torques (docs/derivations.md, D10), and a backward
 discrete Riccati recursion gives one gain per period: tau = tau_k - K_k (x - x_plan(t_k)),
-x = (q, qd), with tau_k the plan's torques at the middle of the period. Unlike the flat
-controller of Section 5 it never divides by gamma, so it has no singularity to stop at; but it
-stabilizes the plan only where the linearization holds.
+x = (q, qd), with tau_k the plan's torques at the middle of the period. The recursion starts at T
+from a terminal cost on the goal (D13): the passive link's pose at T, its CP and its angle, and
+their rates, plus the cost-to-go of the LQR that holds the goal after T. The CP's error across the
+link is reachable only through gamma, weakly, so a running cost on the joints alone leaves
+centimetres of it at T; the terminal cost is what removes it. Unlike the flat controller of
+Section 5 it never divides by gamma, so it has no singularity to stop at; but it stabilizes the
+plan only where the linearization holds.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from passive_arm import kinematics
 from passive_arm.angles import wrap_angle
 from passive_arm.controllers.base import (
     Controller,
@@ -36,8 +42,26 @@ Array = NDArray[np.float64]
 
 _NUMBER = (int, float, np.integer, np.floating)
 
+DEFAULT_GOAL_WEIGHT = 1e4
+"""Weight [1/m^2] on the passive link's pose error at T, its CP's and K times its angle's (chosen
+by measurement: README, the TVLQR paragraph)."""
+
+DEFAULT_GOAL_RATE_WEIGHT = 1e4
+"""Weight [s^2/m^2] on the rates of that pose at T, where the goal is at rest: the CP's velocity
+across the link is the passive joint's momentum over m3 d3, which no linear feedback at rest
+changes (D13), so what is left of it at T makes the CP drift during the hold."""
+
 _RESYMMETRIZE = 50
 """The Riccati matrix is symmetrized every this many periods against rounding drift."""
+
+_DOUBLING_STEPS = 60
+"""Most doubling steps for a stabilizing Riccati solution (each squares the horizon: 2^60
+periods; a stabilizable model converges in a few tens)."""
+
+_ACTUATED_STATES = [0, 1, 3, 4]
+"""Entries q1, q2, qd1, qd2 of the joint state x = (q, qd)."""
+
+_STATE_NAMES = ("q1", "q2", "q3", "qd1", "qd2", "qd3")
 
 
 def _weight_matrix(name: str, value: ArrayLike, size: int, definite: bool) -> Array:
@@ -64,32 +88,42 @@ def _weight_matrix(name: str, value: ArrayLike, size: int, definite: bool) -> Ar
     return symmetric
 
 
-def _weight(name: str, value: float, positive: bool) -> float:
+def _weight(name: str, value: object, positive: bool) -> float:
     """A diagonal weight as a finite float, > 0 or >= 0."""
     requirement = "a finite number " + ("> 0" if positive else ">= 0")
     finite = isinstance(value, _NUMBER) and math.isfinite(value)
-    if not finite or value < 0.0 or (positive and value == 0.0):
+    if not finite or value < 0.0 or (positive and value == 0.0):  # type: ignore[operator]
         raise InvalidWeightsError(name, value, requirement, repr(value))
-    return float(value)
+    return float(value)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
 class LQRWeights:
-    """The quadratic cost sum_k x_k' Q x_k + u_k' R u_k + x_end' final x_end of the errors in
-    x = (q, qd) [rad or m, rad/s or m/s] and in the actuated torques u [N m or N].
+    """The cost of the errors in x = (q, qd) [rad or m, rad/s or m/s] and in the actuated torques
+    u [N m or N] along the plan, per second of the run, and of the goal at T (D13):
 
-    ``Q`` (6, 6) positive semi-definite, ``R`` (2, 2) positive definite, ``final`` (6, 6)
-    positive semi-definite; checked on construction.
+    sum_k h (x_k' Q x_k + u_k' R u_k) + x_N' F x_N + goal |p_N|^2 + goal_rate |pd_N|^2,
+
+    h the control period, p = (c, K theta) the error of the passive link's pose at T, its CP c
+    and its angle theta at the CP's distance K [m], pd its rate [m/s], and F = ``final``, or for
+    None the cost-to-go of the LQR that holds the goal after T. ``Q`` (6, 6) and ``final``
+    positive semi-definite, ``R`` (2, 2) positive definite, ``goal`` [1/m^2] and ``goal_rate``
+    [s^2/m^2] >= 0; checked on construction.
     """
 
     Q: Array
     R: Array
-    final: Array
+    final: Array | None = None
+    goal: float = DEFAULT_GOAL_WEIGHT
+    goal_rate: float = DEFAULT_GOAL_RATE_WEIGHT
 
     def __post_init__(self) -> None:
         _weight_matrix("Q", self.Q, 6, definite=False)
         _weight_matrix("R", self.R, 2, definite=True)
-        _weight_matrix("final_weight", self.final, 6, definite=False)
+        if self.final is not None:
+            _weight_matrix("final_weight", self.final, 6, definite=False)
+        _weight("goal_weight", self.goal, positive=False)
+        _weight("goal_rate_weight", self.goal_rate, positive=False)
 
     @classmethod
     def from_options(
@@ -100,9 +134,11 @@ class LQRWeights:
         final_weight: float | ArrayLike | None,
         Q: ArrayLike | None,
         R: ArrayLike | None,
+        goal_weight: float = DEFAULT_GOAL_WEIGHT,
+        goal_rate_weight: float = DEFAULT_GOAL_RATE_WEIGHT,
     ) -> LQRWeights:
         """Diagonal weights, each overridden by a matrix where one is given; ``final_weight`` a
-        number (times the identity), a matrix, or None for Q itself."""
+        number (times the identity), a matrix, or None for the hold's cost-to-go."""
         if Q is None:
             qp = _weight("position_weight", position_weight, positive=False)
             qv = _weight("velocity_weight", velocity_weight, positive=False)
@@ -111,12 +147,15 @@ class LQRWeights:
             R = np.eye(2) * _weight("torque_weight", torque_weight, positive=True)
         if isinstance(final_weight, _NUMBER):
             final_weight = np.eye(6) * _weight("final_weight", float(final_weight), positive=False)
-        state = _weight_matrix("Q", Q, 6, definite=False)
-        final = state if final_weight is None else final_weight
+        final = None
+        if final_weight is not None:
+            final = _weight_matrix("final_weight", final_weight, 6, definite=False)
         return cls(
-            state,
+            _weight_matrix("Q", Q, 6, definite=False),
             _weight_matrix("R", R, 2, definite=True),
-            _weight_matrix("final_weight", final, 6, definite=False),
+            final,
+            _weight("goal_weight", goal_weight, positive=False),
+            _weight("goal_rate_weight", goal_rate_weight, positive=False),
         )
 
 
@@ -142,10 +181,10 @@ def goal_hold(arm: Arm, q_goal: Array, h: float) -> tuple[Array, LinearModel]:
     return static, discretize(linearized_dynamics(arm, q_goal[None], rest, applied[None]), h)
 
 
-def riccati_gains(model: LinearModel, weights: LQRWeights) -> Array:
+def riccati_gains(model: LinearModel, Q: Array, R: Array, final: Array) -> Array:
     """Gains K_k (N, 2, 6) of the discrete model's N steps, u_k = -K_k x_k, by the backward
-    Riccati recursion from P_N = ``weights.final``:
-    K_k = (R + B'PB)^-1 B'PA, P_k = Q + A'PA - (B'PA)' K_k.
+    Riccati recursion from P_N = ``final`` with the weights of one period, ``Q`` (6, 6) and
+    ``R`` (2, 2): K_k = (R + B'PB)^-1 B'PA, P_k = Q + A'PA - (B'PA)' K_k.
 
     A'PA, B'PA and B'PB come from one product [A B]' P [A B] and the 2 x 2 solve is written out:
     a knot costs a few numpy calls, and the recursion is most of the controller's construction.
@@ -154,8 +193,8 @@ def riccati_gains(model: LinearModel, weights: LQRWeights) -> Array:
     AB = np.concatenate((model.A, model.B), axis=2)
     ABt = np.ascontiguousarray(AB.transpose(0, 2, 1))
     gains = np.empty((n, 2, 6))
-    Q, P = weights.Q, weights.final.copy()
-    r11, r12, r21, r22 = weights.R.ravel().tolist()
+    P = final.copy()
+    r11, r12, r21, r22 = R.ravel().tolist()
     for k in range(n - 1, -1, -1):
         W = ABt[k] @ (P @ AB[k])
         BPA = W[6:, :6]
@@ -170,21 +209,114 @@ def riccati_gains(model: LinearModel, weights: LQRWeights) -> Array:
     return gains
 
 
+def stabilizing_riccati(A: Array, B: Array, Q: Array, R: Array) -> Array | None:
+    """The stabilizing solution P of P = Q + A'PA - A'PB (R + B'PB)^-1 B'PA (n, n), the
+    cost-to-go of the discrete LQR over an infinite horizon, or None where the doubling does not
+    converge or its gain does not stabilize A (a mode that no weight sees or no input reaches).
+
+    Structure-preserving doubling: after step j, (A_j, G_j, H_j) describe 2^j periods and H_j
+    is the cost-to-go of that horizon from P = 0; it converges quadratically.
+    """
+    n = A.shape[0]
+    Aj, G, H = A.copy(), B @ np.linalg.solve(R, B.T), Q.copy()
+    for _ in range(_DOUBLING_STEPS):
+        with np.errstate(over="ignore", invalid="ignore"):  # an unreachable unstable mode
+            W = np.eye(n) + G @ H
+            if not np.all(np.isfinite(W)):
+                return None
+            WA, WG = np.linalg.solve(W, Aj), np.linalg.solve(W, G)
+            H_next = H + Aj.T @ H @ WA
+            G, Aj = G + Aj @ WG @ Aj.T, Aj @ WA
+        if not np.all(np.isfinite(H_next)):
+            return None
+        converged = np.abs(H_next - H).max() <= 1e-13 * max(1.0, float(np.abs(H_next).max()))
+        H = 0.5 * (H_next + H_next.T)
+        if converged:
+            gain = np.linalg.solve(R + B.T @ H @ B, B.T @ H @ A)
+            radius = float(np.abs(np.linalg.eigvals(A - B @ gain)).max())
+            return H if radius < 1.0 - 1e-12 else None
+    return None
+
+
+class GoalHold(NamedTuple):
+    """What the controller does from T on: the static ``torques`` (2,) [N m or N] at the goal,
+    the ``gain`` (2, 6) of the LQR at rest there and its ``cost_to_go`` (6, 6) per period."""
+
+    torques: Array
+    gain: Array
+    cost_to_go: Array
+
+
+def hold_law(arm: Arm, q_goal: Array, h: float, weights: LQRWeights) -> GoalHold:
+    """The LQR at rest at ``q_goal`` with the weights of one period h [s] (D13).
+
+    With gravity in the plane the hanging link is a pendulum that the base steers, and the LQR
+    weighs all six joint states. In a horizontal plane the passive joint's momentum, and the CP's
+    displacement across the link that it integrates, are out of reach of any linear feedback at
+    rest (D10): the LQR weighs only q1, q2, qd1, qd2, a double integrator through M^-1, and leaves
+    the passive joint alone (zero gains on q3, qd3).
+    """
+    static, (A, B) = goal_hold(arm, q_goal, h)
+    Q, R = h * weights.Q, h * weights.R
+    states = list(range(6)) if np.any(arm.gravity) else _ACTUATED_STATES
+    grid = np.ix_(states, states)
+    P = stabilizing_riccati(A[0][grid], B[0][states], Q[grid], R)
+    if P is None:
+        raise InvalidWeightsError(
+            "Q", weights.Q, "a weight under which an LQR can hold the goal at rest",
+            f"no stabilizing gain for the states {[_STATE_NAMES[i] for i in states]} at the goal",
+        )  # fmt: skip
+    a, b = A[0][grid], B[0][states]
+    gain, cost = np.zeros((2, 6)), np.zeros((6, 6))
+    gain[:, states] = np.linalg.solve(R + b.T @ P @ b, b.T @ P @ a)
+    cost[grid] = P
+    return GoalHold(static[:2], gain, cost)
+
+
+def link_jacobian(arm: Arm, q: Array) -> Array:
+    """d(c, K theta)/dq (3, 3) [m/rad or 1] at joints ``q`` (3,): the CP c (eq. (4): the
+    link-3 base plus K (cos, sin) theta) and the link angle theta at the CP's distance K, the
+    passive link's pose in metres. Rows: the base's Jacobian plus K n dtheta/dq, n the normal to
+    the link; then K dtheta/dq."""
+    theta = float(kinematics.link_angle(arm, q))
+    rates = np.array([twist.omega for twist in arm.twists])
+    jacobian = np.zeros((3, 3))
+    jacobian[:2, :2] = kinematics.jacobian(arm, q[None, :2])[0]
+    jacobian[:2] += arm.K * np.outer((-math.sin(theta), math.cos(theta)), rates)
+    jacobian[2] = arm.K * rates
+    return jacobian
+
+
+def terminal_cost(arm: Arm, q_goal: Array, weights: LQRWeights, hold: GoalHold) -> Array:
+    """P_N (6, 6) of the joint-state error at T, the goal at rest (D13): the hold's cost-to-go
+    (or ``weights.final``) plus ``weights.goal`` on the link's pose error (c, K theta) and
+    ``weights.goal_rate`` on its rate, J dq and J dqd there (J = :func:`link_jacobian`)."""
+    jacobian = link_jacobian(arm, q_goal)
+    metric = jacobian.T @ jacobian
+    cost = hold.cost_to_go.copy() if weights.final is None else weights.final.copy()
+    cost[:3, :3] += weights.goal * metric
+    cost[3:, 3:] += weights.goal_rate * metric
+    return cost
+
+
 def _read_only(array: Array) -> Array:
     array.setflags(write=False)
     return array
 
 
 class TVLQRController(Controller):
-    """Time-varying LQR along ``plan``, stepped once per ``period`` [s].
+    """Time-varying LQR along ``plan``, stepped once per ``period`` [s], aimed at the goal's CP.
 
     ``position_weight`` [1/rad^2 or 1/m^2], ``velocity_weight`` [s^2/rad^2 or s^2/m^2] and
-    ``torque_weight`` [1/(N m)^2 or 1/N^2] make the diagonal weights; ``Q`` (6, 6) and ``R`` (2, 2)
-    replace them; ``final_weight`` (a number times the identity, or (6, 6); default Q) weighs the
-    state error at the end. The gains are computed here, one per period, for plans of at least
-    :data:`MIN_PLAN_PERIODS` periods. From T on it holds the goal at rest with the static torques
-    there and the last gain (event ``end_of_plan``, mode hold), the gain of one more period spent
-    at the goal.
+    ``torque_weight`` [1/(N m)^2 or 1/N^2] make the diagonal weights per second of the run;
+    ``Q`` (6, 6) and ``R`` (2, 2) replace them. At T, ``goal_weight`` [1/m^2] weighs the
+    passive link's pose error (its CP and K times its angle) and ``goal_rate_weight`` [s^2/m^2]
+    its rate, added to
+    ``final_weight`` on the joint state (a number times the identity, or (6, 6); default: the
+    cost-to-go of the hold after T). See :class:`LQRWeights` and docs/derivations.md, D13. The
+    gains are computed here, one per period, for plans of at least :data:`MIN_PLAN_PERIODS`
+    periods. From T on it holds the goal at rest with the static torques there and the gain of
+    the LQR at rest (event ``end_of_plan``, mode hold).
     """
 
     kind = "tvlqr"
@@ -199,26 +331,32 @@ class TVLQRController(Controller):
         final_weight: float | ArrayLike | None = None,
         Q: ArrayLike | None = None,
         R: ArrayLike | None = None,
+        goal_weight: float = DEFAULT_GOAL_WEIGHT,
+        goal_rate_weight: float = DEFAULT_GOAL_RATE_WEIGHT,
     ) -> None:
         super().__init__(plan, period)
         self.weights = LQRWeights.from_options(
-            position_weight, velocity_weight, torque_weight, final_weight, Q, R
-        )
-        knots = math.ceil(plan.duration / self.period - 1e-9) + 1
-        times = np.arange(knots) * self.period
+            position_weight, velocity_weight, torque_weight, final_weight, Q, R,
+            goal_weight, goal_rate_weight,
+        )  # fmt: skip
+        h = self.period
+        knots = math.ceil(plan.duration / h - 1e-9) + 1
+        times = np.arange(knots) * h
         knot = plan.joints(np.minimum(times, plan.duration))
-        middle = plan.sample(np.minimum(times[:-1] + 0.5 * self.period, plan.duration))
-        static, hold = goal_hold(plan.arm, knot.q[-1], self.period)
+        middle = plan.sample(np.minimum(times[:-1] + 0.5 * h, plan.duration))
+        hold = hold_law(plan.arm, knot.q[-1], h, self.weights)
         mid = middle.joints
-        track = discretize(linearized_dynamics(plan.arm, mid.q, mid.qd, middle.tau), self.period)
-        model = LinearModel(np.vstack((track.A, hold.A)), np.vstack((track.B, hold.B)))
+        track = discretize(linearized_dynamics(plan.arm, mid.q, mid.qd, middle.tau), h)
         self.x_reference = _read_only(np.hstack((knot.q, np.vstack((knot.qd[:-1], np.zeros(3))))))
         """Joint state (N, 6) at the knots t_k = k h of the plan (h the period); the last, at
         T, is the goal at rest."""
-        self.tau_reference = _read_only(np.vstack((middle.tau[:, :2], static[:2])))
+        self.tau_reference = _read_only(np.vstack((middle.tau[:, :2], hold.torques)))
         """Actuated torques (N, 2) [N m or N] held from each knot: the plan's in the middle of
         the period, where the model is linearized too (D10); the last holds the goal at rest."""
-        self.gains = _read_only(riccati_gains(model, self.weights))
+        self.final_cost = _read_only(terminal_cost(plan.arm, knot.q[-1], self.weights, hold))
+        """P_N (6, 6), the terminal cost of the joint-state error at T (D13)."""
+        gains = riccati_gains(track, h * self.weights.Q, h * self.weights.R, self.final_cost)
+        self.gains = _read_only(np.concatenate((gains, hold.gain[None])))
         """Gains K_k (N, 2, 6) of tau = tau_k - K_k (x - x_k); the last one holds the goal."""
         self._angles = [i for i, kind in enumerate(plan.arm.joint_types) if kind == "R"]
         self._start: tuple[list[float], list[float]] | None = None
@@ -239,7 +377,7 @@ class TVLQRController(Controller):
             raise NonFiniteInputError("the time t", t)
         if self._mode == Mode.TRACK and t >= self.plan.duration - 1e-12:
             self._mode = Mode.HOLD
-            self._event(t, EventKind.END_OF_PLAN, "plan finished: holding the goal (last gain)")
+            self._event(t, EventKind.END_OF_PLAN, "plan finished: holding the goal (its LQR)")
         last = len(self.gains) - 1
         k = last if self._mode == Mode.HOLD else min(max(round(t / self.period), 0), last - 1)
         error = (np.array(q_floats + qd_floats) - self.x_reference[k]).tolist()
