@@ -224,11 +224,17 @@ def test_at_rest_the_hold_leaves_the_passive_momentum_alone(plan, controller) ->
 def test_with_gravity_in_the_plane_the_hold_steers_the_hanging_link_too() -> None:
     arm = load_arm("ur5")
     plan = preset_task(arm).plan(arm)
-    controller = make_controller(plan, "tvlqr", 0.01)
-    _, (A, B) = goal_hold(arm, plan.sample([plan.duration]).joints.q[0], 0.01)
+    h = 0.01
+    controller = make_controller(plan, "tvlqr", h)
+    _, (A, B) = goal_hold(arm, plan.sample([plan.duration]).joints.q[0], h)
     gain = controller.gains[-1]
     assert np.all(np.abs(gain[:, [2, 5]]).max(axis=0) > 0.0)
     assert np.abs(np.linalg.eigvals(A[0] - B[0] @ gain)).max() < 1.0
+    # the goal is an equilibrium the hold stabilizes: its cost-to-go is the whole terminal cost
+    P, Q, R = controller.final_cost, h * controller.weights.Q, h * controller.weights.R
+    assert controller.weights.goal == controller.weights.goal_rate == 0.0
+    riccati = Q + A[0].T @ P @ A[0] - A[0].T @ P @ B[0] @ gain
+    assert np.allclose(riccati, P, rtol=1e-9, atol=1e-9 * np.abs(P).max())
 
 
 @settings(max_examples=20, deadline=None)

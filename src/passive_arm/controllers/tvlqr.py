@@ -42,14 +42,11 @@ Array = NDArray[np.float64]
 
 _NUMBER = (int, float, np.integer, np.floating)
 
-DEFAULT_GOAL_WEIGHT = 1e4
-"""Weight [1/m^2] on the passive link's pose error at T, its CP's and K times its angle's (chosen
-by measurement: README, the TVLQR paragraph)."""
-
-DEFAULT_GOAL_RATE_WEIGHT = 1e4
-"""Weight [s^2/m^2] on the rates of that pose at T, where the goal is at rest: the CP's velocity
-across the link is the passive joint's momentum over m3 d3, which no linear feedback at rest
-changes (D13), so what is left of it at T makes the CP drift during the hold."""
+HORIZONTAL_GOAL_WEIGHTS = (1e4, 1e4)
+"""The default goal weights (pose [1/m^2], its rate [s^2/m^2]) in a horizontal plane, where the
+hold's cost-to-go is blind to the CP across the link: its velocity there is the passive joint's
+momentum over m3 d3, which no linear feedback at rest changes (D13), so what is left of it at T
+makes the CP drift during the hold. Chosen by measurement (README, the TVLQR paragraph)."""
 
 _RESYMMETRIZE = 50
 """The Riccati matrix is symmetrized every this many periods against rounding drift."""
@@ -114,8 +111,8 @@ class LQRWeights:
     Q: Array
     R: Array
     final: Array | None = None
-    goal: float = DEFAULT_GOAL_WEIGHT
-    goal_rate: float = DEFAULT_GOAL_RATE_WEIGHT
+    goal: float = 0.0
+    goal_rate: float = 0.0
 
     def __post_init__(self) -> None:
         _weight_matrix("Q", self.Q, 6, definite=False)
@@ -134,8 +131,8 @@ class LQRWeights:
         final_weight: float | ArrayLike | None,
         Q: ArrayLike | None,
         R: ArrayLike | None,
-        goal_weight: float = DEFAULT_GOAL_WEIGHT,
-        goal_rate_weight: float = DEFAULT_GOAL_RATE_WEIGHT,
+        goal_weight: float = 0.0,
+        goal_rate_weight: float = 0.0,
     ) -> LQRWeights:
         """Diagonal weights, each overridden by a matrix where one is given; ``final_weight`` a
         number (times the identity), a matrix, or None for the hold's cost-to-go."""
@@ -299,6 +296,14 @@ def terminal_cost(arm: Arm, q_goal: Array, weights: LQRWeights, hold: GoalHold) 
     return cost
 
 
+def default_goal_weights(arm: Arm) -> tuple[float, float]:
+    """The goal weights (pose [1/m^2], its rate [s^2/m^2]) for ``arm`` by default:
+    :data:`HORIZONTAL_GOAL_WEIGHTS` in a horizontal plane; none with gravity in the plane, where
+    the goal is an equilibrium that the hold's LQR stabilizes in all six states and its
+    cost-to-go alone is the terminal cost (measured: README, the TVLQR paragraph)."""
+    return (0.0, 0.0) if np.any(arm.gravity) else HORIZONTAL_GOAL_WEIGHTS
+
+
 def _read_only(array: Array) -> Array:
     array.setflags(write=False)
     return array
@@ -311,12 +316,12 @@ class TVLQRController(Controller):
     ``torque_weight`` [1/(N m)^2 or 1/N^2] make the diagonal weights per second of the run;
     ``Q`` (6, 6) and ``R`` (2, 2) replace them. At T, ``goal_weight`` [1/m^2] weighs the
     passive link's pose error (its CP and K times its angle) and ``goal_rate_weight`` [s^2/m^2]
-    its rate, added to
-    ``final_weight`` on the joint state (a number times the identity, or (6, 6); default: the
-    cost-to-go of the hold after T). See :class:`LQRWeights` and docs/derivations.md, D13. The
-    gains are computed here, one per period, for plans of at least :data:`MIN_PLAN_PERIODS`
-    periods. From T on it holds the goal at rest with the static torques there and the gain of
-    the LQR at rest (event ``end_of_plan``, mode hold).
+    its rate (default :func:`default_goal_weights`), added to ``final_weight`` on the joint state
+    (a number times the identity, or (6, 6); default: the cost-to-go of the hold after T). See
+    :class:`LQRWeights` and docs/derivations.md, D13. The gains are computed here, one per
+    period, for plans of at least :data:`MIN_PLAN_PERIODS` periods. From T on it holds the goal
+    at rest with the static torques there and the gain of the LQR at rest (event
+    ``end_of_plan``, mode hold).
     """
 
     kind = "tvlqr"
@@ -331,10 +336,13 @@ class TVLQRController(Controller):
         final_weight: float | ArrayLike | None = None,
         Q: ArrayLike | None = None,
         R: ArrayLike | None = None,
-        goal_weight: float = DEFAULT_GOAL_WEIGHT,
-        goal_rate_weight: float = DEFAULT_GOAL_RATE_WEIGHT,
+        goal_weight: float | None = None,
+        goal_rate_weight: float | None = None,
     ) -> None:
         super().__init__(plan, period)
+        goal_default, rate_default = default_goal_weights(plan.arm)
+        goal_weight = goal_default if goal_weight is None else goal_weight
+        goal_rate_weight = rate_default if goal_rate_weight is None else goal_rate_weight
         self.weights = LQRWeights.from_options(
             position_weight, velocity_weight, torque_weight, final_weight, Q, R,
             goal_weight, goal_rate_weight,
