@@ -231,7 +231,7 @@ def test_with_gravity_in_the_plane_the_hold_steers_the_hanging_link_too() -> Non
     assert np.all(np.abs(gain[:, [2, 5]]).max(axis=0) > 0.0)
     assert np.abs(np.linalg.eigvals(A[0] - B[0] @ gain)).max() < 1.0
     # the goal is an equilibrium the hold stabilizes: its cost-to-go is the whole terminal cost
-    P, Q, R = controller.final_cost, h * controller.weights.Q, h * controller.weights.R
+    P, Q = controller.final_cost, h * controller.weights.Q
     assert controller.weights.goal == controller.weights.goal_rate == 0.0
     riccati = Q + A[0].T @ P @ A[0] - A[0].T @ P @ B[0] @ gain
     assert np.allclose(riccati, P, rtol=1e-9, atol=1e-9 * np.abs(P).max())

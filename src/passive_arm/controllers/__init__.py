@@ -44,7 +44,8 @@ def make_controller(
 
     ``options`` go to the controller's class (for ``"flat"``: poles or gains, xi0, eta0, guard,
     compensator_integrator, see :class:`~passive_arm.controllers.flat.FlatController`; for
-    ``"tvlqr"``: position_weight, velocity_weight, torque_weight, final_weight, Q, R, see
+    ``"tvlqr"``: position_weight, velocity_weight, torque_weight, final_weight, Q, R,
+    goal_weight, goal_rate_weight, see
     :class:`~passive_arm.controllers.tvlqr.TVLQRController`; for ``"robust"`` see
     :class:`~passive_arm.controllers.robust.RobustController`).
     """
