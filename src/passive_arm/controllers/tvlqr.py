@@ -85,13 +85,13 @@ def _weight_matrix(name: str, value: ArrayLike, size: int, definite: bool) -> Ar
     return symmetric
 
 
-def _weight(name: str, value: object, positive: bool) -> float:
+def _weight(name: str, value: float, positive: bool) -> float:
     """A diagonal weight as a finite float, > 0 or >= 0."""
     requirement = "a finite number " + ("> 0" if positive else ">= 0")
     finite = isinstance(value, _NUMBER) and math.isfinite(value)
-    if not finite or value < 0.0 or (positive and value == 0.0):  # type: ignore[operator]
+    if not finite or value < 0.0 or (positive and value == 0.0):
         raise InvalidWeightsError(name, value, requirement, repr(value))
-    return float(value)  # type: ignore[arg-type]
+    return float(value)
 
 
 @dataclass(frozen=True)
@@ -212,7 +212,7 @@ def stabilizing_riccati(A: Array, B: Array, Q: Array, R: Array) -> Array | None:
     converge or its gain does not stabilize A (a mode that no weight sees or no input reaches).
 
     Structure-preserving doubling: after step j, (A_j, G_j, H_j) describe 2^j periods and H_j
-    is the cost-to-go of that horizon from P = 0; it converges quadratically.
+    is the cost-to-go over that many periods with no terminal cost; it converges quadratically.
     """
     n = A.shape[0]
     Aj, G, H = A.copy(), B @ np.linalg.solve(R, B.T), Q.copy()
@@ -250,8 +250,8 @@ def hold_law(arm: Arm, q_goal: Array, h: float, weights: LQRWeights) -> GoalHold
     With gravity in the plane the hanging link is a pendulum that the base steers, and the LQR
     weighs all six joint states. In a horizontal plane the passive joint's momentum, and the CP's
     displacement across the link that it integrates, are out of reach of any linear feedback at
-    rest (D10): the LQR weighs only q1, q2, qd1, qd2, a double integrator through M^-1, and leaves
-    the passive joint alone (zero gains on q3, qd3).
+    rest (D10, D13): the LQR weighs only q1, q2, qd1, qd2, a double integrator through M^-1,
+    and leaves the passive joint alone (zero gains on q3, qd3).
     """
     static, (A, B) = goal_hold(arm, q_goal, h)
     Q, R = h * weights.Q, h * weights.R
