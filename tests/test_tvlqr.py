@@ -1,5 +1,6 @@
 """The time-varying LQR: its linearization is the derivative of ABA, its discrete model one period
-of the plant to second order, and its gains take the paper's off-path start back to the plan."""
+of the plant to second order, its terminal cost takes the paper's off-path start to the goal, and
+its hold is the LQR at rest there."""
 
 from __future__ import annotations
 
@@ -45,17 +46,12 @@ from passive_arm.tracking import initial_joints
 
 
 @pytest.fixture(scope="module")
-def plan(rrr):  # type: ignore[no-untyped-def]
-    return REST_TO_REST.plan(rrr)
-
-
-@pytest.fixture(scope="module")
-def controller(plan):  # type: ignore[no-untyped-def]
+def controller(plan):
     return make_controller(plan, "tvlqr")
 
 
 @pytest.fixture(scope="module")
-def short_plan(rrr):  # type: ignore[no-untyped-def]
+def short_plan(rrr):
     return plan_motion(
         rrr, LinkState(1.0, 1.0, 0.0), LinkState(1.0, 1.2, 0.5), 1.0, (-0.2, -0.2),
         allow_over_limits=True,  # a fast motion: the controller's mechanics, not the URDF's limits
@@ -63,20 +59,20 @@ def short_plan(rrr):  # type: ignore[no-untyped-def]
 
 
 @pytest.fixture(scope="module")
-def off_path_run(plan, controller):  # type: ignore[no-untyped-def]
+def off_path_run(plan, controller):
     """The paper's tracking case on the exact model at 1 kHz, run on for 2 s of hold after T."""
     q0, qd0 = initial_joints(plan, TRACKING_START)
     return simulate(controller, q0, qd0, plan.duration + 2.0)
 
 
-def _pose(arm, q: np.ndarray) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _pose(arm, q: np.ndarray) -> np.ndarray:
     """The passive link's pose (CP, K theta) (N, 3) [m]."""
     return np.column_stack((cp_position(arm, q), arm.K * link_angle(arm, q)))
 
 
 def test_from_the_papers_off_path_start_it_ends_within_a_millimetre_of_the_goal(
     plan, off_path_run
-) -> None:  # type: ignore[no-untyped-def]
+) -> None:
     """Issue 19's goal: the CP within 1 mm of the goal at T, from 7.6 cm off, and the link's
     whole pose (CP and K theta) too."""
     result = off_path_run
@@ -92,7 +88,7 @@ def test_from_the_papers_off_path_start_it_ends_within_a_millimetre_of_the_goal(
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
-def test_linearization_is_the_derivative_of_aba(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_linearization_is_the_derivative_of_aba(arms, name) -> None:
     arm = arms[name]
     rng = np.random.default_rng(3)
     q, qd, tau = rng.uniform(-1.0, 1.0, (3, 4, 3))
@@ -113,7 +109,7 @@ def test_linearization_is_the_derivative_of_aba(arms, name) -> None:  # type: ig
         assert not np.any(model.B[k, :3])
 
 
-def _flow_jacobian(arm, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:  # type: ignore[no-untyped-def]
+def _flow_jacobian(arm, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
     """d x(h) / d (x(0), u) (6, 8) of the plant under torques u held over h [s], by central
     differences of a fine RK4 run."""
     eps = 1e-5
@@ -126,7 +122,7 @@ def _flow_jacobian(arm, x: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:  
     return np.array([(flow(z + d) - flow(z - d)) / (2 * eps) for d in np.eye(8) * eps]).T
 
 
-def test_discrete_model_is_one_period_of_the_plant_to_second_order(plan) -> None:  # type: ignore[no-untyped-def]
+def test_discrete_model_is_one_period_of_the_plant_to_second_order(plan) -> None:
     """Linearized mid-period under the plan's torque there, held: the local error of [A_d B_d]
     shrinks like h^3 (8 times per halving); Euler's at the knot only like h^2."""
     ours, euler = [], []
@@ -145,7 +141,7 @@ def test_discrete_model_is_one_period_of_the_plant_to_second_order(plan) -> None
     assert ours[-1] < 0.01 * euler[-1]
 
 
-def test_on_the_plan_update_is_the_torque_mid_period_and_wraps_angles(plan, controller) -> None:  # type: ignore[no-untyped-def]
+def test_on_the_plan_update_is_the_torque_mid_period_and_wraps_angles(plan, controller) -> None:
     sample = plan.sample([2.0])
     q, qd = sample.joints.q[0], sample.joints.qd[0]
     controller.reset(q, qd)
@@ -153,11 +149,12 @@ def test_on_the_plan_update_is_the_torque_mid_period_and_wraps_angles(plan, cont
     assert np.allclose(controller.update(2.0, q, qd), middle, atol=1e-12)
     off = q + np.array([0.01, -0.02, 0.03])
     turned = off + 2.0 * math.pi * np.array([1.0, -1.0, 3.0])
-    assert np.allclose(controller.update(2.0, turned, qd), controller.update(2.0, off, qd))
+    # the law at one time (evaluate: no period passes, the clock is not stepped)
+    assert np.allclose(controller.evaluate(2.0, turned, qd), controller.evaluate(2.0, off, qd))
     assert controller.events == [] and controller.mode == Mode.TRACK
 
 
-def test_after_the_plan_it_holds_the_goal_at_rest_with_the_last_gain(plan, controller) -> None:  # type: ignore[no-untyped-def]
+def test_after_the_plan_it_holds_the_goal_at_rest_with_the_last_gain(plan, controller) -> None:
     goal = plan.sample([plan.duration]).joints
     q, rest = goal.q[0], np.zeros(3)
     static = inverse_dynamics(plan.arm, q, rest, rest)[0, :2]  # not the plan's torque at T
@@ -172,10 +169,10 @@ def test_after_the_plan_it_holds_the_goal_at_rest_with_the_last_gain(plan, contr
     assert controller.events == [] and controller.mode == Mode.TRACK
 
 
-def test_the_hold_keeps_the_arm_near_the_goal(plan, off_path_run) -> None:  # type: ignore[no-untyped-def]
+def test_the_hold_keeps_the_arm_near_the_goal(plan, off_path_run) -> None:
     """At rest the arm holds still: the torques after T are those of rest at the goal, which
     the plan's torques at T (an acceleration along link 3, xi_g) are not; what moves the CP is
-    the passive joint's momentum left at T, which no feedback at rest changes (D13)."""
+    the passive joint's momentum left at T, which no feedback at rest changes (D17)."""
     result = off_path_run
     after = result.t >= plan.duration
     drift = np.linalg.norm(result.cp[after] - result.cp[after][0], axis=1).max()
@@ -184,7 +181,7 @@ def test_the_hold_keeps_the_arm_near_the_goal(plan, off_path_run) -> None:  # ty
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
-def test_link_jacobian_is_the_derivative_of_the_cp_and_of_k_theta(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_link_jacobian_is_the_derivative_of_the_cp_and_of_k_theta(arms, name) -> None:
     arm, eps = arms[name], 1e-6
     for q in np.random.default_rng(5).uniform(-1.0, 1.0, (3, 3)):
         steps = np.eye(3) * eps
@@ -195,7 +192,7 @@ def test_link_jacobian_is_the_derivative_of_the_cp_and_of_k_theta(arms, name) ->
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
-def test_the_passive_momentum_is_the_cps_velocity_across_the_link(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_the_passive_momentum_is_the_cps_velocity_across_the_link(arms, name) -> None:
     """M_3 qd = omega_3 m3 d3 n . c_dot (M_3 the passive joint's row of CRBA's M): the momentum
     that no torque changes at rest in a horizontal plane is the CP's velocity across the link."""
     arm = arms[name]
@@ -206,9 +203,9 @@ def test_the_passive_momentum_is_the_cps_velocity_across_the_link(arms, name) ->
         assert np.allclose(arm.mass_matrix(q)[2], across, atol=1e-12)
 
 
-def test_at_rest_the_hold_leaves_the_passive_momentum_alone(plan, controller) -> None:  # type: ignore[no-untyped-def]
+def test_at_rest_the_hold_leaves_the_passive_momentum_alone(plan, controller) -> None:
     """The goal's discrete model keeps (0, M_3) x (the momentum) and no input reaches it; the hold
-    gain weighs the actuated joints only and makes their closed loop stable (D13)."""
+    gain weighs the actuated joints only and makes their closed loop stable (D17)."""
     q_goal = plan.sample([plan.duration]).joints.q[0]
     _, (A, B) = goal_hold(plan.arm, q_goal, controller.period)
     momentum = np.concatenate((np.zeros(3), plan.arm.mass_matrix(q_goal)[2]))
@@ -259,7 +256,7 @@ def test_stabilizing_riccati_refuses_a_mode_out_of_reach() -> None:
 
 
 @pytest.mark.parametrize("name", BUNDLED_ROBOTS)
-def test_from_the_plans_start_the_loop_stays_on_the_plan_to_second_order(arms, name) -> None:  # type: ignore[no-untyped-def]
+def test_from_the_plans_start_the_loop_stays_on_the_plan_to_second_order(arms, name) -> None:
     """Held over a period, the plan's torques at mid-period leave the plan by O(h^3) a period:
     the CP error of the whole run is O(h^2), 4 times smaller per halving of the period."""
     plan = REST_TO_REST.plan(arms[name])
@@ -271,14 +268,14 @@ def test_from_the_plans_start_the_loop_stays_on_the_plan_to_second_order(arms, n
     assert 3.5 < errors[0] / errors[1] < 4.6, errors
 
 
-def test_with_a_heavier_arm_it_tracks_without_stopping(rrr, plan) -> None:  # type: ignore[no-untyped-def]
+def test_with_a_heavier_arm_it_tracks_without_stopping(rrr, plan) -> None:
     q0, qd0 = initial_joints(plan, TRACKING_START)
     controller = make_controller(plan, "tvlqr", period=1e-3)
     result = simulate(controller, q0, qd0, plan.duration, plant=make_plant(rrr, mass_scale=1.1))
     assert [e.kind for e in result.events] == [EventKind.END_OF_PLAN]
     assert all(mode == Mode.TRACK for mode in result.mode[:-1])
     assert result.error_at(plan.duration) < 0.8 * result.error_at(0.0)
-    assert np.all(np.isnan(result.xi))  # no compensator
+    assert "xi" not in result.channels and result.channels == {}  # no compensator
 
 
 @pytest.mark.parametrize(
@@ -306,14 +303,14 @@ def test_with_a_heavier_arm_it_tracks_without_stopping(rrr, plan) -> None:  # ty
          r"'qd2'\] at the goal"),
     ],
 )  # fmt: skip
-def test_bad_weights(short_plan, options, message) -> None:  # type: ignore[no-untyped-def]
+def test_bad_weights(short_plan, options, message) -> None:
     with pytest.raises(InvalidWeightsError, match=message) as caught:
         make_controller(short_plan, "tvlqr", period=0.01, **options)
     assert caught.value.name in ("Q", "R", *options)
     assert "give diagonal weights (position_weight, velocity_weight >= 0" in str(caught.value)
 
 
-def test_semi_definite_state_weight_is_accepted(short_plan) -> None:  # type: ignore[no-untyped-def]
+def test_semi_definite_state_weight_is_accepted(short_plan) -> None:
     Q = np.diag([1.0, 1.0, 0.0, 1.0, 1.0, 0.0])
     controller = TVLQRController(short_plan, 0.01, Q=Q, R=np.eye(2), final_weight=10.0)
     assert np.array_equal(controller.weights.Q, Q)
@@ -327,7 +324,7 @@ def test_semi_definite_state_weight_is_accepted(short_plan) -> None:  # type: ig
     assert controller.gains.shape == (101, 2, 6) and np.all(np.isfinite(controller.gains))
 
 
-def test_too_short_plan_and_bad_periods(short_plan) -> None:  # type: ignore[no-untyped-def]
+def test_too_short_plan_and_bad_periods(short_plan) -> None:
     with pytest.raises(
         PlanTooShortError,
         match=r"the plan lasts 1 s, fewer than 10 control periods of 0.2 s; use a period of at "
@@ -342,7 +339,7 @@ def test_too_short_plan_and_bad_periods(short_plan) -> None:  # type: ignore[no-
             make_controller(short_plan, "tvlqr", period=period)
 
 
-def test_order_and_measurements(short_plan) -> None:  # type: ignore[no-untyped-def]
+def test_order_and_measurements(short_plan) -> None:
     controller = make_controller(short_plan, "tvlqr", period=0.01)
     q, qd = initial_joints(short_plan, short_plan.start)
     with pytest.raises(ControllerStateError, match="call reset"):

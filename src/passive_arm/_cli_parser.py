@@ -46,6 +46,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     for add in (_add_plan, _add_track, _add_robustness, _add_ur5, _add_demo, _add_sweep):
         add(commands)
+    from passive_arm._cli_identify import add_identify_commands
+
+    add_identify_commands(commands)
     return parser
 
 
@@ -59,7 +62,13 @@ def _add_plan(commands: argparse._SubParsersAction[Parser]) -> None:
         metavar="N",
         help="number of samples in [0, T] (default: 1001)",
     )
-    plan.add_argument("--out", type=Path, metavar="FILE.csv", help="write the samples as CSV")
+    plan.add_argument(
+        "--out", type=Path, metavar="FILE",
+        help="write the samples as CSV, or a JointTrajectory (.yaml for ros2 action send_goal, "
+        ".mcap for ros2 bag play)",
+    )  # fmt: skip
+    plan.add_argument("--rate", type=float, metavar="HZ", help="points per second of a .yaml "
+                      "or .mcap --out (default: 20)")  # fmt: skip
     plan.add_argument(
         "--html", type=Path, metavar="FILE.html", help="write the animated 3D scene (offline)"
     )
@@ -116,7 +125,11 @@ def _add_track(commands: argparse._SubParsersAction[Parser]) -> None:
     )
     add_plant_arguments(track)
     track.add_argument("--t-end", type=float, metavar="T_END", help="end time [s] (default: T)")
-    track.add_argument("--out", type=Path, metavar="FILE.csv", help="write the run as CSV")
+    track.add_argument(
+        "--out", type=Path, metavar="FILE",
+        help="write the run as CSV, or as a ROS 2 bag (.mcap: sensor_msgs/JointState at the "
+        "control rate, the CP on topics of its own)",
+    )  # fmt: skip
     track.add_argument(
         "--html", type=Path, metavar="FILE.html", help="write the animated 3D scene (offline)"
     )
@@ -173,8 +186,9 @@ def _add_demo(commands: argparse._SubParsersAction[Parser]) -> None:
     )
 
 
-FLAT_OPTIONS = ("--initial-xi", "--initial-eta", "--poles")
-"""Options of the flat controller only."""
+CONTROLLER_FLAGS = {"--initial-xi": "xi0", "--initial-eta": "eta0", "--poles": "poles"}
+"""The track command's controller flags and the controller option each sets; a flag is passed to
+every kind that takes the option (:func:`~passive_arm.controllers.controller_options`)."""
 
 
 def _add_sweep(commands: argparse._SubParsersAction[Parser]) -> None:
@@ -192,9 +206,9 @@ def _add_sweep(commands: argparse._SubParsersAction[Parser]) -> None:
     for flag, kind, default, help_text in (
         ("--runs", int, 100, "random plants (default: 100)"),
         ("--seed", int, 0, "seed of the whole sweep; each run has its own (default: 0)"),
-        ("--mass-error", float, 0.1, "masses and inertias x U(1-E, 1+E) (default: 0.1)"),
-        ("--K-error", float, 0.05, "K x U(1-E, 1+E) (default: 0.05)"),
-        ("--friction-max", float, 0.01, "passive friction U(0, B) [N m s/rad] (default: 0.01)"),
+        ("--mass-spread", float, 0.1, "masses and inertias x U(1-S, 1+S) (default: 0.1)"),
+        ("--K-spread", float, 0.05, "K x U(1-S, 1+S) (default: 0.05)"),
+        ("--damping-max", float, 0.01, "passive damping U(0, B) [N m s/rad] (default: 0.01)"),
         ("--initial-error", float, 0.0, "initial offset of the link-3 base [m] (default: 0)"),
         ("--tolerance", float, 0.01, "success: CP error at T within this [m] (default: 0.01)"),
         ("--duration", float, None, "the task's duration T [s] (default: the task's)"),
@@ -211,7 +225,7 @@ def _add_sweep(commands: argparse._SubParsersAction[Parser]) -> None:
     workspace = kinds.add_parser(
         "workspace", help="a map of plans from one start to a grid of goals at rest"
     )
-    _add_arm_arguments(workspace)
+    add_arm_arguments(workspace)
     workspace.add_argument(
         "--start", nargs=3, type=float, metavar=("X", "Y", "THETA_DEG"),
         help="start at rest (default: the paper's, or the preset demo's)",
@@ -267,12 +281,12 @@ PLAN_OPTIONS = (
 
 def add_plan_arguments(parser: argparse.ArgumentParser) -> None:
     """The arguments that make a plan: the arm, the two states, the timing and the compensator."""
-    for add in (_add_arm_arguments, _add_state_arguments, _add_compensator_arguments):
+    for add in (add_arm_arguments, _add_state_arguments, _add_compensator_arguments):
         add(parser)
     _add_limit_arguments(parser)
 
 
-def _add_arm_arguments(parser: argparse.ArgumentParser) -> None:
+def add_arm_arguments(parser: argparse.ArgumentParser) -> None:
     robot = parser.add_mutually_exclusive_group()
     robot.add_argument(
         "--robot",

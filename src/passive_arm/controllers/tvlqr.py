@@ -4,7 +4,7 @@ The joint dynamics are linearized along the plan in the middle of every control 
 discretized for the zero-order hold of the torques (docs/derivations.md, D10), and a backward
 discrete Riccati recursion gives one gain per period: tau = tau_k - K_k (x - x_plan(t_k)),
 x = (q, qd), with tau_k the plan's torques at the middle of the period. The recursion starts at T
-from a terminal cost on the goal (D13): the passive link's pose at T, its CP and its angle, and
+from a terminal cost on the goal (D17): the passive link's pose at T, its CP and its angle, and
 their rates, plus the cost-to-go of the LQR that holds the goal after T. The CP's error across the
 link is reachable only through gamma, weakly, so a running cost on the joints alone leaves
 centimetres of it at T; the terminal cost is what removes it. Unlike the flat controller of
@@ -23,18 +23,12 @@ from numpy.typing import ArrayLike, NDArray
 
 from passive_arm import kinematics
 from passive_arm.angles import wrap_angle
-from passive_arm.controllers.base import (
-    Controller,
-    measured_joints,
-    measured_state,
-    require_reset,
-)
+from passive_arm.controllers.base import Controller
+from passive_arm.controllers.safety import SafetyLimits
+from passive_arm.controllers.sensing import Measurements
 from passive_arm.dynamics import LinearModel, inverse_dynamics, linearized_dynamics
-from passive_arm.events import EventKind, Mode
-from passive_arm.exceptions import (
-    InvalidWeightsError,
-    NonFiniteInputError,
-)
+from passive_arm.events import Mode
+from passive_arm.exceptions import InvalidWeightsError
 from passive_arm.model import Arm
 from passive_arm.trajectory import Plan
 
@@ -45,7 +39,7 @@ _NUMBER = (int, float, np.integer, np.floating)
 HORIZONTAL_GOAL_WEIGHTS = (1e4, 1e4)
 """The default goal weights (pose [1/m^2], its rate [s^2/m^2]) in a horizontal plane, where the
 hold's cost-to-go is blind to the CP across the link: its velocity there is the passive joint's
-momentum over m3 d3, which no linear feedback at rest changes (D13), so what is left of it at T
+momentum over m3 d3, which no linear feedback at rest changes (D17), so what is left of it at T
 makes the CP drift during the hold. Chosen by measurement (README, the TVLQR paragraph)."""
 
 _RESYMMETRIZE = 50
@@ -97,7 +91,7 @@ def _weight(name: str, value: float, positive: bool) -> float:
 @dataclass(frozen=True)
 class LQRWeights:
     """The cost of the errors in x = (q, qd) [rad or m, rad/s or m/s] and in the actuated torques
-    u [N m or N] along the plan, per second of the run, and of the goal at T (D13):
+    u [N m or N] along the plan, per second of the run, and of the goal at T (D17):
 
     sum_k h (x_k' Q x_k + u_k' R u_k) + x_N' F x_N + goal |p_N|^2 + goal_rate |pd_N|^2,
 
@@ -245,12 +239,12 @@ class GoalHold(NamedTuple):
 
 
 def hold_law(arm: Arm, q_goal: Array, h: float, weights: LQRWeights) -> GoalHold:
-    """The LQR at rest at ``q_goal`` with the weights of one period h [s] (D13).
+    """The LQR at rest at ``q_goal`` with the weights of one period h [s] (D17).
 
     With gravity in the plane the hanging link is a pendulum that the base steers, and the LQR
     weighs all six joint states. In a horizontal plane the passive joint's momentum, and the CP's
     displacement across the link that it integrates, are out of reach of any linear feedback at
-    rest (D10, D13): the LQR weighs only q1, q2, qd1, qd2, a double integrator through M^-1,
+    rest (D10, D17): the LQR weighs only q1, q2, qd1, qd2, a double integrator through M^-1,
     and leaves the passive joint alone (zero gains on q3, qd3).
     """
     static, (A, B) = goal_hold(arm, q_goal, h)
@@ -285,7 +279,7 @@ def link_jacobian(arm: Arm, q: Array) -> Array:
 
 
 def terminal_cost(arm: Arm, q_goal: Array, weights: LQRWeights, hold: GoalHold) -> Array:
-    """P_N (6, 6) of the joint-state error at T, the goal at rest (D13): the hold's cost-to-go
+    """P_N (6, 6) of the joint-state error at T, the goal at rest (D17): the hold's cost-to-go
     (or ``weights.final``) plus ``weights.goal`` on the link's pose error (c, K theta) and
     ``weights.goal_rate`` on its rate, J dq and J dqd there (J = :func:`link_jacobian`)."""
     jacobian = link_jacobian(arm, q_goal)
@@ -318,18 +312,20 @@ class TVLQRController(Controller):
     passive link's pose error (its CP and K times its angle) and ``goal_rate_weight`` [s^2/m^2]
     its rate (default :func:`default_goal_weights`), added to ``final_weight`` on the joint state
     (a number times the identity, or (6, 6); default: the cost-to-go of the hold after T). See
-    :class:`LQRWeights` and docs/derivations.md, D13. The gains are computed here, one per
+    :class:`LQRWeights` and docs/derivations.md, D17. The gains are computed here, one per
     period, for plans of at least :data:`MIN_PLAN_PERIODS` periods. From T on it holds the goal
     at rest with the static torques there and the gain of the LQR at rest (event
     ``end_of_plan``, mode hold).
     """
 
     kind = "tvlqr"
+    vectorizes = True
 
     def __init__(
         self,
         plan: Plan,
         period: float = 1e-3,
+        *,
         position_weight: float = 10.0,
         velocity_weight: float = 100.0,
         torque_weight: float = 0.1,
@@ -338,8 +334,11 @@ class TVLQRController(Controller):
         R: ArrayLike | None = None,
         goal_weight: float | None = None,
         goal_rate_weight: float | None = None,
+        measurements: Measurements = "state",
+        latency: int = 0,
+        safety: SafetyLimits | bool | None = None,
     ) -> None:
-        super().__init__(plan, period)
+        super().__init__(plan, period, measurements, latency, safety)
         goal_default, rate_default = default_goal_weights(plan.arm)
         goal_weight = goal_default if goal_weight is None else goal_weight
         goal_rate_weight = rate_default if goal_rate_weight is None else goal_rate_weight
@@ -362,33 +361,47 @@ class TVLQRController(Controller):
         """Actuated torques (N, 2) [N m or N] held from each knot: the plan's in the middle of
         the period, where the model is linearized too (D10); the last holds the goal at rest."""
         self.final_cost = _read_only(terminal_cost(plan.arm, knot.q[-1], self.weights, hold))
-        """P_N (6, 6), the terminal cost of the joint-state error at T (D13)."""
+        """P_N (6, 6), the terminal cost of the joint-state error at T (D17)."""
         gains = riccati_gains(track, h * self.weights.Q, h * self.weights.R, self.final_cost)
+        if not np.all(np.isfinite(gains)):
+            raise InvalidWeightsError(
+                "the weights", self.weights, "weights whose Riccati recursion stays finite",
+                "gains that are not finite (scale the weights closer to 1)",
+            )  # fmt: skip
         self.gains = _read_only(np.concatenate((gains, hold.gain[None])))
         """Gains K_k (N, 2, 6) of tau = tau_k - K_k (x - x_k); the last one holds the goal."""
         self._angles = [i for i, kind in enumerate(plan.arm.joint_types) if kind == "R"]
-        self._start: tuple[list[float], list[float]] | None = None
 
-    def reset(self, q: ArrayLike, qd: ArrayLike) -> None:
-        """Start a run from the measured joints (3,) each (checked; the controller keeps no state
-        but its mode and events)."""
-        self._start = measured_joints(q, qd)
-        self.events.clear()
-        self._mode = Mode.TRACK
+    def _reset(self, q: list[float], qd: list[float]) -> None:
+        """Nothing to start: the controller keeps no state but its mode and events."""
 
-    def update(self, t: float, q: ArrayLike, qd: ArrayLike) -> Array:
-        """tau = tau_k - K_k e, with e the joint-state error at the knot k nearest to t [s] (the
-        goal at rest from T on) and revolute joints' position errors wrapped to [-pi, pi) [rad]."""
-        t, q_floats, qd_floats = measured_state(t, q, qd)
-        require_reset(self._start)
-        if not math.isfinite(t):
-            raise NonFiniteInputError("the time t", t)
-        if self._mode == Mode.TRACK and t >= self.plan.duration - 1e-12:
-            self._mode = Mode.HOLD
-            self._event(t, EventKind.END_OF_PLAN, "plan finished: holding the goal (its LQR)")
-        last = len(self.gains) - 1
-        k = last if self._mode == Mode.HOLD else min(max(round(t / self.period), 0), last - 1)
-        error = (np.array(q_floats + qd_floats) - self.x_reference[k]).tolist()
+    def _end_detail(self) -> str:
+        return "plan finished: holding the goal (its LQR at rest)"
+
+    def _track(self, t: float, q: list[float], qd: list[float]) -> Array:
+        """tau = tau_k - K_k e, with e the joint-state error at the knot k nearest to t [s] and
+        revolute joints' position errors wrapped to [-pi, pi) [rad]."""
+        return self._law(min(max(round(t / self.period), 0), len(self.gains) - 2), q, qd)
+
+    def _hold(self, t: float, q: list[float], qd: list[float]) -> Array:
+        """The goal at rest, with its static torques and the gain of its LQR (D17)."""
+        return self._law(len(self.gains) - 1, q, qd)
+
+    def _law(self, k: int, q: list[float], qd: list[float]) -> Array:
+        error = (np.array(q + qd) - self.x_reference[k]).tolist()
         for i in self._angles:
             error[i] = wrap_angle(error[i])
         return np.asarray(self.tau_reference[k] - self.gains[k] @ np.array(error))
+
+    def _reset_batch(self, q: Array, qd: Array) -> None:
+        """Nothing to start, as for one run."""
+
+    def _step_batch(self, t: float, q: Array, qd: Array) -> tuple[Array, list[tuple[int, str]]]:
+        last = len(self.gains) - 1
+        k = np.where(
+            self.modes == Mode.TRACK.code, min(max(round(t / self.period), 0), last - 1), last
+        )
+        error = np.concatenate((q, qd), axis=1) - self.x_reference[k]
+        error[:, self._angles] = wrap_angle(error[:, self._angles])
+        tau = self.tau_reference[k] - np.einsum("bij,bj->bi", self.gains[k], error)
+        return tau, []
