@@ -4,9 +4,10 @@ off-path start) and on the UR5 and Panda presets' demo tasks (from the plan's st
     python benchmarks/tvlqr_robustness.py --kind tvlqr --steps 11 --out tvlqr.json
     python benchmarks/tvlqr_robustness.py --summary tvlqr.json [other.json ...]
 
-A run succeeds when it neither stops nor diverges and ends with the CP (of the controller's model)
-within 1 cm of the goal at T; sampled at 1 kHz, RK4 at 1 ms, Pinocchio's plant. The ranges are
-the issue's, not scaled to an arm. Run it once per version of the code to compare versions
+A run succeeds when it neither stops (singularity, safe stop) nor diverges and ends with the CP
+(of the controller's model) within 1 cm of the goal at T; sampled at 1 kHz, RK4 at 1 ms,
+Pinocchio's plant, the controllers' defaults (their safety layer included). The ranges are the
+issue's, not scaled to an arm. Run it once per version of the code to compare versions
 (PYTHONPATH selects the package); the robustness benchmark of issue 19, item 5, supersedes it.
 """
 
@@ -72,7 +73,8 @@ def one_run(
     plant = make_plant(arm, **plant_options(axis, value))
     controller = make_controller(plan, kind, 1e-3, **options)
     result = simulate(controller, q0, qd0, plan.duration, plant=plant)
-    stops = [e for e in result.events if e.kind in (EventKind.SINGULARITY, EventKind.DIVERGED)]
+    stopping = (EventKind.SINGULARITY, EventKind.DIVERGED, EventKind.SAFE_STOP)
+    stops = [e for e in result.events if e.kind in stopping]
     reached = result.t[-1] >= plan.duration - 1e-9
     error = result.error_at(plan.duration) if reached else math.inf
     return {
