@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import ast
 import subprocess
 import sys
 from pathlib import Path
@@ -35,9 +36,19 @@ def test_quick_run_prints_the_tables() -> None:
     assert "### Start-up of the plan command" in result.stdout
 
 
-def test_the_plan_command_starts_within_its_goal() -> None:
-    rows = run.startup_table(repeats=3)
-    plan, pinocchio = (
-        r["wall_s"] for r in sorted(rows, key=lambda r: r["command"] != "passive-arm plan")
+def test_the_plan_command_imports_none_of_the_heavy_libraries(tmp_path: Path) -> None:
+    """The start-up goal of ``passive-arm plan`` (timed in benchmarks/run.py, never here) rests on
+    its imports: the plotting, second-engine, cluster and viewer libraries load only when asked."""
+    script = (
+        "import sys\n"
+        "from passive_arm import cli\n"
+        f"cli.main(['plan', '--out', {str(tmp_path / 'plan')!r}])\n"
+        "print(sorted({m.split('.')[0] for m in sys.modules}))\n"
     )
-    assert plan < run.STARTUP_GOAL * pinocchio, rows
+    result = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, check=False, timeout=300
+    )
+    assert result.returncode == 0, result.stderr
+    loaded = set(ast.literal_eval(result.stdout.strip().splitlines()[-1]))
+    heavy = {"matplotlib", "mujoco", "dask", "distributed", "meshcat", "numba", "rosbags", "scipy"}
+    assert not loaded & heavy, sorted(loaded & heavy)

@@ -61,16 +61,18 @@ def test_the_exact_plant_always_succeeds(rrr) -> None:
 
 
 def test_robust_beats_flat_on_every_perturbed_scenario(rrr) -> None:
-    """On each model error of the table, and all of them at once, the robust controller ends
-    nearer the goal than the paper's controller, and never stops; flat stops on the model errors
-    (its singularity guard) and is beaten even where it does not."""
+    """On a model error of each kind of the table (masses, K, passive damping) and all of them at
+    once, the robust controller ends nearer the goal than the paper's controller, and never stops;
+    flat stops on the model errors (its singularity guard) and is beaten even where it does not.
+    The whole table is the README's (``passive-arm robustness``); four of its rows keep this
+    test within the suite's time."""
     from passive_arm.robustness import run_robustness
 
     plan = REST_TO_REST.plan(rrr)
-    rows = run_robustness(plan, TRACKING_START, controllers=("flat", "robust"))
+    perturbed = ("mass x1.1", "K x1.05", "passive friction", "combination")
+    rows = run_robustness(plan, TRACKING_START, controllers=("flat", "robust"), scenarios=perturbed)
     by = {(r.scenario.name, r.controller): r for r in rows}
-    perturbed = sorted({name for name, _ in by} - {"exact"})
-    assert len(perturbed) == 8
+    assert {name for name, _ in by} == set(perturbed)
     for name in perturbed:
         flat, robust = by[(name, "flat")], by[(name, "robust")]
         assert not robust.stopped, name

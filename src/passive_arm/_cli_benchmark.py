@@ -14,7 +14,7 @@ from pathlib import Path
 from passive_arm.export import atomic_write, check_output_path
 from passive_arm.flat import LinkState
 from passive_arm.model import load_arm
-from passive_arm.presets import ROBOT_NAMES
+from passive_arm.presets import PRESETS
 from passive_arm.robustness import (
     BenchmarkResult,
     BenchmarkRow,
@@ -34,7 +34,7 @@ def add_benchmark_arguments(parser: argparse.ArgumentParser) -> None:
         "of the scenario table",
     )  # fmt: skip
     parser.add_argument(
-        "--robot", choices=("rrr", *ROBOT_NAMES), default="rrr",
+        "--robot", choices=("rrr", *PRESETS), default="rrr",
         help="the arm: rrr (the paper's plan from its off-path start) or a preset's demo task",
     )  # fmt: skip
     parser.add_argument("--steps", type=int, default=21, help="levels per axis (default: 21)")
