@@ -665,7 +665,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--quick", action="store_true", help="small sizes; print, write nothing")
     args = parser.parse_args(argv)
     sizes = (1_000,) if args.quick else (1_000, 10_000, 100_000)
-    repeats = 3 if args.quick else 7
+    repeats = 1 if args.quick else 7
     results: dict[str, object] = {"machine": machine(), "torques": {}, "agreement": {}}
     for n in sizes:
         print(f"torques, N = {n} ...", flush=True)
@@ -679,11 +679,11 @@ def main(argv: list[str] | None = None) -> int:
     print("safety layer ...", flush=True)
     results["safety"] = safety_table(repeats)
     print("closed-loop simulation ...", flush=True)
-    results["simulation"] = simulation_table(0.5 if args.quick else 10.0, 4 if args.quick else 100)
+    results["simulation"] = simulation_table(0.2 if args.quick else 10.0, 4 if args.quick else 100)
     print("start-up ...", flush=True)
     results["startup"] = startup_table(repeats)
     print("identification ...", flush=True)
-    results["identification"] = identification_table(3.0 if args.quick else 20.0, repeats)
+    results["identification"] = identification_table(2.5 if args.quick else 20.0, repeats)
     print("sweeps ...", flush=True)
     if args.quick:
         results["sweeps"] = sweep_table(4, 0.5, (2,), (2,))

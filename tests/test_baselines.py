@@ -70,7 +70,7 @@ def test_crocoddyl_reaches_the_goal_within_the_limits(rrr) -> None:
 
 
 def test_comparison_table(rrr) -> None:
-    rows = compare(rrr, REST_TO_REST, samples=801)
+    rows = compare(rrr, REST_TO_REST, samples=201)
     planners = [r.planner for r in rows]
     assert len(planners) == 6 and "Arai et al. (3 phases)" in planners
     assert any(p.startswith("Crocoddyl") for p in planners)

@@ -94,7 +94,9 @@ def compare(arm: Arm, task: MotionTask, samples: int = 3001) -> list[Comparison]
         from passive_arm.baselines.flatsys import flatsys_plan
 
         xi = task.xi or default_xi(arm, task.start, task.goal)
-        flat = flatsys_plan(arm, task.start, task.goal, task.duration, xi, task.eta)
+        flat = flatsys_plan(
+            arm, task.start, task.goal, task.duration, xi, task.eta, samples=samples
+        )
         rows.append(_row(flat.name, task, flat.link.t, flat.tau, 0, flat.planning_time))
     except ImportError:
         pass

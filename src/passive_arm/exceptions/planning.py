@@ -10,13 +10,19 @@ from passive_arm.exceptions.base import PassiveArmError, shown
 
 
 class InvalidDurationError(PassiveArmError, ValueError):
-    """The motion duration T is not strictly positive."""
+    """The motion duration T is not strictly positive, or not longer than a minimum."""
 
-    def __init__(self, duration: float) -> None:
+    def __init__(self, duration: float, minimum: float = 0.0, why: str = "") -> None:
         self.duration = duration
-        super().__init__(
-            f"duration T must be positive, got {shown(duration)} s; give a time in seconds"
-        )
+        self.minimum = minimum
+        if minimum > 0.0:
+            message = (
+                f"duration T must be longer than {shown(minimum)} s ({why}), got "
+                f"{shown(duration)} s; give a longer time in seconds"
+            )
+        else:
+            message = f"duration T must be positive, got {shown(duration)} s; give a time in seconds"
+        super().__init__(message)
 
 
 class InvalidSamplesError(PassiveArmError, ValueError):

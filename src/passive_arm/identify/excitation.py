@@ -239,7 +239,7 @@ def sine_sweep(
 def _duration(duration: float, ramp: float) -> float:
     value = real("duration", duration, "s")
     if not (math.isfinite(value) and value > 2.0 * ramp > 0.0):
-        raise InvalidDurationError(value)
+        raise InvalidDurationError(value, 2.0 * ramp, f"twice the excitation's ramp of {ramp:g} s")
     return value
 
 
