@@ -21,7 +21,9 @@ class InvalidDurationError(PassiveArmError, ValueError):
                 f"{shown(duration)} s; give a longer time in seconds"
             )
         else:
-            message = f"duration T must be positive, got {shown(duration)} s; give a time in seconds"
+            message = (
+                f"duration T must be positive, got {shown(duration)} s; give a time in seconds"
+            )
         super().__init__(message)
 
 
