@@ -47,6 +47,8 @@ SMALL: tuple[tuple[str, str, str], ...] = (
     (r"--grid \d+ \d+", "--grid 3 2", "six goals instead of the line's 41 x 41"),
     (r" --workers \d+", "", "in-process: tests/test_sweeps.py runs sweeps on local clusters"),
     (r"^(passive-arm track\b.*)$", r"\1 --t-end 0.2", "a 0.2 s run, not the plan's 10 s"),
+    (r"--combined \d+ --hostile \d+", "--combined 1 --hostile 1", "one plant each, not 1000"),
+    (r"^(passive-arm robustness --benchmark\b.*)$", r"\1 --steps 2", "2 levels per axis, not 21"),
     (r"^(passive-arm robustness\b.*)$", r"\1 --scenarios exact --controllers flat", "1 run"),
     (r"^(passive-arm robustness\b.*)$", r"\1 --dt 0.01 --control-period 0.01", "at 100 Hz"),
     (

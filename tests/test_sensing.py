@@ -226,3 +226,34 @@ def test_a_mass_scale_given_to_the_model_is_the_scaled_arm(plan, mass_scale) -> 
             return [*s[3:], *plant.accelerations(s[:3], s[3:], a)]
 
         assert np.allclose(step(x, tau), rk4_step(rates, 0.0, x, H), atol=1e-13)
+
+
+@pytest.mark.parametrize("options", [{"measurements": "positions"}, {"latency": 2}])
+def test_the_continuous_loop_refuses_sensing_it_cannot_do(plan, options) -> None:
+    """Inside every integrator stage the law sees the true state: an observer or a prediction
+    there would be silently ignored, so the continuous loop refuses them."""
+    from passive_arm import track
+    from passive_arm.exceptions import InvalidControllerSettingError
+
+    with pytest.raises(InvalidControllerSettingError, match="give a control period"):
+        track(plan, TRACKING_START, t_end=0.1, **options)
+
+
+def test_the_track_command_reads_encoders_and_predicts_its_latency(tmp_path) -> None:
+    """--measurements positions --latency 2 on a plant with encoders and 2 periods of delay: the
+    run goes, and on the exact model it keeps the paper's correction (the CP error falls)."""
+    import csv
+
+    from passive_arm.cli import main
+
+    out = tmp_path / "run.csv"
+    argv = ["track", "--control-period", "0.001", "--t-end", "2", "--measurements", "positions",
+            "--latency", "2", "--plant-delay", "2", "--plant-encoder-counts", "131072",
+            "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    rows = list(csv.DictReader(out.open()))
+    error = [
+        math.hypot(float(r["cp_x"]) - float(r["cp_x_ref"]), float(r["cp_y"]) - float(r["cp_y_ref"]))
+        for r in rows
+    ]
+    assert error[-1] < 0.5 * error[0]

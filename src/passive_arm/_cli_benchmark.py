@@ -79,14 +79,14 @@ def run_benchmark(args: argparse.Namespace) -> None:
     for kind in args.controllers:
         result = benchmark(
             plan, kind, start, steps=args.steps, seed=args.seed, workers=args.workers,
-            progress=_progress(kind),
+            period=args.control_period, dt=args.dt, progress=_progress(kind),
         )  # fmt: skip
         results.append(result)
     print(score_table(results))
     for kind in args.controllers if args.combined else ():
         rows, (low, high) = combined(
             plan, kind, start, runs=args.combined, seed=args.seed, workers=args.workers,
-            progress=_progress(f"{kind}, combined"),
+            period=args.control_period, dt=args.dt, progress=_progress(f"{kind}, combined"),
         )  # fmt: skip
         successes = sum(r.success for r in rows)
         print(
@@ -97,7 +97,8 @@ def run_benchmark(args: argparse.Namespace) -> None:
     for kind in args.controllers if args.hostile else ():
         rows, _ = combined(
             plan, kind, start, runs=args.hostile, seed=args.seed, workers=args.workers,
-            severity="hostile", progress=_progress(f"{kind}, hostile"),
+            period=args.control_period, dt=args.dt, severity="hostile",
+            progress=_progress(f"{kind}, hostile"),
         )  # fmt: skip
         print(hostile_summary(kind, rows))
     if args.out is not None:

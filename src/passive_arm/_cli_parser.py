@@ -103,6 +103,20 @@ def _add_track(commands: argparse._SubParsersAction[Parser]) -> None:
     track.add_argument(
         "--poles", type=float, default=-2.0, metavar="P", help="one pole for all [1/s] (-2)"
     )
+    track.add_argument(
+        "--measurements", choices=("state", "positions"), default="state",
+        help="what the controller reads: the joint state, or the positions only (velocities "
+        "estimated by its observer) (default: state)",
+    )  # fmt: skip
+    track.add_argument(
+        "--latency", type=int, default=0, metavar="L",
+        help="the controller predicts L periods ahead, the latency of your arm's loop (with "
+        "--plant-delay L the plant has it) (default: 0)",
+    )  # fmt: skip
+    track.add_argument(
+        "--safety", choices=("on", "off"), default="on",
+        help="the safety layer: the URDF's limits and a safe stop (default: on)",
+    )  # fmt: skip
     track.add_argument("--dt", type=float, default=1e-3, help="integration step [s] (1e-3)")
     track.add_argument(
         "--control-period",
@@ -193,7 +207,14 @@ def _add_demo(commands: argparse._SubParsersAction[Parser]) -> None:
     )
 
 
-CONTROLLER_FLAGS = {"--initial-xi": "xi0", "--initial-eta": "eta0", "--poles": "poles"}
+CONTROLLER_FLAGS = {
+    "--initial-xi": "xi0",
+    "--initial-eta": "eta0",
+    "--poles": "poles",
+    "--measurements": "measurements",
+    "--latency": "latency",
+    "--safety": "safety",
+}
 """The track command's controller flags and the controller option each sets; a flag is passed to
 every kind that takes the option (:func:`~passive_arm.controllers.controller_options`)."""
 

@@ -184,7 +184,14 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
     )
     flat = args.controller == "flat"
     period = args.control_period if flat or args.control_period else 1e-3
-    values = {"xi0": args.initial_xi, "eta0": args.initial_eta, "poles": [args.poles]}
+    values = {
+        "xi0": args.initial_xi,
+        "eta0": args.initial_eta,
+        "poles": [args.poles],
+        "measurements": args.measurements,
+        "latency": args.latency,
+        "safety": None if args.safety == "on" else False,
+    }
     accepted = controller_options(args.controller)
     options = {name: value for name, value in values.items() if name in accepted}
     if "xi0" in options and options["xi0"] is None:

@@ -28,7 +28,12 @@ from numpy.typing import ArrayLike
 from passive_arm._numbers import FRACTION, callback
 from passive_arm.controllers.base import ContinuousLaw, Controller
 from passive_arm.events import Event, EventKind
-from passive_arm.exceptions import InvalidPlantError, InvalidTypeError, NonFiniteStateError
+from passive_arm.exceptions import (
+    InvalidControllerSettingError,
+    InvalidPlantError,
+    InvalidTypeError,
+    NonFiniteStateError,
+)
 from passive_arm.integrators import Integrator, advance, check_integrator, rk4_step
 from passive_arm.model import Arm
 from passive_arm.plants import PinocchioPlant, Plant
@@ -345,6 +350,14 @@ def simulate_continuous(
             "track it sampled: give a control period",
         )  # fmt: skip
     check_integrator(integrator)
+    if controller.measurements != "state" or controller.latency:
+        raise InvalidControllerSettingError(
+            controller.kind, "measurements and latency",
+            (controller.measurements, controller.latency),
+            "'state' and 0 in the continuous-time loop, which evaluates the law on the true "
+            "state inside every integrator stage (an observer and a prediction act once per "
+            "period): track it sampled, give a control period",
+        )  # fmt: skip
     plant = plant_for(controller, plant)
     check_steps(dt, t_end)
     if not plant.stateless_actuators:
