@@ -10,7 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from passive_arm._cli_parser import Parser, add_arm_arguments, add_plant_arguments
+from passive_arm._cli_arguments import add_arm_arguments, add_plant_arguments
+from passive_arm._cli_parser import Parser
 from passive_arm.exceptions import IgnoredOptionError, OutputPathError
 from passive_arm.export import STDOUT, check_output_path, write_csv
 from passive_arm.identify import identify

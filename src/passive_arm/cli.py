@@ -11,6 +11,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+from passive_arm._cli_arguments import PLAN_OPTIONS
 from passive_arm._cli_checks import check_outputs, check_run_length
 from passive_arm._cli_identify import (
     check_plan_rate,
@@ -20,7 +21,7 @@ from passive_arm._cli_identify import (
     write_track_output,
 )
 from passive_arm._cli_messages import divergence_advice, one_line_warnings
-from passive_arm._cli_parser import CONTROLLER_FLAGS, EXIT_USAGE, PLAN_OPTIONS, build_parser
+from passive_arm._cli_parser import CONTROLLER_FLAGS, EXIT_USAGE, build_parser
 from passive_arm._cli_progress import ProgressBar, fraction_bar, plural
 from passive_arm.controllers import controller_options
 from passive_arm.exceptions import (
