@@ -2,6 +2,7 @@
 
     python benchmarks/run.py            # full run, rewrites benchmarks/README.md and results.json
     python benchmarks/run.py --quick    # smoke run (small sizes), prints only
+    python benchmarks/run.py --deadline # the controllers' update times alone (about a minute)
 
 Every table gives the median over repeats of microseconds per sample (or per call) and ratios to a
 reference row of the same table: only ratios are stable on a noisy machine.
@@ -545,6 +546,29 @@ def sweep_table(
     return rows
 
 
+def controllers_markdown(rows: list[Row]) -> list[str]:
+    """The controllers table (:func:`controllers_table`) as Markdown lines."""
+    lines = ["### The controllers on the paper's case (plant: mass x 1.1)", ""]
+    lines += [
+        "Every update call of a 10 s run at 1 kHz, re-plans included, timed (wall; thread CPU "
+        "time in the last columns). The deadline is the 1 ms period.",
+        "",
+        "| kind | build [s] | mean [µs] | median | 99th | 99.9th | max | calls > 1 ms "
+        "| CPU 99.9th | CPU max | mean × flat's |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    flat = rows[0]["update_mean_us"]
+    for r in rows:
+        lines.append(
+            f"| {r['kind']} | {r['build_s']:.3g} | {r['update_mean_us']:.3g} | "
+            f"{r['update_median_us']:.3g} | {r['p99_us']:.3g} | {r['p999_us']:.3g} | "
+            f"{r['max_us']:.3g} | {r['over_deadline']} of {r['calls']} | "
+            f"{r['cpu_p999_us']:.3g} | {r['cpu_max_us']:.3g} | "
+            f"{r['update_mean_us'] / flat:.2f} |"
+        )
+    return lines
+
+
 def markdown(results: dict[str, object]) -> str:
     """The tables as Markdown, with ratios to each table's reference row."""
     lines = [f"Measured on {results['machine']}.", ""]
@@ -572,24 +596,7 @@ def markdown(results: dict[str, object]) -> str:
     for r in results["control"]:
         lines.append(f"| {r['part']} | {r['us_per_call']:.3g} | {r['us_per_call'] / whole:.2f} |")
     if "controllers" in results:
-        lines += ["", "### The controllers on the paper's case (plant: mass x 1.1)", ""]
-        lines += [
-            "Every update call of a 10 s run at 1 kHz, re-plans included, timed (wall; thread CPU "
-            "time in the last columns). The deadline is the 1 ms period.",
-            "",
-            "| kind | build [s] | mean [µs] | median | 99th | 99.9th | max | calls > 1 ms "
-            "| CPU 99.9th | CPU max | mean × flat's |",
-            "|---|---|---|---|---|---|---|---|---|---|---|",
-        ]
-        flat = results["controllers"][0]["update_mean_us"]  # type: ignore[index]
-        for r in results["controllers"]:
-            lines.append(
-                f"| {r['kind']} | {r['build_s']:.3g} | {r['update_mean_us']:.3g} | "
-                f"{r['update_median_us']:.3g} | {r['p99_us']:.3g} | {r['p999_us']:.3g} | "
-                f"{r['max_us']:.3g} | {r['over_deadline']} of {r['calls']} | "
-                f"{r['cpu_p999_us']:.3g} | {r['cpu_max_us']:.3g} | "
-                f"{r['update_mean_us'] / flat:.2f} |"
-            )
+        lines += ["", *controllers_markdown(results["controllers"])]  # type: ignore[arg-type]
     if "safety" in results:
         lines += ["", "### The safety layer's cost per update", ""]
         lines += [
@@ -663,7 +670,15 @@ def machine() -> str:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="small sizes; print, write nothing")
+    parser.add_argument(
+        "--deadline", action="store_true",
+        help="only the controllers' update times over the paper's 10 s case; print them",
+    )  # fmt: skip
     args = parser.parse_args(argv)
+    if args.deadline:
+        print(f"Measured on {machine()}.\n")
+        print("\n".join(controllers_markdown(controllers_table(10.0))))
+        return 0
     sizes = (1_000,) if args.quick else (1_000, 10_000, 100_000)
     repeats = 1 if args.quick else 7
     results: dict[str, object] = {"machine": machine(), "torques": {}, "agreement": {}}

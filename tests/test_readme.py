@@ -64,6 +64,11 @@ PYTHON_SMALL: tuple[tuple[str, str], ...] = (
     ("track(plan, TRACKING_START)", "track(plan, TRACKING_START, t_end=1.0)"),
     ("control_period=1e-3, plant=heavy)", "control_period=1e-3, plant=heavy, t_end=1.0)"),
     ('objective="torque", margin=0.05)', 'objective="torque", margin=0.05, max_evaluations=30)'),
+    (
+        "run = simulate(controller, q0, qd0, 10.0, bench)",
+        "run = simulate(controller, q0, qd0, 0.5, bench)",
+    ),
+    ("run.error_at(10.0), run.events[0].kind", "run.error_at(0.5), run.events"),
     ("sweeps.robustness_cases(8,", "sweeps.robustness_cases(2,"),
     (
         "run_robustness_sweep(plan, cases)",
@@ -72,8 +77,9 @@ PYTHON_SMALL: tuple[tuple[str, str], ...] = (
 )
 """(as written, as run here): the Python blocks' long calls made small, each found once: the
 tracking runs end at 1 s instead of T = 10 s (the guard's stop at 0.662 s stays in), the
-compensator search stops after 30 plans instead of 400, the sweep has 2 plants instead of 8,
-sampled and integrated at 100 Hz instead of 1 kHz (its numbers change, not its table's form)."""
+real-arm run of the robust controller at 0.5 s, the compensator search stops after 30 plans
+instead of 400, the sweep has 2 plants instead of 8, sampled and integrated at 100 Hz instead of
+1 kHz (its numbers change, not its table's form)."""
 
 ELSEWHERE = {
     "demo": ("passive_arm.demo.run_demo", "tests/test_demo.py runs run_demo, all it does"),
