@@ -106,3 +106,22 @@ def test_a_small_benchmark_has_its_table_and_the_exact_steps_succeed() -> None:
         exact = nominal.get(axis.kind, 0.0)
         if exact in axis.values and axis.kind != "actuator_response":
             assert success[list(axis.values).index(exact)] == 1.0, axis.name
+
+
+def test_the_benchmark_command_writes_every_run(tmp_path) -> None:
+    """--out holds the benchmark's rows (twelve axes, two levels each), then the combined Monte
+    Carlo's and the hostile sweep's, each naming its study, with the commanded torques against
+    their limits; no run commands beyond them."""
+    import csv
+
+    from passive_arm.cli import main
+
+    out = tmp_path / "benchmark.csv"
+    argv = ["robustness", "--benchmark", "--robot", "panda", "--controllers", "flat", "--steps",
+            "2", "--combined", "1", "--hostile", "1", "--dt", "0.01", "--control-period", "0.01",
+            "--out", str(out)]  # fmt: skip
+    assert main(argv) == 0
+    rows = list(csv.DictReader(out.open()))
+    studies = [r["axis"] for r in rows]
+    assert len(rows) == 12 * 2 + 2 and studies[-2:] == ["combined", "hostile"]
+    assert all(float(r["peak_command"]) <= 1.0 + 1e-12 for r in rows if not r["error"])

@@ -83,11 +83,13 @@ def run_benchmark(args: argparse.Namespace) -> None:
         )  # fmt: skip
         results.append(result)
     print(score_table(results))
+    studies: list[tuple[str, str, Sequence[BenchmarkRow]]] = []  # (kind, study, rows)
     for kind in args.controllers if args.combined else ():
         rows, (low, high) = combined(
             plan, kind, start, runs=args.combined, seed=args.seed, workers=args.workers,
             period=args.control_period, dt=args.dt, progress=_progress(f"{kind}, combined"),
         )  # fmt: skip
+        studies.append((kind, "combined", rows))
         successes = sum(r.success for r in rows)
         print(
             f"{kind}: combined Monte Carlo {successes}/{len(rows)} "
@@ -100,9 +102,10 @@ def run_benchmark(args: argparse.Namespace) -> None:
             period=args.control_period, dt=args.dt, severity="hostile",
             progress=_progress(f"{kind}, hostile"),
         )  # fmt: skip
+        studies.append((kind, "hostile", rows))
         print(hostile_summary(kind, rows))
     if args.out is not None:
-        write_rows(results, args.out)
+        write_rows(results, studies, args.out)
     if args.plot is not None:
         from passive_arm.plots import save_figure
         from passive_arm.sweep_plots import benchmark_curves
@@ -142,20 +145,30 @@ def hostile_summary(kind: str, rows: Sequence[BenchmarkRow]) -> str:
     )
 
 
-def write_rows(results: list[BenchmarkResult], path: Path) -> None:
-    """Every run of the benchmark as CSV (atomically)."""
+def write_rows(
+    results: list[BenchmarkResult],
+    studies: Sequence[tuple[str, str, Sequence[BenchmarkRow]]],
+    path: Path,
+) -> None:
+    """Every run of the benchmark as CSV (atomically), then those of the combined Monte Carlo
+    and the hostile sweep (``studies``: kind, "combined" or "hostile", rows), whose axis column
+    names the study and whose step is the run's index."""
     with atomic_write(path) as stream:
         writer = csv.writer(stream)
         writer.writerow(
             ["controller", "axis", "step", "value", "success", "final_error", "outcome", "stop",
-             "stop_time", "peak_tau1", "peak_tau2", "error"]
+             "stop_time", "peak_tau1", "peak_tau2", "peak_command", "peak_speed",
+             "peak_passive_speed", "travel", "at_rest", "error"]
         )  # fmt: skip
-        for result in results:
-            for r in result.rows:
+        every = [(result.kind, "", result.rows) for result in results] + list(studies)
+        for kind, study, rows in every:
+            for r in rows:
                 writer.writerow(
-                    [result.kind, r.case.axis, r.case.step, repr(r.case.value), r.success,
+                    [kind, study or r.case.axis, r.case.step, repr(r.case.value), r.success,
                      repr(r.final_error), r.outcome, r.stop, repr(r.stop_time),
-                     repr(r.peak_tau1), repr(r.peak_tau2), r.error]
+                     repr(r.peak_tau1), repr(r.peak_tau2), repr(r.peak_command),
+                     repr(r.peak_speed), repr(r.peak_passive_speed), repr(r.travel), r.at_rest,
+                     r.error]
                 )  # fmt: skip
 
 
