@@ -149,3 +149,19 @@ def test_a_plan_shorter_than_the_estimation_window_is_refused(rrr) -> None:
         match=r"estimation_window must be at most the plan's duration, 0\.05 s, got 0\.1",
     ):
         make_controller(short, "robust", period=1e-3)
+
+
+def test_a_K_estimate_no_rigid_link_has_is_not_adopted(plan, monkeypatch) -> None:
+    """An estimate at or below d3 (the passive link's centre of mass) would need a negative I3:
+    the controller keeps the nominal K instead of failing to build that model; a confident one
+    above d3 is adopted."""
+    from passive_arm.controllers.estimators import LinkEstimate
+
+    controller = make_controller(plan, "robust", period=1e-3, safety=False)
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    controller.reset(q0, qd0)
+    arm = plan.arm
+    for K, adopted in ((0.9 * arm.d3, arm.K), (arm.d3, arm.K), (1.1 * arm.K, 1.1 * arm.K)):
+        found = LinkEstimate(K, 0.0, 0.0, 1e-6, 1.0, 1.0, arm.m3 * arm.d3)
+        monkeypatch.setattr(controller._link, "estimate", lambda found=found: found)
+        assert abs(controller._estimated_arm().K - adopted) <= 1e-9 * adopted

@@ -351,7 +351,10 @@ class RobustController(FlatFamily):
         :data:`CONFIDENCE` standard errors away from its prior (the nominal K, no friction) and
         the prior used otherwise. Measured: with a looser test (half the estimate) a b ten times
         too large, from the first five rows under noise, was adopted and the run fell into
-        gamma ~ 0. The current model is kept while K has not moved by 1e-4 of itself."""
+        gamma ~ 0. The current model is kept while K has not moved by 1e-4 of itself. A K that no
+        rigid link has (K <= d3, the centre of mass's distance: I3 would be negative) is not
+        adopted: measured, velocity noise of 0.035 rad/s led the estimate to K x0.68 on the 3R
+        arm, whose model then could not be built."""
         if not self.estimate_link:
             return self._arm
         nominal = self.plan.arm
@@ -361,7 +364,8 @@ class RobustController(FlatFamily):
         phi = max(CONFIDENCE * found.phi_error, SMALLEST_DELTA)
         self._friction = found.damping if found.beta > beta else 0.0
         self._dry = found.friction if found.phi > phi else 0.0
-        if not (abs(K - nominal.K) > CONFIDENCE * K_error and 0.5 < K / nominal.K < 1.5):
+        confident = abs(K - nominal.K) > CONFIDENCE * K_error
+        if not (confident and 0.5 < K / nominal.K < 1.5 and K > nominal.d3):
             K = nominal.K
         self._K_hat = K
         if abs(K - self._arm.K) <= 1e-4 * nominal.K:
