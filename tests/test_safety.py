@@ -338,3 +338,21 @@ def test_bad_safety_options(plan: Plan) -> None:
     assert make_controller(plan, "tvlqr", 1e-3, safety=False).safety is None
     with pytest.raises(ControllerStateError, match=r"call reset\(q, qd\)"):
         make_controller(plan, "flat", 1e-3).update(0.0, [0.0] * 3, [0.0] * 3)
+
+
+def test_a_package_error_inside_the_law_brakes(plan: Plan, monkeypatch: pytest.MonkeyPatch) -> None:
+    """The inputs and the clock are checked before the law runs; an error of the package raised
+    by the law itself (a model it cannot build) is a reason to stop, not a crash of the loop."""
+    from passive_arm.exceptions import InvalidScaleError
+
+    controller = make_controller(plan, "flat", period=1e-3)
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    controller.reset(q0, qd0)
+
+    def failing(*args: object) -> object:
+        raise InvalidScaleError(1.0, 0.5, "K would need a negative passive-link inertia")
+
+    monkeypatch.setattr(controller, "_evaluate", failing)  # the law that fails
+    controller.update(0.0, q0, qd0)
+    assert controller.mode is Mode.SAFE_STOP
+    assert controller.events[0].kind is EventKind.CONTROLLER_ERROR

@@ -365,7 +365,7 @@ class RobustController(FlatFamily):
         self._friction = found.damping if found.beta > beta else 0.0
         self._dry = found.friction if found.phi > phi else 0.0
         confident = abs(K - nominal.K) > CONFIDENCE * K_error
-        if not (confident and 0.5 < K / nominal.K < 1.5 and K > nominal.d3):
+        if not (confident and 0.5 < K / nominal.K < 1.5 and nominal.d3 < K):
             K = nominal.K
         self._K_hat = K
         if abs(K - self._arm.K) <= 1e-4 * nominal.K:

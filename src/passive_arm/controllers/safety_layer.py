@@ -28,7 +28,7 @@ import numpy as np
 from passive_arm.controllers.safe_stop import Brake, SafeStop
 from passive_arm.controllers.safety import SafetyLimits, SafetyMonitor, Violation
 from passive_arm.events import Event, EventKind, Mode
-from passive_arm.exceptions import InvalidSafetyLimitError, InvalidTypeError
+from passive_arm.exceptions import InvalidSafetyLimitError, InvalidTypeError, PassiveArmError
 from passive_arm.model import Arm
 
 if TYPE_CHECKING:
@@ -109,8 +109,10 @@ class SafetyLayer:
                 before = controller.mode
                 try:
                     tau = law()
-                except (ArithmeticError, np.linalg.LinAlgError) as error:
-                    violation = _error(error)  # the law's arithmetic failed; misuse still raises
+                except (ArithmeticError, np.linalg.LinAlgError, PassiveArmError) as error:
+                    # the inputs and the clock were checked before: what the law raises now is
+                    # its own failure (arithmetic, a model it cannot build), a reason to stop
+                    violation = _error(error)
                 else:
                     violation = self._kind_gave_up(controller, t, before)
                     if violation is None:
