@@ -137,7 +137,7 @@ class _Stream:
 @pytest.mark.parametrize("tty", [False, True])
 def test_the_progress_bar_counts_and_estimates_the_time_left(tty: bool) -> None:
     clock, stream = _Clock(), _Stream(tty)
-    bar = ProgressBar("sweep", 1000, "runs", stream=stream, clock=clock)  # type: ignore[arg-type]
+    bar = ProgressBar("sweep", 1000, "runs", stream=stream, clock=clock)
     for done in range(0, 1001, 50):
         clock.now = 0.1 * done  # 0.1 s per run: 100 s in all
         bar(done)

@@ -45,10 +45,10 @@ def _inside(box: Bbox, canvas: Bbox) -> bool:
 def _check_reader_needs(fig: Figure, colour_label: str | None) -> None:
     """Text inside the canvas; every legend outside its axes' plotting area; a colour bar
     labelled ``colour_label`` (None: no colour bar)."""
-    renderer = fig.canvas.get_renderer()  # type: ignore[attr-defined]
+    renderer = fig.canvas.get_renderer()
     canvas = fig.bbox.padded(1.0)
     assert fig.get_suptitle(), "the figure has a title"
-    drawn = [fig._suptitle.get_window_extent(renderer)]  # type: ignore[union-attr]
+    drawn = [fig._suptitle.get_window_extent(renderer)]
     drawn += [ax.get_tightbbox(renderer) for ax in fig.axes if ax.get_visible()]  # + its text
     for box in drawn:
         assert box is not None and _inside(box, canvas), (box, canvas)
@@ -279,7 +279,7 @@ def test_the_benchmark_curves_keep_their_legend_off_the_panels() -> None:
             for a in axes
             for j, v in enumerate(a.values)
         )
-        results.append(BenchmarkResult(kind, "panda", axes, rows))  # type: ignore[arg-type]
+        results.append(BenchmarkResult(kind, "panda", axes, rows))
     fig = _rendered(benchmark_curves(results))
     _check_reader_needs(fig, None)
     assert len(fig.legends) == 1 and [t.get_text() for t in fig.legends[0].get_texts()] == [

@@ -78,7 +78,7 @@ def exact(rrr: Arm, exact_run: RecordedRun) -> passive_arm.identify.Identificati
     return passive_arm.identify(rrr, exact_run, smoothing=None, min_speed=0.0, torque_delay=0.0)
 
 
-def test_an_exact_run_gives_back_the_urdf(rrr: Arm, exact) -> None:  # type: ignore[no-untyped-def]
+def test_an_exact_run_gives_back_the_urdf(rrr: Arm, exact) -> None:
     r = exact.base.count
     truth = exact.base.of(inertial_parameters(rrr))
     scale = np.maximum(np.abs(truth), 1e-3 * np.abs(truth).max())

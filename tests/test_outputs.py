@@ -137,7 +137,7 @@ def test_a_folder_that_cannot_be_written_is_refused_before_the_work(
     def read_only(*args: object, **kwargs: object) -> tuple[int, str]:
         if Path(str(kwargs.get("dir"))).resolve() == (tmp_path / "ro").resolve():
             raise PermissionError(13, "Permission denied")
-        return real_mkstemp(*args, **kwargs)  # type: ignore[call-overload, no-any-return]
+        return real_mkstemp(*args, **kwargs)
 
     (tmp_path / "ro").mkdir()
     monkeypatch.setattr(outputs.tempfile, "mkstemp", read_only)

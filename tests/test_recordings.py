@@ -37,19 +37,19 @@ FIELDS = ("t", "q", "qd", "tau", "cp", "cp_reference")
 
 
 @pytest.fixture(scope="module")
-def tracked(rrr: Arm):  # type: ignore[no-untyped-def]
+def tracked(rrr: Arm):
     plan = REST_TO_REST.plan(rrr)
     return from_tracking(track(plan, control_period=1e-3, t_end=0.06), rrr)
 
 
-def _same(a, b, fields=FIELDS) -> float:  # type: ignore[no-untyped-def]
+def _same(a, b, fields=FIELDS) -> float:
     return max(float(np.max(np.abs(getattr(a, f) - getattr(b, f)))) for f in fields)
 
 
 @pytest.mark.parametrize("name", ["run.csv", "run.mcap", "bag_mcap", "bag_sqlite3"])
-def test_a_tracking_run_round_trips(name: str, tracked, rrr: Arm, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+def test_a_tracking_run_round_trips(name: str, tracked, rrr: Arm, tmp_path: Path) -> None:
     storage = "sqlite3" if "sqlite3" in name else "mcap"
-    write_run(tracked, tmp_path / name, storage=storage)  # type: ignore[arg-type]
+    write_run(tracked, tmp_path / name, storage=storage)
     back = read_run(tmp_path / name, rrr)
     assert back.joint_names == rrr.joint_names
     assert _same(back, tracked) <= 1e-12
@@ -199,7 +199,7 @@ def test_a_plan_in_a_bag_round_trips(rrr: Arm, tmp_path: Path) -> None:
         assert np.max(np.abs(getattr(back, field) - getattr(trajectory, field))) <= 1e-12
 
 
-def test_a_rosbag2_folder_is_never_overwritten(tracked, tmp_path: Path) -> None:  # type: ignore[no-untyped-def]
+def test_a_rosbag2_folder_is_never_overwritten(tracked, tmp_path: Path) -> None:
     write_run(tracked, tmp_path / "bag")
     with pytest.raises(OutputPathError, match="a rosbag2 folder is never overwritten; remove it"):
         write_run(tracked, tmp_path / "bag")
