@@ -125,3 +125,26 @@ def test_the_benchmark_command_writes_every_run(tmp_path) -> None:
     studies = [r["axis"] for r in rows]
     assert len(rows) == 12 * 2 + 2 and studies[-2:] == ["combined", "hostile"]
     assert all(float(r["peak_command"]) <= 1.0 + 1e-12 for r in rows if not r["error"])
+
+
+@pytest.mark.parametrize("severity", ["moderate", "hostile"])
+def test_every_combined_plant_can_be_built(rrr, severity) -> None:
+    """The hostile draw reaches K x0.6, below the 3R arm's d3 / K = 0.75 where I3 would be
+    negative: every drawn plant is a physical one, and the draws keep the severity's spread."""
+    import numpy as np
+
+    from passive_arm import make_plant
+    from passive_arm.robustness import benchmark_axes
+    from passive_arm.robustness.axes import combined_conditions
+
+    plan = REST_TO_REST.plan(rrr)
+    axes = benchmark_axes(plan, 3)
+    rng = np.random.default_rng(0)
+    scales = []
+    for seed in range(200):
+        conditions = combined_conditions(axes, rng, plan, 1e-3, seed, severity)
+        make_plant(rrr, **conditions.plant)
+        scales.append(conditions.plant["K_scale"])
+    spread = {"moderate": 0.1, "hostile": 0.4}[severity]
+    low = max(1.0 - spread, 1.05 * rrr.d3 / rrr.K)
+    assert low <= min(scales) < low + 0.05 and max(scales) > 1.0 + 0.8 * spread

@@ -128,6 +128,9 @@ def benchmark_axes(plan: Plan, steps: int = 21) -> tuple[Axis, ...]:
     )
 
 
+K_SCALE_FLOOR = 1.05
+"""The combined draws' K scale stays above this times d3 / K (a physical passive link: K > d3;
+the 3R arm's rod has d3 / K = 0.75, under the hostile draw's 1 - 0.4)."""
 SEVERITIES: tuple[str, ...] = ("moderate", "hostile")
 """How far the combined Monte Carlo draws each axis: ``moderate`` up to half way to its most
 severe level, ``hostile`` up to twice it (masses x 1 +- 0.5, K x 1 +- 0.4, 2^10 encoder counts,
@@ -153,7 +156,10 @@ def combined_conditions(
             spread = (
                 {"mass_scale": 0.5, "K_scale": 0.4}[axis.kind] if hostile else 0.25 * (last - first)
             )
-            value = 1.0 + float(rng.uniform(-spread, spread))
+            low = 1.0 - spread
+            if axis.kind == "K_scale":  # a link whose K is below d3 would need I3 < 0
+                low = max(low, K_SCALE_FLOOR * plan.arm.d3 / plan.arm.K)
+            value = float(rng.uniform(low, 1.0 + spread))
         elif axis.kind == "encoder":
             value = float(2.0 ** rng.uniform(10.0 if hostile else 16.0, 20.0))
         elif axis.kind == "actuator_response":
