@@ -145,7 +145,7 @@ def benchmark(
     """The benchmark of ``kind`` tracking ``plan`` from ``initial`` (default: the plan's start)
     on ``steps`` levels of each axis (or of those named in ``axes``), sampled at ``period`` [s];
     ``progress`` gets (runs done, runs in all); ``workers`` local processes or a ``scheduler``
-    share the runs (default: in-process)."""
+    share the runs (default: in-process). The plants' motors saturate at the URDF's effort."""
     plan = plan_of(plan)
     setup, chosen = _setup(plan, kind, initial, steps, axes, tolerance, period, dt, progress)
     cases: list[BenchmarkCase] = []
@@ -262,7 +262,13 @@ def _controller(setup: BenchmarkSetup, options: dict[str, Any]) -> Controller:
 
 def _run(setup: BenchmarkSetup, case: BenchmarkCase, controller: Controller) -> BenchmarkRow:
     plan = setup.plan
-    plant = make_plant(plan.arm, seed=case.seed, **case.conditions.plant)
+    options = dict(case.conditions.plant)
+    efforts = np.asarray(plan.arm.effort_limits[:2], dtype=float)
+    if "torque_limits" not in options and np.all(np.isfinite(efforts) & (efforts > 0.0)):
+        # the motors saturate at the URDF's effort, whatever their lag and noise make of a
+        # command (an actuator that overshoots, k > 1, otherwise oscillates without bound)
+        options["torque_limits"] = tuple(efforts.tolist())
+    plant = make_plant(plan.arm, seed=case.seed, **options)
     result = track(
         plan, setup.initial, controller=controller, control_period=setup.period, dt=setup.dt,
         plant=plant, t_end=plan.duration + setup.settle,
