@@ -69,7 +69,7 @@ def test_robust_beats_flat_on_every_perturbed_scenario(rrr) -> None:
     from passive_arm.robustness import run_robustness
 
     plan = REST_TO_REST.plan(rrr)
-    perturbed = ("mass x1.1", "K x1.05", "passive friction", "combination")
+    perturbed = ("mass x1.1", "K x1.05", "passive damping", "combination")
     rows = run_robustness(plan, TRACKING_START, controllers=("flat", "robust"), scenarios=perturbed)
     by = {(r.scenario.name, r.controller): r for r in rows}
     assert {name for name, _ in by} == set(perturbed)
