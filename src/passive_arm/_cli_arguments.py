@@ -9,8 +9,9 @@ import math
 from pathlib import Path
 from typing import Any
 
+from passive_arm.model import Arm
 from passive_arm.planner import DEFAULT_XI
-from passive_arm.plants import ENGINES
+from passive_arm.plants import ENGINES, Plant, make_plant
 from passive_arm.presets import ROBOT_NAMES
 from passive_arm.tasks import REST_TO_REST
 from passive_arm.trajectory import check_samples
@@ -152,6 +153,26 @@ def _add_limit_arguments(parser: argparse.ArgumentParser) -> None:
         type=float,
         default=0.05,
         help="smallest |gamma| [m/s^2] allowed with --optimize torque (default: 0.05)",
+    )
+
+
+def plant_from_arguments(arm: Arm, args: argparse.Namespace, seed: int = 0) -> Plant:
+    """The plant that :func:`add_plant_arguments`' options describe, for ``arm``."""
+    return make_plant(
+        arm,
+        engine=args.engine,
+        mass_scale=args.plant_mass_scale,
+        K_scale=args.plant_K_scale,
+        passive_damping=args.plant_passive_damping,
+        friction=tuple(args.plant_friction),
+        rotor_inertia=tuple(args.plant_rotor_inertia),
+        delay=args.plant_delay,
+        actuator_response=args.plant_actuator_response,
+        torque_noise=args.plant_torque_noise,
+        encoder_counts=args.plant_encoder_counts,
+        urdf_friction=args.plant_urdf_friction == "on",
+        noise=None if args.noise is None else (args.noise[0], args.noise[1]),
+        seed=seed,
     )
 
 

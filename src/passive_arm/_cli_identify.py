@@ -10,7 +10,11 @@ from pathlib import Path
 
 import numpy as np
 
-from passive_arm._cli_arguments import add_arm_arguments, add_plant_arguments
+from passive_arm._cli_arguments import (
+    add_arm_arguments,
+    add_plant_arguments,
+    plant_from_arguments,
+)
 from passive_arm._cli_parser import Parser
 from passive_arm.exceptions import IgnoredOptionError, OutputPathError
 from passive_arm.export import STDOUT, check_output_path, write_csv
@@ -21,7 +25,6 @@ from passive_arm.identify.fit import MIN_SPEED
 from passive_arm.identify.passive_response import passive_response
 from passive_arm.identify.recording import record_excitation
 from passive_arm.model import Arm, load_arm
-from passive_arm.plants import make_plant
 from passive_arm.recordings import (
     DEFAULT_RATE,
     JointTrajectory,
@@ -197,22 +200,7 @@ def run_excite(args: argparse.Namespace) -> int:
         _write_excitation_csv(plan, 1000.0 if args.rate is None else args.rate, args.out)
     print(f"wrote the excitation to {args.out}")
     if args.record is not None:
-        plant = make_plant(
-            arm,
-            engine=args.engine,
-            mass_scale=args.plant_mass_scale,
-            K_scale=args.plant_K_scale,
-            passive_damping=args.plant_passive_damping,
-            friction=tuple(args.plant_friction),
-            rotor_inertia=tuple(args.plant_rotor_inertia),
-            delay=args.plant_delay,
-            actuator_response=args.plant_actuator_response,
-            torque_noise=args.plant_torque_noise,
-            encoder_counts=args.plant_encoder_counts,
-            urdf_friction=args.plant_urdf_friction == "on",
-            noise=None if args.noise is None else (args.noise[0], args.noise[1]),
-            seed=args.seed,
-        )
+        plant = plant_from_arguments(arm, args, seed=args.seed)
         run = record_excitation(plan, plant)
         write_run(run, args.record)
         print(f"recorded it on {plant.describe()}: {run.samples} samples to {args.record}")

@@ -11,7 +11,7 @@ import warnings
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from passive_arm._cli_arguments import PLAN_OPTIONS
+from passive_arm._cli_arguments import PLAN_OPTIONS, plant_from_arguments
 from passive_arm._cli_checks import check_outputs, check_run_length
 from passive_arm._cli_identify import (
     check_plan_rate,
@@ -36,7 +36,6 @@ from passive_arm.flat import LinkState
 from passive_arm.model import Arm, load_arm
 from passive_arm.optimize import optimize_compensator
 from passive_arm.planner import plan_motion
-from passive_arm.plants import make_plant
 from passive_arm.summary import summarize
 from passive_arm.tasks import REST_TO_REST, TRACKING_START, default_task
 from passive_arm.timing import scale_to_limits, shortest_duration
@@ -168,21 +167,7 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
         initial = LinkState(plan.start.x, plan.start.y, plan.start.theta)
     else:
         initial = TRACKING_START
-    plant = make_plant(
-        plan.arm,
-        engine=args.engine,
-        mass_scale=args.plant_mass_scale,
-        K_scale=args.plant_K_scale,
-        passive_damping=args.plant_passive_damping,
-        friction=tuple(args.plant_friction),
-        rotor_inertia=tuple(args.plant_rotor_inertia),
-        delay=args.plant_delay,
-        actuator_response=args.plant_actuator_response,
-        torque_noise=args.plant_torque_noise,
-        encoder_counts=args.plant_encoder_counts,
-        urdf_friction=args.plant_urdf_friction == "on",
-        noise=None if args.noise is None else (args.noise[0], args.noise[1]),
-    )
+    plant = plant_from_arguments(plan.arm, args)
     flat = args.controller == "flat"
     period = args.control_period if flat or args.control_period else 1e-3
     values = {

@@ -63,7 +63,7 @@ from passive_arm.flat import LinkState, gamma
 from passive_arm.linearization import Measurement, measure, partial_linearization
 from passive_arm.model import Arm
 from passive_arm.plants.base import COULOMB_SPEED
-from passive_arm.plants.errors import perturbed
+from passive_arm.plants.errors import perturbed, smallest_K_scale
 from passive_arm.trajectory import Plan
 
 CONFIDENCE = 3.0
@@ -365,7 +365,8 @@ class RobustController(FlatFamily):
         self._friction = found.damping if found.beta > beta else 0.0
         self._dry = found.friction if found.phi > phi else 0.0
         confident = abs(K - nominal.K) > CONFIDENCE * K_error
-        if not (confident and 0.5 < K / nominal.K < 1.5 and nominal.d3 < K):
+        scale = K / nominal.K
+        if not (confident and 0.5 < scale < 1.5 and scale > smallest_K_scale(nominal)):
             K = nominal.K
         self._K_hat = K
         if abs(K - self._arm.K) <= 1e-4 * nominal.K:

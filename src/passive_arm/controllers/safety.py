@@ -124,8 +124,8 @@ class SafetyLimits:
         (none for a continuous joint); the torque-rate limit the effort per :data:`RISE_TIME`,
         the margins :data:`POSITION_MARGIN` and :data:`CONDITIONING`. ``overrides`` replace any
         of these by name."""
-        effort = [_urdf_bound(v) for v in arm.effort_limits[:2].tolist()]
-        speeds = [_urdf_bound(v) for v in arm.velocity_limits.tolist()]
+        effort = [urdf_bound(v) for v in arm.effort_limits[:2].tolist()]
+        speeds = [urdf_bound(v) for v in arm.velocity_limits.tolist()]
         rates = [None if e is None else e / RISE_TIME for e in effort]
         lower = [None if math.isinf(v) else v for v in arm.lower_limits[:2].tolist()]
         upper = [None if math.isinf(v) else v for v in arm.upper_limits[:2].tolist()]
@@ -161,7 +161,7 @@ class SafetyLimits:
         )  # fmt: skip
 
 
-def _urdf_bound(value: float) -> Limit:
+def urdf_bound(value: float) -> Limit:
     """A URDF effort or velocity as a bound: None where the file gives none (0, inf, or the
     largest double Pinocchio stores for a missing one)."""
     return value if math.isfinite(value) and 0.0 < value < 1e300 else None

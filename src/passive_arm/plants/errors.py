@@ -148,6 +148,12 @@ its model is another arm, and far beyond (1e300, 1e-300) the scaled inertias ove
 below the model checks' tolerances, which would then blame the URDF."""
 
 
+def smallest_K_scale(arm: Arm) -> float:
+    """The K scale at and below which no rigid passive link exists: K = d3 (its centre of mass)
+    needs I3 = m3 d3 (K - d3) = 0, and below it I3 < 0 (:func:`perturbed` refuses it)."""
+    return arm.d3 / arm.K
+
+
 def perturbed(
     arm: Arm,
     mass_scale: float = 1.0,

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 
 from passive_arm.plants import Push
+from passive_arm.plants.errors import smallest_K_scale
 from passive_arm.trajectory import Plan
 
 REFERENCE_M3D3 = 0.5
@@ -129,8 +130,9 @@ def benchmark_axes(plan: Plan, steps: int = 21) -> tuple[Axis, ...]:
 
 
 K_SCALE_FLOOR = 1.05
-"""The combined draws' K scale stays above this times d3 / K (a physical passive link: K > d3;
-the 3R arm's rod has d3 / K = 0.75, under the hostile draw's 1 - 0.4)."""
+"""The combined draws' K scale stays above this times
+:func:`~passive_arm.plants.errors.smallest_K_scale` (the 3R arm's rod: d3 / K = 0.75, under the
+hostile draw's 1 - 0.4)."""
 SEVERITIES: tuple[str, ...] = ("moderate", "hostile")
 """How far the combined Monte Carlo draws each axis: ``moderate`` up to half way to its most
 severe level, ``hostile`` up to twice it (masses x 1 +- 0.5, K x 1 +- 0.4, 2^10 encoder counts,
@@ -158,7 +160,7 @@ def combined_conditions(
             )
             low = 1.0 - spread
             if axis.kind == "K_scale":  # a link whose K is below d3 would need I3 < 0
-                low = max(low, K_SCALE_FLOOR * plan.arm.d3 / plan.arm.K)
+                low = max(low, K_SCALE_FLOOR * smallest_K_scale(plan.arm))
             value = float(rng.uniform(low, 1.0 + spread))
         elif axis.kind == "encoder":
             value = float(2.0 ** rng.uniform(10.0 if hostile else 16.0, 20.0))

@@ -23,6 +23,7 @@ import numpy as np
 from passive_arm._numbers import callback, whole_number
 from passive_arm._sweep_runner import run_chunks
 from passive_arm.controllers import CONTROLLERS, Controller, make_controller
+from passive_arm.controllers.safety import urdf_bound
 from passive_arm.events import STOPS, outcome
 from passive_arm.exceptions import UnknownChoiceError, UnknownControllerError
 from passive_arm.flat import LinkState
@@ -263,11 +264,11 @@ def _controller(setup: BenchmarkSetup, options: dict[str, Any]) -> Controller:
 def _run(setup: BenchmarkSetup, case: BenchmarkCase, controller: Controller) -> BenchmarkRow:
     plan = setup.plan
     options = dict(case.conditions.plant)
-    efforts = np.asarray(plan.arm.effort_limits[:2], dtype=float)
-    if "torque_limits" not in options and np.all(np.isfinite(efforts) & (efforts > 0.0)):
+    efforts = [urdf_bound(v) for v in plan.arm.effort_limits[:2].tolist()]
+    if "torque_limits" not in options and None not in efforts:
         # the motors saturate at the URDF's effort, whatever their lag and noise make of a
         # command (an actuator that overshoots, k > 1, otherwise oscillates without bound)
-        options["torque_limits"] = tuple(efforts.tolist())
+        options["torque_limits"] = tuple(efforts)
     plant = make_plant(plan.arm, seed=case.seed, **options)
     result = track(
         plan, setup.initial, controller=controller, control_period=setup.period, dt=setup.dt,
