@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import gc
 import itertools
 import json
 import math
@@ -216,15 +217,24 @@ def control_table(repeats: int) -> list[Row]:
 
 class _TimedUpdate:
     """A controller's update method, timed call by call: wall time and the calling thread's CPU
-    time (which a loaded machine inflates less)."""
+    time (which a loaded machine inflates less). Each call is paced to start ``period`` [s]
+    after the last one began, as a hardware loop at that rate calls it: the simulation alone
+    runs faster than real time, and a re-planning worker would then get fewer milliseconds
+    between a request and its adoption than on the arm."""
 
-    def __init__(self, update: Callable[..., np.ndarray]) -> None:
-        self.update = update
+    def __init__(self, update: Callable[..., np.ndarray], period: float) -> None:
+        self.update, self.period = update, period
         self.calls: list[float] = []
         self.cpu: list[float] = []
+        self._next: float | None = None
 
     def __call__(self, *args: object) -> np.ndarray:
+        now = time.perf_counter()
+        if self._next is not None:
+            while now < self._next:  # spun, as a real-time loop waits: a sleep gives the core
+                now = time.perf_counter()  # away and the next call starts with cold caches
         begin, cpu = time.perf_counter(), time.thread_time()
+        self._next = begin + self.period
         out = self.update(*args)
         self.cpu.append(time.thread_time() - cpu)
         self.calls.append(time.perf_counter() - begin)
@@ -233,6 +243,9 @@ class _TimedUpdate:
 
 DEADLINE_S = 1e-3
 """The control period whose deadline every update must meet (1 kHz)."""
+WORKER_OPTIONS = {"replan_delay": 10, "replan_worker": True}
+"""The robust controller with its periodic re-plans in a worker process, adopted 10 periods
+after their request (a re-plan takes 3 to 7 ms here)."""
 
 
 def controllers_table(t_end: float) -> list[Row]:
@@ -240,23 +253,44 @@ def controllers_table(t_end: float) -> list[Row]:
     x 1.1, the safety layer on): the time to build it (TVLQR gains, the robust controller's first
     plan) and the time of its update calls over the run, re-plans included: mean, median, 99th
     and 99.9th percentiles and the largest, and how many took longer than the 1 ms deadline
-    (wall time; thread CPU time beside it)."""
+    (wall time; thread CPU time beside it). Each run starts with the objects made so far frozen
+    out of the garbage collector's scans (``gc.freeze``): without it, the collection of the
+    oldest generation that falls in a 10 s run scans every object Pinocchio and the imports made
+    and took 27 ms inside one update call (measured). The robust controller also with its periodic
+    re-plans in a worker process (:data:`WORKER_OPTIONS`; its build includes the worker's start
+    and the first plan, not the compensator's optimization, whose values it takes from the
+    first)."""
     arm = load_arm("rrr")
     plan = REST_TO_REST.plan(arm)
     q0, qd0 = initial_joints(plan, TRACKING_START)
     plant = make_plant(arm, mass_scale=1.1)
     rows: list[Row] = []
-    for kind in CONTROLLERS:
+    cases = [(kind, kind, {}) for kind in CONTROLLERS]
+    cases.append(("robust", "robust, re-plans in a worker", WORKER_OPTIONS))
+    pinned = _pin_to_one_core()
+    boundary = None
+    for kind, label, options in cases:
         start = time.perf_counter()
-        controller = make_controller(plan, kind, 1e-3)
+        if options and boundary is not None:  # the compensator values found already
+            options = {**options, "compensator": boundary}
+        controller = make_controller(plan, kind, 1e-3, **options)
+        boundary = getattr(controller, "boundary", boundary)
+        if options:
+            controller.reset(q0, qd0)  # starts the worker process (once) before the timed run
         built = time.perf_counter() - start
-        timed = _TimedUpdate(controller.update)
+        timed = _TimedUpdate(controller.update, DEADLINE_S)
         controller.update = timed  # type: ignore[method-assign]  # the timing wrapper
-        simulate(controller, q0, qd0, t_end, plant)
+        gc.collect()
+        gc.freeze()  # as a real-time loop does after its setup (README: the deadline)
+        try:
+            simulate(controller, q0, qd0, t_end, plant)
+        finally:
+            gc.unfreeze()
+        controller.close()
         wall, cpu = np.array(timed.calls), np.array(timed.cpu)
         rows.append(
             {
-                "kind": kind,
+                "kind": label,
                 "build_s": built,
                 "update_mean_us": 1e6 * float(wall.mean()),
                 "update_median_us": 1e6 * float(np.median(wall)),
@@ -269,7 +303,22 @@ def controllers_table(t_end: float) -> list[Row]:
                 "calls": int(wall.size),
             }
         )
+    if pinned is not None:
+        os.sched_setaffinity(0, pinned)
     return rows
+
+
+def _pin_to_one_core() -> set[int] | None:
+    """Pin this process to its first allowed core, as a control loop is (the re-planning worker
+    then runs on the others); the affinity it had, None where it cannot be set or one core is
+    all there is."""
+    if not hasattr(os, "sched_setaffinity"):
+        return None
+    allowed = os.sched_getaffinity(0)
+    if len(allowed) < 2:
+        return None
+    os.sched_setaffinity(0, {min(allowed)})
+    return allowed
 
 
 SAFETY_GOAL_US = 10.0

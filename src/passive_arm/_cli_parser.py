@@ -116,6 +116,16 @@ def _add_track(commands: argparse._SubParsersAction[Parser]) -> None:
         "--plant-delay L the plant has it) (default: 0)",
     )  # fmt: skip
     track.add_argument(
+        "--replan-delay", type=int, default=0, metavar="D",
+        help="the robust controller adopts each periodic re-plan D periods after its request "
+        "(default: 0, in the same period)",
+    )  # fmt: skip
+    track.add_argument(
+        "--replan-worker", action="store_true",
+        help="the robust controller's periodic re-plans in a worker process (with "
+        "--replan-delay D >= 1): the update calls then meet a 1 ms deadline",
+    )  # fmt: skip
+    track.add_argument(
         "--safety", choices=("on", "off"), default="on",
         help="the safety layer: the URDF's limits and a safe stop (default: on)",
     )  # fmt: skip
@@ -215,6 +225,8 @@ CONTROLLER_FLAGS = {
     "--poles": "poles",
     "--measurements": "measurements",
     "--latency": "latency",
+    "--replan-delay": "replan_delay",
+    "--replan-worker": "replan_worker",
     "--safety": "safety",
 }
 """The track command's controller flags and the controller option each sets; a flag is passed to

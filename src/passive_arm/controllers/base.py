@@ -368,6 +368,10 @@ class Controller(ABC):
             self.modes[run] = hold
         return tau
 
+    def close(self) -> None:  # noqa: B027 (optional: a kind that holds no resource)
+        """Release what the controller holds outside this process (the robust controller's
+        re-planning worker); the next :meth:`reset` takes it again."""
+
     def copy_for_run(self) -> Controller:
         """An independent copy for another run (what the constructor computed shared, the run's
         state made anew by the next :meth:`reset`)."""

@@ -161,6 +161,9 @@ class FlatController(FlatFamily):
         self._check_initial(kinematics.link_rate(self.plan.arm, np.array(qd)))
         self._state = (self.xi0, self.eta0)
         self._inputs, self._fresh = None, None
+        # Pinocchio's first pass over a fresh data allocates: done here, not in the first
+        # update (measured: 1.7 ms in that call, under 0.1 ms in the next ones)
+        measure(self.plan.arm, q, qd, self._data)
 
     def _law(self, t: float, m: Measurement, xi: float, eta: float) -> tuple[float, ...] | None:
         """(tau1, tau2, alpha1, alpha2) of the law at measurement m, None where the guard acts."""

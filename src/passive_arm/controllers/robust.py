@@ -24,6 +24,7 @@ controller (event ``end_of_plan``).
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Sequence
 
@@ -46,8 +47,8 @@ from passive_arm.controllers.estimators import (
 from passive_arm.controllers.flat import FlatFamily, check_guard
 from passive_arm.controllers.gains import DEFAULT_POLES, Gains
 from passive_arm.controllers.law import LinkMeasurement, flat_law
+from passive_arm.controllers.replan_worker import InlineService, ProcessService, Request
 from passive_arm.controllers.replanning import (
-    COMPENSATOR_CHOICES,
     DEFAULT_MARGIN,
     Boundary,
     CompensatorChoice,
@@ -55,6 +56,7 @@ from passive_arm.controllers.replanning import (
     Replanner,
     boundary_values,
 )
+from passive_arm.controllers.robust_options import check_options
 from passive_arm.controllers.safety import SafetyLimits
 from passive_arm.controllers.sensing import Measurements
 from passive_arm.events import EventKind, Mode
@@ -74,7 +76,6 @@ below which an estimate is not used: on noise-free runs the regression's standar
 until a friction of 5e-5 N m passed the confidence test on the exact plant (measured)."""
 RETRY_PERIODS = 10
 """Periods between two rescue attempts while no plan from the measured state exists."""
-_OPTIONAL = ("observer_bandwidth", "replan_period", "torque_limits")
 
 
 class RobustController(FlatFamily):
@@ -94,6 +95,11 @@ class RobustController(FlatFamily):
       only), ``replan_stop`` [s] (no re-plan that close to T), ``forgetting``,
       ``mass_forgetting`` (per regression row): re-planning every 0.05 s or 0.2 s made the
       friction case diverge;
+    * ``replan_delay`` (periods), ``replan_worker``: each periodic re-plan adopted that many
+      periods after the state it starts from was measured, computed meanwhile in a worker
+      process with ``replan_worker=True`` (:mod:`~.replan_worker`: the update calls then meet a
+      1 ms deadline; the rescue re-plans stay in the update call). 0: computed and adopted in
+      the update call that asks for it;
     * ``estimate_link`` (K, friction), ``estimate_mass``; ``estimation_window`` [s] per
       regression row (0.1 s: see :mod:`~.estimators`);
     * ``rescue_margin`` [m/s^2]: sign gamma below it restarts the compensator (between the
@@ -120,6 +126,8 @@ class RobustController(FlatFamily):
         estimate_mass: bool = True,
         replan_period: float | None = 0.1,
         replan_stop: float = 1.0,
+        replan_delay: int = 0,
+        replan_worker: bool = False,
         estimation_window: float = 0.1,
         forgetting: float = 0.995,
         mass_forgetting: float = 0.98,
@@ -131,7 +139,7 @@ class RobustController(FlatFamily):
     ) -> None:
         super().__init__(plan, period, measurements, latency, safety)
         wanted = DEFAULT_MARGIN if margin is None else margin
-        self._check({**locals(), "margin": wanted})
+        check_options(self.kind, self.period, plan.duration, {**locals(), "margin": wanted})
         self.gains = Gains.from_poles(poles)
         self.guard = check_guard(guard)
         self.margin, self.rescue_margin = float(wanted), float(rescue_margin)
@@ -139,6 +147,11 @@ class RobustController(FlatFamily):
         self.estimate_link, self.estimate_mass = estimate_link, estimate_mass
         self.replan_every = None if replan_period is None else max(1, round(replan_period / period))
         self.replan_stop = float(replan_stop)
+        self.replan_delay = int(replan_delay)
+        self._service: InlineService | None = None
+        if self.replan_delay:
+            service = ProcessService if replan_worker else InlineService
+            self._service = service(plan, self.replan_delay)
         self.window = max(1, round(estimation_window / period))
         self.forgetting, self.mass_forgetting = float(forgetting), float(mass_forgetting)
         self.torque_limits = None if torque_limits is None else tuple(map(float, torque_limits))
@@ -154,50 +167,6 @@ class RobustController(FlatFamily):
                 f"a min |gamma| the plan's start, goal and duration allow (the compensator "
                 f"values found keep {kept:.4g} m/s^2)",
             )  # fmt: skip
-
-    def _check(self, options: dict[str, object]) -> None:
-        """Refuse option values the controller cannot use, naming the option."""
-
-        def bad(name: str, requirement: str) -> InvalidControllerSettingError:
-            suffix = " or None" if name in _OPTIONAL else ""
-            return InvalidControllerSettingError(
-                self.kind, name, options[name], requirement + suffix
-            )
-
-        def number(value: object) -> bool:
-            return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(
-                value, (bool, np.bool_)
-            )
-
-        def positive(value: object) -> bool:
-            return number(value) and math.isfinite(float(value)) and float(value) > 0.0  # type: ignore[arg-type]
-
-        given = options["compensator"]
-        if not (isinstance(given, Boundary) or given in COMPENSATOR_CHOICES):
-            choices = ", ".join(map(repr, COMPENSATOR_CHOICES))
-            raise bad("compensator", f"one of {choices}, or a Boundary (a controller's .boundary)")
-        for name in ("estimate_link", "estimate_mass"):
-            if not isinstance(options[name], (bool, np.bool_)):
-                raise bad(name, "True or False")
-        for name in ("margin", "replan_stop", "estimation_window", "rescue_margin", *_OPTIONAL):
-            value = options[name]
-            if name == "torque_limits" and value is not None:
-                values = np.asarray(value, dtype=object).reshape(-1)
-                if values.shape != (2,) or not all(positive(v) for v in values):
-                    raise bad(name, "two positive numbers (|tau1|, |tau2|) [N m or N]")
-            elif not (positive(value) or (name in _OPTIONAL and value is None)):
-                raise bad(name, "a positive number")
-        for name in ("forgetting", "mass_forgetting"):
-            value = options[name]
-            if not (number(value) and 0.0 < value <= 1.0):  # type: ignore[operator]
-                raise bad(name, "a number in (0, 1]")
-        if not float(options["rescue_margin"]) < float(options["margin"]):  # type: ignore[arg-type]
-            raise bad("rescue_margin", f"smaller than margin = {options['margin']}")
-        window = float(options["estimation_window"])  # type: ignore[arg-type]
-        duration = self.plan.duration
-        if round(window / self.period) * self.period > duration * (1.0 + 1e-9):
-            # the estimators need one full window of measurements before the plan ends
-            raise bad("estimation_window", f"at most the plan's duration, {duration:g} s")
 
     @property
     def estimates(self) -> Estimates:
@@ -230,6 +199,14 @@ class RobustController(FlatFamily):
         )  # fmt: skip
         self._mass = MassScaleEstimator(h, self.window, self.mass_forgetting)
         self._observer = None if self.bandwidth is None else BaseObserver(self.bandwidth, h)
+        self._asked: Arm | float | None = None
+        """The model a request was made on, or the K scale of one to build (in the next
+        period, which has no request: the two costs split between two update calls)."""
+        if self._service is not None:
+            self._service.reset(goal, self.margin, self.guard.gamma_threshold)
+            m = measure(self._arm, q, qd, self._data)
+            self._ask(0.0, m, self._state)
+            self._adopt(self.replan_delay)  # the first plan before the first period
 
     def _use(self, arm: Arm) -> None:
         """Make ``arm`` the controller's model (kinematics, CP, linearization)."""
@@ -244,6 +221,8 @@ class RobustController(FlatFamily):
     def _step(self, t: float, q: list[float], qd: list[float]) -> Array:
         """One period in any mode: the estimators fed, a re-plan when due, the rescue guard
         (which may hold the arm and later track again), then the law or the hold."""
+        if self._service is not None:
+            self._adopt(self._k + 1)
         state = require_reset(self._state)
         ended = t >= self.plan.duration - END_TOLERANCE
         m = measure(self._arm, q, qd, self._data)
@@ -251,7 +230,10 @@ class RobustController(FlatFamily):
         dx, dy = self._observe(m, q, qd, c, s)
         model = self._arm
         if self._mode == Mode.TRACK and self._replan_due(t):
-            self._replan(t, m, state)
+            if self._service is None:
+                self._replan(t, m, state)
+            elif not self._service.busy:
+                self._ask(t, m, state)
         if not ended:
             self._guard(t, m)
         if self._arm is not model:  # a re-plan adopted the estimated K
@@ -325,9 +307,10 @@ class RobustController(FlatFamily):
         return k * (self._friction * qd3 + self._dry * math.tanh(qd3 / COULOMB_SPEED)), 0.0
 
     def _replan_due(self, t: float) -> bool:
-        """At the first sample, then every ``replan_period`` until ``replan_stop`` before T."""
+        """At the first sample (before it with a delay: :meth:`_reset`), then every
+        ``replan_period`` until ``replan_stop`` before T."""
         if self._k == 1:
-            return True
+            return self._service is None
         every = self.replan_every
         late = t >= self.plan.duration - self.replan_stop - 1e-9
         return every is not None and (self._k - 1) % every == 0 and not late
@@ -346,8 +329,59 @@ class RobustController(FlatFamily):
         self._reference, self._t_ref, self._state = plan, t, compensator
         return True
 
+    def _ask(self, t: float, m: Measurement, compensator: tuple[float, float]) -> None:
+        """Ask the service for a re-plan from the measured link state on the model with the
+        estimated K (its estimate taken now, the model adopted with the plan)."""
+        assert self._service is not None
+        new = self._estimated_scale()
+        start = LinkState(m.x, m.y, m.theta, m.xd, m.yd, m.thetad)
+        current = 1.0 if self._arm is self.plan.arm else self._arm.K / self.plan.arm.K
+        self._service.request(
+            Request(self._k, t, start, compensator, current if new is None else new)
+        )
+        self._asked = self._arm if new is None else new
+
+    def _adopt(self, period: int) -> None:
+        """Adopt the re-plan due at ``period`` (numbered as the updates, from 1), if any, with
+        its model and reference, the running compensator kept (:mod:`~.replan_worker`); before
+        it is due, build the model with the K estimate it was asked on. One found while
+        holding, or older than the reference (a rescue's), is dropped."""
+        assert self._service is not None
+        due = self._service.due(period)
+        if due is None:
+            if isinstance(self._asked, float):  # the period after the request: built here
+                self._asked = perturbed(self.plan.arm, 1.0, self._asked)
+            return
+        request, plan = due
+        asked, self._asked = self._asked, None
+        if plan is None or self._mode != Mode.TRACK or request.t < self._t_ref:
+            return
+        arm = perturbed(self.plan.arm, 1.0, asked) if isinstance(asked, float) else asked
+        if arm is not None and arm is not self._arm:
+            self._use(arm)
+        self._reference, self._t_ref = plan, request.t
+
+    def close(self) -> None:
+        """Stop the re-planning worker process, if any (also when the controller is collected)."""
+        if self._service is not None:
+            self._service.close()
+
+    def copy_for_run(self) -> RobustController:
+        """An independent copy for another run, with its own re-planning service."""
+        twin = super().copy_for_run()
+        assert isinstance(twin, RobustController)
+        twin._service = copy.deepcopy(self._service)
+        return twin
+
     def _estimated_arm(self) -> Arm:
-        """The model with the K estimate, and the friction estimate, each adopted while it lies
+        """The model with the K estimate (:meth:`_estimated_scale`): the current one, or one
+        built for it."""
+        scale = self._estimated_scale()
+        return self._arm if scale is None else perturbed(self.plan.arm, 1.0, scale)
+
+    def _estimated_scale(self) -> float | None:
+        """The K scale of the model with the K estimate, None to keep the current model; the
+        K estimate, and the friction estimate, each adopted while it lies
         :data:`CONFIDENCE` standard errors away from its prior (the nominal K, no friction) and
         the prior used otherwise. Measured: with a looser test (half the estimate) a b ten times
         too large, from the first five rows under noise, was adopted and the run fell into
@@ -356,7 +390,7 @@ class RobustController(FlatFamily):
         adopted: measured, velocity noise of 0.035 rad/s led the estimate to K x0.68 on the 3R
         arm, whose model then could not be built."""
         if not self.estimate_link:
-            return self._arm
+            return None
         nominal = self.plan.arm
         found = self._link.estimate()
         K, K_error = found.K, found.K_error
@@ -370,8 +404,8 @@ class RobustController(FlatFamily):
             K = nominal.K
         self._K_hat = K
         if abs(K - self._arm.K) <= 1e-4 * nominal.K:
-            return self._arm
-        return perturbed(nominal, 1.0, K / nominal.K)
+            return None
+        return K / nominal.K
 
     def _guard(self, t: float, m: Measurement) -> None:
         """Rescue instead of a stop: once sign gamma falls below ``rescue_margin``, restart the

@@ -194,9 +194,7 @@ def perturbed(
             K_scale,
             f"K would need a passive-link inertia I3 = {new_I3:.3g} kg m^2, not a positive number",
         )
-    data = model.createData()
-    pin.computeJointJacobians(model, data, pin.neutral(model))
-    axis = np.asarray(pin.getJointJacobian(model, data, passive_id, pin.LOCAL))[3:, -1]
+    axis = arm.passive_local_jacobian[3:, 2]
     axis = axis / np.linalg.norm(axis)
     change = (new_I3 - mass_scale * arm.I3) * np.outer(axis, axis)
     rotational = np.asarray(inertia.inertia) + change
