@@ -8,10 +8,11 @@ import numpy as np
 import pytest
 
 from passive_arm import REST_TO_REST, TRACKING_START, make_controller, make_plant
-from passive_arm.controllers.observer import ModelStep, observer_gains
+from passive_arm.controllers.observer import ModelStep, fusion_gains, observer_gains
 from passive_arm.controllers.sensing import Sensing
 from passive_arm.exceptions import (
     ControllerStateError,
+    InvalidControllerSettingError,
     InvalidLatencyError,
     InvalidShapeError,
     MeasurementModeError,
@@ -28,21 +29,27 @@ def plan(rrr):
     return REST_TO_REST.plan(rrr)
 
 
-def _closed_loop(plan, sensing, steps, qd_guess=None):
+def _closed_loop(plan, sensing, steps, qd_guess=None, noise=0.0):
     """The flat controller on the exact plant through ``sensing``, the torques delayed by its
-    latency (zero for the first L periods); the estimates given and the true states (N, 6) at
-    t_1 .. t_N."""
+    latency (zero for the first L periods), the measured velocities with Gaussian ``noise``
+    [rad/s] (and, with state measurements, the first one ``qd_guess`` off); the estimates given
+    and the true states (N, 6) at t_1 .. t_N."""
+    rng = np.random.default_rng(5)
     plant = make_plant(plan.arm)
     controller = make_controller(plan, "flat", period=H)
     q0, qd0 = initial_joints(plan, TRACKING_START)
     x = [*q0.tolist(), *qd0.tolist()]
     positions = sensing.measurements == "positions"
-    sensing.reset(x[:3], qd_guess if positions else x[3:])
+    if positions:
+        sensing.reset(x[:3], qd_guess)
+    else:
+        sensing.reset(x[:3], np.add(x[3:], 0.0 if qd_guess is None else qd_guess).tolist())
     controller.reset(x[:3], x[3:])
     queue = [[0.0, 0.0]] * sensing.latency
     estimates, states = [], []
     for k in range(steps):
-        q, qd = sensing.estimate(x[:3], None if positions else x[3:])
+        measured = None if positions else (np.array(x[3:]) + rng.normal(0.0, noise, 3)).tolist()
+        q, qd = sensing.estimate(x[:3], measured)
         estimates.append([*q, *qd])
         tau = controller.update(k * H + sensing.lead, q, qd)
         sensing.sent(tau)
@@ -257,3 +264,47 @@ def test_the_track_command_reads_encoders_and_predicts_its_latency(tmp_path) -> 
         for r in rows
     ]
     assert error[-1] < 0.5 * error[0]
+
+
+def test_fusion_weighs_each_measurement_by_its_noise() -> None:
+    """Velocities far noisier than the positions times the bandwidth barely move the estimate
+    (the position-only filter then has its slowest pole at exp(-60 h), the bisection's target);
+    velocities far better dominate it."""
+    A = np.array([[1.0, H, H * H / 2], [0.0, 1.0, H], [0.0, 0.0, 1.0]])
+    noisy = fusion_gains(60.0, H, 10.0)
+    error = (np.eye(3) - np.outer(noisy.position, [1.0, 0.0, 0.0])) @ A
+    assert np.abs(np.linalg.eigvals(error)).max() == pytest.approx(math.exp(-60.0 * H), abs=1e-4)
+    weights = [fusion_gains(60.0, H, sigma).velocity.velocity for sigma in (1e-6, 1e-3, 0.1)]
+    assert weights[0] > 0.9 and weights[0] > weights[1] > weights[2] and weights[2] < 1e-3
+    assert noisy.velocity.velocity < 1e-6
+
+
+def test_noisy_velocities_are_filtered_and_a_wrong_one_forgotten(plan) -> None:
+    sensing = Sensing(plan.arm, H, "state", velocity_noise=0.05)
+    estimates, states = _closed_loop(plan, sensing, 800, qd_guess=[0.5, -0.5, 1.0], noise=0.05)
+    error = np.abs(estimates[1:, 3:] - states[:-1, 3:])
+    assert error[0].max() > 0.4  # the first measurement's error, taken at first
+    late = error[300:]
+    assert np.sqrt(np.mean(late**2)) < 0.005  # a tenth of the measurement's noise
+    assert late.max() < 0.02
+
+
+@pytest.mark.parametrize(
+    ("options", "message"),
+    [
+        ({"measurements": "positions", "velocity_noise": 0.01}, "None with measurements='pos"),
+        ({"velocity_noise": -0.1}, "a positive number .*, or None"),
+        ({"velocity_noise": "high"}, "a positive number"),
+    ],
+)
+def test_bad_velocity_noise_is_refused(rrr, options, message) -> None:
+    with pytest.raises(InvalidControllerSettingError, match=message):
+        Sensing(rrr, H, **options)
+
+
+@pytest.mark.parametrize("kind", ["flat", "tvlqr", "robust"])
+def test_every_kind_takes_the_velocity_noise(plan, kind) -> None:
+    controller = make_controller(plan, kind, velocity_noise=0.02)
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    controller.reset(q0, qd0)
+    assert np.all(np.isfinite(controller.update(0.0, q0, qd0)))

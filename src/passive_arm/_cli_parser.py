@@ -116,6 +116,11 @@ def _add_track(commands: argparse._SubParsersAction[Parser]) -> None:
         "--plant-delay L the plant has it) (default: 0)",
     )  # fmt: skip
     track.add_argument(
+        "--velocity-noise", type=float, default=None, metavar="S",
+        help="the measured velocities' noise [rad/s]: the controller filters them with its "
+        "observer, weighed against the positions (default: taken as exact)",
+    )  # fmt: skip
+    track.add_argument(
         "--replan-delay", type=int, default=0, metavar="D",
         help="the robust controller adopts each periodic re-plan D periods after its request "
         "(default: 0, in the same period)",
@@ -225,6 +230,7 @@ CONTROLLER_FLAGS = {
     "--poles": "poles",
     "--measurements": "measurements",
     "--latency": "latency",
+    "--velocity-noise": "velocity_noise",
     "--replan-delay": "replan_delay",
     "--replan-worker": "replan_worker",
     "--safety": "safety",

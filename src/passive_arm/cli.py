@@ -176,6 +176,7 @@ def _run_track(args: argparse.Namespace, given: set[str]) -> int:
         "poles": [args.poles],
         "measurements": args.measurements,
         "latency": args.latency,
+        "velocity_noise": args.velocity_noise,
         "replan_delay": args.replan_delay,
         "replan_worker": args.replan_worker,
         "safety": None if args.safety == "on" else False,

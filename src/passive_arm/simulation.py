@@ -350,11 +350,11 @@ def simulate_continuous(
             "track it sampled: give a control period",
         )  # fmt: skip
     check_integrator(integrator)
-    if controller.measurements != "state" or controller.latency:
+    if controller.measurements != "state" or controller.latency or controller.velocity_noise:
         raise InvalidControllerSettingError(
-            controller.kind, "measurements and latency",
-            (controller.measurements, controller.latency),
-            "'state' and 0 in the continuous-time loop, which evaluates the law on the true "
+            controller.kind, "measurements, latency and velocity_noise",
+            (controller.measurements, controller.latency, controller.velocity_noise),
+            "'state', 0 and None in the continuous-time loop, which evaluates the law on the true "
             "state inside every integrator stage (an observer and a prediction act once per "
             "period): track it sampled, give a control period",
         )  # fmt: skip

@@ -172,6 +172,7 @@ class Controller(ABC):
         measurements: Measurements = "state",
         latency: int = 0,
         safety: object = None,
+        velocity_noise: float | None = None,
     ) -> None:
         real = isinstance(period, numbers.Real) and not isinstance(period, bool)  # type: ignore[unreachable]
         if not (real and np.isfinite(period) and period > 0.0):
@@ -182,8 +183,14 @@ class Controller(ABC):
             raise PlanTooShortError(plan.duration, float(period), MIN_PLAN_PERIODS)
         self.plan = plan
         self.period = float(period)
-        sensing = Sensing(plan.arm, self.period, measurements, latency, duration=plan.duration)
+        sensing = Sensing(
+            plan.arm, self.period, measurements, latency, duration=plan.duration,
+            velocity_noise=velocity_noise,
+        )  # fmt: skip
         self.measurements, self.latency = sensing.measurements, sensing.latency
+        self.velocity_noise = sensing.velocity_noise
+        """The measured velocities' noise [rad/s or m/s] the observer weighs them by (None: the
+        velocities are taken as measured)."""
         self._sensing = None if sensing.passthrough else sensing
         self.safety = safety_for(plan.arm, self.period, safety)
         """The safety layer (:class:`~passive_arm.controllers.safety_layer.SafetyLayer`), None

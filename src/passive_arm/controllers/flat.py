@@ -63,8 +63,9 @@ class FlatFamily(Controller):
         measurements: Measurements,
         latency: int,
         safety: SafetyLimits | bool | None,
+        velocity_noise: float | None = None,
     ) -> None:
-        super().__init__(plan, period, measurements, latency, safety)
+        super().__init__(plan, period, measurements, latency, safety, velocity_noise)
         self._state: tuple[float, float] | None = None
         self._gravity = (float(plan.arm.gravity[0]), float(plan.arm.gravity[1]))
 
@@ -109,8 +110,9 @@ class FlatController(FlatFamily):
         measurements: Measurements = "state",
         latency: int = 0,
         safety: SafetyLimits | bool | None = None,
+        velocity_noise: float | None = None,
     ) -> None:
-        super().__init__(plan, period, measurements, latency, safety)
+        super().__init__(plan, period, measurements, latency, safety, velocity_noise)
         if gains is not None and poles is not None:
             raise InvalidGainsError("give poles or gains, not both (the gains set the poles)")
         if gains is not None and not isinstance(gains, Gains):

@@ -12,6 +12,10 @@ an estimated acceleration disturbance, and corrects the prediction with the meas
   the plant's next state;
 * :func:`observer_gains`: the correction gains that put the error poles of every joint's
   (position, velocity, disturbance) triple at exp(-bandwidth * period);
+* :func:`fusion_gains`: for measured positions *and* velocities (``velocity_noise`` given), the
+  steady-state Kalman gains of the same triple integrator with both measured, each weighed by
+  its noise, the disturbance's process noise set so that with positions alone the filter has
+  the observer's bandwidth (D13);
 * :class:`JointObserver`: the observer itself, 4 ABA calls per period.
 """
 
@@ -147,6 +151,62 @@ def observer_gains(bandwidth: float, period: float) -> ObserverGains:
     return ObserverGains(float(L[0]), float(L[1]), float(L[2]))
 
 
+POSITION_NOISE = 2.0 * math.pi / 2**17 / math.sqrt(12.0)
+"""The measured positions' noise [rad] assumed by :func:`fusion_gains`: the quantization of a
+2^17-count encoder (a uniform error of one count, its standard deviation)."""
+
+
+class FusionGains(NamedTuple):
+    """Correction of one joint's (position, velocity, disturbance) by its position innovation
+    (``position``, an :class:`ObserverGains`) and its velocity innovation r [rad/s]
+    (``velocity``: position r, velocity r, disturbance r)."""
+
+    position: ObserverGains
+    velocity: ObserverGains
+
+
+def fusion_gains(
+    bandwidth: float, period: float, velocity_noise: float, position_noise: float = POSITION_NOISE
+) -> FusionGains:
+    """The steady-state Kalman gains of a joint's triple integrator (as :func:`observer_gains`)
+    with position and velocity measured, noise ``position_noise`` [rad] and ``velocity_noise``
+    [rad/s] (standard deviations), and a random-walk disturbance whose variance per period is
+    set (by bisection) so that the position-only filter's slowest error pole is
+    exp(-bandwidth * period). A velocity far noisier than position_noise * bandwidth then barely
+    moves the estimate; a far better one dominates it."""
+    h = float(period)
+    A = np.array([[1.0, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
+    target = math.exp(-float(bandwidth) * h)
+    low, high = -10.0, 16.0  # log10 of the disturbance's variance per period over position's
+    for _ in range(40):
+        middle = 0.5 * (low + high)
+        _, radius = _kalman(A, np.array([[1.0, 0.0, 0.0]]), [1.0], 10.0**middle)
+        low, high = (middle, high) if radius > target else (low, middle)
+    variance = 10.0 ** (0.5 * (low + high)) * position_noise**2
+    C = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    L, _ = _kalman(A, C, [position_noise**2, velocity_noise**2], variance)
+    return FusionGains(ObserverGains(*L[:, 0].tolist()), ObserverGains(*L[:, 1].tolist()))
+
+
+def _kalman(
+    A: np.ndarray, C: np.ndarray, noise: Sequence[float], disturbance: float
+) -> tuple[np.ndarray, float]:
+    """The steady-state gain (3, m) of the filter x+ = x- + L (y - C x-) for measurement
+    variances ``noise`` (m) and a disturbance variance per period, and its error's spectral
+    radius: the prior covariance is the LQR Riccati solution of the dual (A', C')."""
+    from passive_arm.controllers.tvlqr import stabilizing_riccati  # the one Riccati solver
+
+    R = np.diag(noise)
+    P = stabilizing_riccati(A.T, C.T, np.diag([0.0, 0.0, disturbance]), R)
+    if P is None:
+        raise InvalidControllerSettingError(
+            "sensing", "velocity_noise", noise, "noise levels the Kalman filter converges for"
+        )
+    L = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
+    radius = float(np.abs(np.linalg.eigvals((np.eye(3) - L @ C) @ A)).max())
+    return L, radius
+
+
 class JointObserver:
     """(q, qd) of the three joints from their measured positions and the applied torques.
 
@@ -159,8 +219,14 @@ class JointObserver:
     prediction is the plant's next state and the estimate converges to it whatever its start.
     """
 
-    def __init__(self, step: ModelStep, gains: ObserverGains) -> None:
-        self.step, self.gains = step, gains
+    def __init__(self, step: ModelStep, gains: ObserverGains | FusionGains) -> None:
+        self.step = step
+        self.gains: ObserverGains
+        self.velocity_gains: ObserverGains | None = None
+        if isinstance(gains, FusionGains):
+            self.gains, self.velocity_gains = gains.position, gains.velocity
+        else:
+            self.gains = gains
         self.x: Joints = [0.0] * 6
         self.disturbance: Joints = [0.0] * 3
         self.prediction: Joints | None = None
@@ -174,14 +240,22 @@ class JointObserver:
         self.prediction = self.step(self.x, tau, self.disturbance)
         return self.prediction
 
-    def correct(self, q: Joints) -> tuple[Joints, Joints]:
-        """Correct the prediction (the reset state before any) with the measured positions q;
-        the innovations of (q, qd) (6) and of the disturbance (3)."""
+    def correct(self, q: Joints, qd: Joints | None = None) -> tuple[Joints, Joints]:
+        """Correct the prediction (the reset state before any) with the measured positions q
+        (and velocities qd, with fusion gains); the innovations of (q, qd) (6) and of the
+        disturbance (3)."""
         x = self.x if self.prediction is None else self.prediction
         l1, l2, l3 = self.gains
         r = [q[0] - x[0], q[1] - x[1], q[2] - x[2]]
         dx = [l1 * r[0], l1 * r[1], l1 * r[2], l2 * r[0], l2 * r[1], l2 * r[2]]
         dd = [l3 * r[0], l3 * r[1], l3 * r[2]]
+        if self.velocity_gains is not None and qd is not None:
+            v1, v2, v3 = self.velocity_gains
+            w = [qd[0] - x[3], qd[1] - x[4], qd[2] - x[5]]
+            for j in range(3):
+                dx[j] += v1 * w[j]
+                dx[3 + j] += v2 * w[j]
+                dd[j] += v3 * w[j]
         self.x = [a + b for a, b in zip(x, dx, strict=True)]
         self.disturbance = [a + b for a, b in zip(self.disturbance, dd, strict=True)]
         self.prediction = None

@@ -136,8 +136,9 @@ class RobustController(FlatFamily):
         measurements: Measurements = "state",
         latency: int = 0,
         safety: SafetyLimits | bool | None = None,
+        velocity_noise: float | None = None,
     ) -> None:
-        super().__init__(plan, period, measurements, latency, safety)
+        super().__init__(plan, period, measurements, latency, safety, velocity_noise)
         wanted = DEFAULT_MARGIN if margin is None else margin
         check_options(self.kind, self.period, plan.duration, {**locals(), "margin": wanted})
         self.gains = Gains.from_poles(poles)

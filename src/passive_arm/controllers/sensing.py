@@ -9,7 +9,10 @@ controller the state its torque will act from (docs/derivations.md, D13):
   estimates (q, qd) from the positions and the torques that reached the motors;
 * ``latency=L``: :class:`LatencyPredictor` carries the state L periods ahead, under the L
   torques already sent, with the model;
-* ``measurements="state"`` with ``latency=0`` passes the measurement through untouched.
+* ``measurements="state"`` with ``velocity_noise=sigma``: the same observer also fed the measured
+  velocities, each measurement weighed by its noise (:func:`~.observer.fusion_gains`);
+* ``measurements="state"`` with ``latency=0`` and no ``velocity_noise`` passes the measurement
+  through untouched.
 
 A loop with it reads ``sensing.reset(q0, qd0)`` once, then every period
 ``q, qd = sensing.estimate(q_meas[, qd_meas])``, ``tau = controller.update(t + sensing.lead, q,
@@ -33,10 +36,12 @@ from passive_arm.controllers.observer import (
     JointObserver,
     Joints,
     ModelStep,
+    fusion_gains,
     observer_gains,
 )
 from passive_arm.exceptions import (
     ControllerStateError,
+    InvalidControllerSettingError,
     InvalidLatencyError,
     InvalidShapeError,
     InvalidTimeStepError,
@@ -124,7 +129,8 @@ class Sensing:
     ``measurements`` "state" or "positions", ``latency`` L the whole periods between a torque's
     computation and its arrival at the motors (the motors receive zero for the first L periods),
     ``duration`` [s] the plan's (a latency at least that long is refused), ``bandwidth`` [rad/s]
-    the observer's error poles (positions only).
+    the observer's error poles, ``velocity_noise`` [rad/s or m/s] the standard deviation of the
+    measured velocities (state measurements only; None: taken as exact, not filtered).
     """
 
     def __init__(
@@ -136,6 +142,7 @@ class Sensing:
         *,
         duration: float | None = None,
         bandwidth: float = DEFAULT_BANDWIDTH,
+        velocity_noise: object = None,
     ) -> None:
         self.arm = arm_of(arm)
         if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):
@@ -146,14 +153,17 @@ class Sensing:
         self.latency = _latency(latency, self.period, duration)
         self.lead = self.latency * self.period
         """How far ahead [s] the state given to the controller is: call its update at t + lead."""
-        self.passthrough = measurements == "state" and self.latency == 0
+        self.velocity_noise = _velocity_noise(velocity_noise, measurements)
+        fused = self.velocity_noise is not None
+        self.passthrough = measurements == "state" and self.latency == 0 and not fused
         step = ModelStep(self.arm, self.period)
         self._step = step
-        self._observer = (
-            JointObserver(step, observer_gains(bandwidth, self.period))
-            if measurements == "positions"
-            else None
-        )
+        self._observer: JointObserver | None = None
+        if measurements == "positions":
+            self._observer = JointObserver(step, observer_gains(bandwidth, self.period))
+        elif fused:
+            gains = fusion_gains(bandwidth, self.period, float(self.velocity_noise))  # type: ignore[arg-type]
+            self._observer = JointObserver(step, gains)
         self._predictor = LatencyPredictor(step, self.latency) if self.latency else None
         self._queue: deque[Joints] = deque()
         self._applied: Joints | None = None  # the torque over the period now ending
@@ -197,10 +207,10 @@ class Sensing:
             dx = [] if applied is None else _minus(x, self._step(x_prev, applied))
             dd = None
         else:
-            q_f, _ = measured_joints(q, [0.0, 0.0, 0.0])
+            q_f, qd_f = measured_joints(q, [0.0, 0.0, 0.0] if qd is None else qd)
             if applied is not None:
                 self._observer.predict(applied)
-            dx, dd = self._observer.correct(q_f)
+            dx, dd = self._observer.correct(q_f, None if qd is None else qd_f)
             x = self._observer.x
         self._x = x
         if self._predictor is None:
@@ -242,6 +252,27 @@ class Sensing:
 
     def _observer_disturbance(self) -> Joints | None:
         return None if self._observer is None else self._observer.disturbance
+
+
+def _velocity_noise(value: object, measurements: str) -> float | None:
+    """The measured velocities' noise [rad/s or m/s]: None, or a positive finite number with
+    state measurements."""
+    if value is None:
+        return None
+    if measurements != "state":
+        raise InvalidControllerSettingError(
+            "sensing", "velocity_noise", value,
+            "None with measurements='positions' (no velocity is measured; the observer "
+            "estimates them from the positions)",
+        )  # fmt: skip
+    number = value if isinstance(value, (int, float)) and not isinstance(value, bool) else None
+    if number is None or not (math.isfinite(number) and number > 0.0):
+        raise InvalidControllerSettingError(
+            "sensing", "velocity_noise", value,
+            "a positive number [rad/s or m/s], the measured velocities' standard deviation, "
+            "or None (taken as exact)",
+        )  # fmt: skip
+    return float(number)
 
 
 def _latency(value: object, period: float, duration: float | None) -> int:

@@ -337,8 +337,9 @@ class TVLQRController(Controller):
         measurements: Measurements = "state",
         latency: int = 0,
         safety: SafetyLimits | bool | None = None,
+        velocity_noise: float | None = None,
     ) -> None:
-        super().__init__(plan, period, measurements, latency, safety)
+        super().__init__(plan, period, measurements, latency, safety, velocity_noise)
         goal_default, rate_default = default_goal_weights(plan.arm)
         goal_weight = goal_default if goal_weight is None else goal_weight
         goal_rate_weight = rate_default if goal_rate_weight is None else goal_rate_weight

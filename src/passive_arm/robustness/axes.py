@@ -66,8 +66,9 @@ class Axis:
             return Conditions({"friction": (value, value, 0.0)})
         if k == "encoder":
             return Conditions({"encoder_counts": round(value)}, {"measurements": "positions"})
-        if k == "velocity_noise":
-            return Conditions({"noise": (0.0, value)})
+        if k == "velocity_noise":  # the controller told its sensor's noise, as of its latency
+            told = {"velocity_noise": value} if value > 0.0 else {}
+            return Conditions({"noise": (0.0, value)}, told)
         if k == "torque_noise":
             return Conditions({"torque_noise": value})
         if k == "actuator_response":
@@ -178,4 +179,6 @@ def combined_conditions(
                 plant[key] = item
         controller.update(found.controller)
     plant["friction"] = tuple(plant["friction"])
+    if controller.get("measurements") == "positions":  # no velocity measured: none to filter
+        controller.pop("velocity_noise", None)
     return Conditions(plant, controller)
