@@ -74,3 +74,22 @@ def test_a_batch_checks_its_inputs(rrr, plan) -> None:
         simulate_batch(controller, q0[None], qd0[None], 0.3, plant)
     with pytest.raises(InvalidPlantError, match=r"shape \(B, 3\)"):
         simulate_batch(controller, q0[None, :2], qd0[None], 0.3)
+
+
+@pytest.mark.parametrize("threads", [1, 2, None])
+def test_the_controller_takes_its_plants_threads_and_the_same_run(rrr, plan, threads) -> None:
+    """The vectorized controller's batched RNEA runs on the plant's threads (a plant of one
+    thread keeps the whole batch on one; None: chosen by the batch's size, 2 from 5000
+    samples); the result does not depend on them."""
+    from passive_arm.dynamics import default_threads
+
+    runs = 600  # 6000 samples a call: two threads by default
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    controller = make_controller(plan, "flat", 1e-3, safety=False)
+    plant = PinocchioPlant(rrr, PlantErrors(np.linspace(0.99, 1.01, runs)), threads=threads)
+    Q0, QD0 = np.repeat(q0[None], runs, 0), np.repeat(qd0[None], runs, 0)
+    result = simulate_batch(controller, Q0, QD0, 0.02, plant)
+    used = controller._linearization.threads
+    assert used == (default_threads(10 * runs) if threads is None else threads)
+    one = simulate_batch(controller, Q0, QD0, 0.02, PinocchioPlant(rrr, plant.errors, threads=1))
+    np.testing.assert_allclose(result.tau, one.tau, rtol=0, atol=1e-9)

@@ -267,6 +267,7 @@ class _BatchRun(Recorder):
 
     def start(self) -> Array:
         self.plant.reset()
+        self.controller.batch_threads = self.plant.threads  # the plant's, for both sides
         self.controller.reset(*self.x)
         return self._held
 

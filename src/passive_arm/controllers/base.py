@@ -198,6 +198,9 @@ class Controller(ABC):
         self.vectorized = self.vectorizes and self._sensing is None and self.safety is None
         """Whether ``reset``/``update`` also take B runs at once (a kind whose law vectorizes,
         with neither an observer, a latency to predict nor the safety layer)."""
+        self.batch_threads: int | None = None
+        """Threads of a vectorized kind's batched Pinocchio calls over B runs (None: chosen by
+        the batch's size); :func:`~passive_arm.simulation.simulate_batch` sets its plant's."""
         self.events: list[Event] = []
         self.recorded: tuple[Any, ...] = (math.nan,) * len(self.channels)
         """The channels' values of the last update (see :attr:`channels`)."""

@@ -236,7 +236,7 @@ class FlatController(FlatFamily):
         runs = len(q)
         self._xi, self._eta = np.full(runs, self.xi0), np.full(runs, self.eta0)
         self._batch_inputs: tuple[Array, ...] | None = None
-        self._linearization = BatchLinearization(self.plan.arm, runs)
+        self._linearization = BatchLinearization(self.plan.arm, runs, self.batch_threads)
 
     def _step_batch(self, t: float, q: Array, qd: Array) -> tuple[Array, list[tuple[int, str]]]:
         arm, plan, guard = self.plan.arm, self.plan, self.guard

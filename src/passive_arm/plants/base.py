@@ -136,6 +136,10 @@ def checked_batch(q: object, qd: object, tau: object) -> tuple[Array, Array, Arr
 class Plant(ABC):
     """Joint accelerations of a planar arm with a passive third joint under actuated torques."""
 
+    threads: int | None = None
+    """Threads of the plant's batched Pinocchio calls (None: chosen by the batch's size); a
+    batch run gives the controller the same (:func:`~passive_arm.simulation.simulate_batch`)."""
+
     @property
     @abstractmethod
     def arm(self) -> Arm:
@@ -248,6 +252,10 @@ class PlantWrapper(Plant):
     @property
     def exact_sensors(self) -> bool:
         return self.plant.exact_sensors
+
+    @property
+    def threads(self) -> int | None:  # type: ignore[override]  # read through to the plant
+        return self.plant.threads
 
     @property
     def stateless_actuators(self) -> bool:
