@@ -27,7 +27,9 @@ PLANT = {"mass_scale": 1.1, "K_scale": 1.05, "passive_damping": 0.01}
 @pytest.fixture(scope="module")
 def boundary(plan):
     """The compensator values, found once (the optimization is the costly part of a build)."""
-    return make_controller(plan, "robust").boundary  # type: ignore[attr-defined]
+    controller = make_controller(plan, "robust")
+    assert isinstance(controller, RobustController)
+    return controller.boundary
 
 
 def _robust(plan, boundary, **options) -> RobustController:
