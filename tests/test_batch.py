@@ -15,7 +15,8 @@ from passive_arm.tracking import initial_joints
 
 @pytest.mark.parametrize("kind", list(CONTROLLERS))
 def test_a_batch_of_one_is_the_sampled_data_run(plan, kind) -> None:
-    controller = make_controller(plan, kind, 2e-3, safety=False)
+    quick = {"compensator": "plan"} if kind == "robust" else {}  # no optimization: not tested here
+    controller = make_controller(plan, kind, 2e-3, safety=False, **quick)
     assert controller.vectorized == (kind != "robust")  # the robust runs go one by one
     q0, qd0 = initial_joints(plan, TRACKING_START)
     batch = simulate_batch(controller, q0[None], qd0[None], 1.0)

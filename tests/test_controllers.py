@@ -26,6 +26,12 @@ from passive_arm.integrators import rk4_step
 from passive_arm.tracking import initial_joints
 
 
+def _quick(kind: str) -> dict[str, str]:
+    """The robust controller with its plan's own compensator values: what these tests check
+    does not depend on them, and the optimization is most of a robust controller's build."""
+    return {"compensator": "plan"} if kind == "robust" else {}
+
+
 def _hand_loop(plan, plant, t_end: float, period: float = 1e-3):
     """A control loop written as a user would: measure, update, hold the torques over one period
     while the plant moves (RK4 at the period)."""
@@ -76,7 +82,7 @@ def test_every_kind_follows_the_template(short, kind) -> None:
     one end_of_plan event; a reset starts afresh; the loop's clock is checked. The measurements
     are the plan's own joints (a perfect tracking run; the safety layer off: this quick plan
     asks for far more than the URDF's effort limits)."""
-    controller = make_controller(short, kind, period=0.01, safety=False)
+    controller = make_controller(short, kind, period=0.01, safety=False, **_quick(kind))
     joints = short.joints(np.minimum(0.01 * np.arange(103), 1.0))
     q, qd = joints.q[0], joints.qd[0]
     with pytest.raises(ControllerStateError, match="call reset"):
@@ -209,8 +215,10 @@ def test_every_kind_reads_encoders_and_predicts_past_its_latency(short, kind) ->
     from passive_arm import MeasurementModeError
 
     joints = short.joints(np.minimum(0.01 * np.arange(60), 1.0))
-    plain = make_controller(short, kind, period=0.01)
-    sensed = make_controller(short, kind, period=0.01, measurements="positions", latency=2)
+    plain = make_controller(short, kind, period=0.01, **_quick(kind))
+    sensed = make_controller(
+        short, kind, period=0.01, measurements="positions", latency=2, **_quick(kind)
+    )
     plain.reset(joints.q[0], joints.qd[0])
     sensed.reset(joints.q[0])
     with pytest.raises(MeasurementModeError, match=r"pass q alone, as update\(t, q\)"):

@@ -60,16 +60,16 @@ def test_the_exact_plant_always_succeeds(rrr) -> None:
         monte_carlo(plan, TRACKING_START, runs=True)
 
 
-def test_robust_beats_flat_on_every_perturbed_scenario(rrr) -> None:
-    """On a model error of each kind of the table (masses, K, passive damping) and all of them at
-    once, the robust controller ends nearer the goal than the paper's controller, and never stops;
-    flat stops on the model errors (its singularity guard) and is beaten even where it does not.
-    The whole table is the README's (``passive-arm robustness``); four of its rows keep this
-    test within the suite's time."""
+def test_robust_beats_flat_on_passive_damping_and_the_combination(rrr) -> None:
+    """On the table's passive damping and on all of its model errors at once, the robust
+    controller ends nearer the goal than the paper's controller, and never stops; flat stops on
+    the combination (its singularity guard) and is beaten even where it does not. The whole table
+    is the README's (``passive-arm robustness``); its mass and K rows are tests/test_robust.py's
+    (flat stops, robust reaches the goal), two rows here keep the suite within its time."""
     from passive_arm.robustness import run_robustness
 
     plan = REST_TO_REST.plan(rrr)
-    perturbed = ("mass x1.1", "K x1.05", "passive damping", "combination")
+    perturbed = ("passive damping", "combination")
     rows = run_robustness(plan, TRACKING_START, controllers=("flat", "robust"), scenarios=perturbed)
     by = {(r.scenario.name, r.controller): r for r in rows}
     assert {name for name, _ in by} == set(perturbed)
@@ -78,7 +78,7 @@ def test_robust_beats_flat_on_every_perturbed_scenario(rrr) -> None:
         assert not robust.stopped, name
         assert robust.final_error < flat.final_error, name
         assert robust.final_error < 0.01, name
-    assert all(by[(name, "flat")].stopped for name in ("mass x1.1", "K x1.05", "combination"))
+    assert by[("combination", "flat")].stopped
 
 
 def test_a_small_benchmark_has_its_table_and_the_exact_steps_succeed() -> None:

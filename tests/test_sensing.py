@@ -304,7 +304,8 @@ def test_bad_velocity_noise_is_refused(rrr, options, message) -> None:
 
 @pytest.mark.parametrize("kind", ["flat", "tvlqr", "robust"])
 def test_every_kind_takes_the_velocity_noise(plan, kind) -> None:
-    controller = make_controller(plan, kind, velocity_noise=0.02)
+    quick = {"compensator": "plan"} if kind == "robust" else {}  # no optimization: not tested here
+    controller = make_controller(plan, kind, velocity_noise=0.02, **quick)
     q0, qd0 = initial_joints(plan, TRACKING_START)
     controller.reset(q0, qd0)
     assert np.all(np.isfinite(controller.update(0.0, q0, qd0)))
