@@ -120,7 +120,7 @@ class ProcessService(InlineService):
     The worker is ``python -m passive_arm.controllers._replan_server``, a subprocess of its own
     (not :mod:`multiprocessing`: that would run the user's script again in the child, and may
     not start children from a Dask worker), exchanging pickles over its standard input and
-    output."""
+    output. POSIX systems (it waits for the worker's start with ``select`` on the pipe)."""
 
     def __init__(self, plan: Plan, delay: int) -> None:
         super().__init__(plan, delay)
