@@ -248,7 +248,7 @@ WORKER_OPTIONS = {"replan_delay": 10, "replan_worker": True}
 after their request (a re-plan takes 3 to 7 ms here)."""
 
 
-def controllers_table(t_end: float) -> list[Row]:
+def controllers_table(t_end: float, search: bool = True) -> list[Row]:
     """Each controller kind on the paper's tracking case (1 kHz, RK4 at 1 ms, plant with mass
     x 1.1, the safety layer on): the time to build it (TVLQR gains, the robust controller's first
     plan) and the time of its update calls over the run, re-plans included: mean, median, 99th
@@ -265,7 +265,11 @@ def controllers_table(t_end: float) -> list[Row]:
     q0, qd0 = initial_joints(plan, TRACKING_START)
     plant = make_plant(arm, mass_scale=1.1)
     rows: list[Row] = []
-    cases = [(kind, kind, {}) for kind in CONTROLLERS]
+    cases: list[tuple[str, str, dict[str, object]]] = [(kind, kind, {}) for kind in CONTROLLERS]
+    if not search:  # --quick: the robust controller without its compensator search
+        cases = [
+            (k, label, {"compensator": "plan"} if k == "robust" else o) for k, label, o in cases
+        ]
     cases.append(("robust", "robust, re-plans in a worker", WORKER_OPTIONS))
     pinned = _pin_to_one_core()
     boundary = None
@@ -739,7 +743,7 @@ def main(argv: list[str] | None = None) -> int:
     print("control step ...", flush=True)
     results["control"] = control_table(repeats)
     print("controllers ...", flush=True)
-    results["controllers"] = controllers_table(1.0 if args.quick else 10.0)
+    results["controllers"] = controllers_table(0.3 if args.quick else 10.0, not args.quick)
     print("safety layer ...", flush=True)
     results["safety"] = safety_table(repeats)
     print("closed-loop simulation ...", flush=True)
