@@ -86,6 +86,22 @@ def test_deferred_replans_reach_the_goal(plan, boundary) -> None:
     assert np.linalg.norm(plan.flat([plan.duration])[0, 0] - cp) < 0.01
 
 
+def test_closing_the_worker_during_a_run_stops_the_arm_safely(plan, boundary) -> None:
+    """A worker closed during the run fails the next request with its own error, which the
+    safety layer turns into a safe stop; ``with`` closes the controller at the block's end."""
+    q0, qd0 = initial_joints(plan, TRACKING_START)
+    with _robust(plan, boundary, replan_delay=10, replan_worker=True) as controller:
+        controller.reset(q0, qd0)
+        for k in range(1, 120):
+            if k == 50:
+                controller.close()
+            controller.update(k * 1e-3, q0, qd0)
+        kinds = [e.kind for e in controller.events]
+        assert kinds[:2] == ["controller_error", "safe_stop"]
+        assert "worker was closed" in controller.events[0].detail
+    assert controller._service._process is None
+
+
 def test_a_controller_with_a_worker_pickles_without_it(plan, boundary) -> None:
     controller = _robust(plan, boundary, replan_delay=5, replan_worker=True)
     copy = pickle.loads(pickle.dumps(controller))
@@ -95,9 +111,10 @@ def test_a_controller_with_a_worker_pickles_without_it(plan, boundary) -> None:
 @pytest.mark.parametrize(
     ("options", "message"),
     [
-        ({"replan_delay": -1}, "option replan_delay must be a whole number of periods >= 0"),
+        ({"replan_delay": -1}, "option replan_delay must be a whole number of periods from 0"),
         ({"replan_delay": 2.5}, "option replan_delay must be a whole number of periods"),
-        ({"replan_delay": 100}, "smaller than replan_period's 100"),
+        ({"replan_delay": 100}, r"from 0 to 99 \(fewer than the 100 periods between two"),
+        ({"replan_delay": 5, "replan_period": None}, "0 with replan_period=None"),
         ({"replan_worker": True}, r"False with replan_delay = 0 \(give replan_delay >= 1"),
         ({"replan_worker": "yes", "replan_delay": 3}, "option replan_worker must be True or"),
     ],

@@ -293,13 +293,21 @@ def test_noisy_velocities_are_filtered_and_a_wrong_one_forgotten(plan) -> None:
     ("options", "message"),
     [
         ({"measurements": "positions", "velocity_noise": 0.01}, "None with measurements='pos"),
-        ({"velocity_noise": -0.1}, "a positive number .*, or None"),
-        ({"velocity_noise": "high"}, "a positive number"),
+        ({"velocity_noise": -0.1}, "a number from 1e-06 to 1000 .*, or None"),
+        ({"velocity_noise": "high"}, "a number from 1e-06 to 1000"),
+        ({"velocity_noise": 1e-200}, "a number from 1e-06 to 1000"),
+        ({"velocity_noise": 1e200}, "a number from 1e-06 to 1000"),
     ],
 )
 def test_bad_velocity_noise_is_refused(rrr, options, message) -> None:
     with pytest.raises(InvalidControllerSettingError, match=message):
         Sensing(rrr, H, **options)
+
+
+def test_velocity_noise_takes_numpy_numbers_and_names_the_kind(plan) -> None:
+    assert Sensing(plan.arm, H, velocity_noise=np.float32(0.5)).velocity_noise == 0.5
+    with pytest.raises(InvalidControllerSettingError, match="the 'tvlqr' controller's option"):
+        make_controller(plan, "tvlqr", velocity_noise=-1.0)
 
 
 @pytest.mark.parametrize("kind", ["flat", "tvlqr", "robust"])

@@ -185,7 +185,7 @@ class Controller(ABC):
         self.period = float(period)
         sensing = Sensing(
             plan.arm, self.period, measurements, latency, duration=plan.duration,
-            velocity_noise=velocity_noise,
+            velocity_noise=velocity_noise, kind=self.kind,
         )  # fmt: skip
         self.measurements, self.latency = sensing.measurements, sensing.latency
         self.velocity_noise = sensing.velocity_noise
@@ -381,6 +381,13 @@ class Controller(ABC):
     def close(self) -> None:  # noqa: B027 (optional: a kind that holds no resource)
         """Release what the controller holds outside this process (the robust controller's
         re-planning worker); the next :meth:`reset` takes it again."""
+
+    def __enter__(self) -> Controller:
+        return self
+
+    def __exit__(self, *exception: object) -> None:
+        """``with make_controller(...) as controller:`` closes it at the end of the block."""
+        self.close()
 
     def copy_for_run(self) -> Controller:
         """An independent copy for another run (what the constructor computed shared, the run's

@@ -197,10 +197,17 @@ def _kalman(
     from passive_arm.controllers.tvlqr import stabilizing_riccati  # the one Riccati solver
 
     R = np.diag(noise)
-    P = stabilizing_riccati(A.T, C.T, np.diag([0.0, 0.0, disturbance]), R)
+    try:
+        P = stabilizing_riccati(A.T, C.T, np.diag([0.0, 0.0, disturbance]), R)
+    except np.linalg.LinAlgError:
+        P = None
     if P is None:
+        sigma = math.sqrt(noise[-1]) if len(noise) > 1 else math.nan
         raise InvalidControllerSettingError(
-            "sensing", "velocity_noise", noise, "noise levels the Kalman filter converges for"
+            "sensing",
+            "velocity_noise",
+            sigma,
+            "a noise level whose Kalman filter converges (see sensing.VELOCITY_NOISE_RANGE)",
         )
     L = P @ C.T @ np.linalg.inv(C @ P @ C.T + R)
     radius = float(np.abs(np.linalg.eigvals((np.eye(3) - L @ C) @ A)).max())

@@ -184,7 +184,11 @@ class ProcessService(InlineService):
         self._receive()
 
     def _send(self, message: tuple[Any, ...]) -> None:
-        assert self._process is not None and self._process.stdin is not None
+        if self._process is None or self._process.stdin is None:
+            raise WorkerError(
+                "the re-planning worker was closed during the run: call reset() (or simulate) "
+                "to start a new one"
+            )
         try:
             pickle.dump(message, self._process.stdin, protocol=pickle.HIGHEST_PROTOCOL)
             self._process.stdin.flush()

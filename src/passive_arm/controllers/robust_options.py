@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import numbers
 from typing import Any
 
 import numpy as np
@@ -65,10 +66,20 @@ def _check_deferral(period: float, options: dict[str, object], bad: Any) -> None
     delay, worker = options["replan_delay"], options["replan_worker"]
     every = options["replan_period"]
     periods = None if every is None else max(1, round(float(every) / period))  # type: ignore[arg-type]
-    whole = isinstance(delay, (int, np.integer)) and not isinstance(delay, (bool, np.bool_))
-    if not (whole and int(delay) >= 0 and (periods is None or int(delay) < periods)):  # type: ignore[call-overload]
-        shorter = "" if periods is None else f" smaller than replan_period's {periods}"
-        raise bad("replan_delay", f"a whole number of periods >= 0{shorter}")
+    real = isinstance(delay, numbers.Real) and not isinstance(delay, (bool, np.bool_))
+    whole = real and float(delay).is_integer()  # type: ignore[arg-type]  # real: checked
+    if periods is None and not (whole and float(delay) == 0.0):  # type: ignore[arg-type]
+        raise bad(
+            "replan_delay",
+            "0 with replan_period=None (the only re-plan is then the first, made before the "
+            "first period)",
+        )
+    if periods is not None and not (whole and 0 <= float(delay) < periods):  # type: ignore[arg-type]
+        raise bad(
+            "replan_delay",
+            f"a whole number of periods from 0 to {periods - 1} (fewer than the {periods} "
+            f"periods between two re-plans, replan_period = {every} s)",
+        )
     if not isinstance(worker, (bool, np.bool_)):
         raise bad("replan_worker", "True or False")
     if worker and not delay:

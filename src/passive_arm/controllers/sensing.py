@@ -22,6 +22,7 @@ qd)``, ``sensing.sent(tau)``.
 from __future__ import annotations
 
 import math
+import numbers
 from collections import deque
 from collections.abc import Sequence
 from typing import Literal
@@ -143,6 +144,7 @@ class Sensing:
         duration: float | None = None,
         bandwidth: float = DEFAULT_BANDWIDTH,
         velocity_noise: object = None,
+        kind: str = "sensing",
     ) -> None:
         self.arm = arm_of(arm)
         if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0):
@@ -153,7 +155,7 @@ class Sensing:
         self.latency = _latency(latency, self.period, duration)
         self.lead = self.latency * self.period
         """How far ahead [s] the state given to the controller is: call its update at t + lead."""
-        self.velocity_noise = _velocity_noise(velocity_noise, measurements)
+        self.velocity_noise = _velocity_noise(velocity_noise, measurements, kind)
         fused = self.velocity_noise is not None
         self.passthrough = measurements == "state" and self.latency == 0 and not fused
         step = ModelStep(self.arm, self.period)
@@ -254,25 +256,32 @@ class Sensing:
         return None if self._observer is None else self._observer.disturbance
 
 
-def _velocity_noise(value: object, measurements: str) -> float | None:
-    """The measured velocities' noise [rad/s or m/s]: None, or a positive finite number with
-    state measurements."""
+VELOCITY_NOISE_RANGE = (1e-6, 1e3)
+"""The measured velocities' noise [rad/s or m/s] the fusion takes: below, the velocities are as
+good as exact (give None); above, they carry nothing (use measurements="positions"); outside
+it the filter's Riccati equation loses its precision."""
+
+
+def _velocity_noise(value: object, measurements: str, kind: str) -> float | None:
+    """The measured velocities' noise [rad/s or m/s]: None, or a number within
+    :data:`VELOCITY_NOISE_RANGE` with state measurements."""
     if value is None:
         return None
     if measurements != "state":
         raise InvalidControllerSettingError(
-            "sensing", "velocity_noise", value,
+            kind, "velocity_noise", value,
             "None with measurements='positions' (no velocity is measured; the observer "
             "estimates them from the positions)",
         )  # fmt: skip
-    number = value if isinstance(value, (int, float)) and not isinstance(value, bool) else None
-    if number is None or not (math.isfinite(number) and number > 0.0):
+    real = isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+    low, high = VELOCITY_NOISE_RANGE
+    if not (real and low <= float(value) <= high):  # type: ignore[arg-type]  # real: checked
         raise InvalidControllerSettingError(
-            "sensing", "velocity_noise", value,
-            "a positive number [rad/s or m/s], the measured velocities' standard deviation, "
-            "or None (taken as exact)",
+            kind, "velocity_noise", value,
+            f"a number from {low:g} to {high:g} [rad/s or m/s], the measured velocities' "
+            "standard deviation, or None (taken as exact)",
         )  # fmt: skip
-    return float(number)
+    return float(value)  # type: ignore[arg-type]
 
 
 def _latency(value: object, period: float, duration: float | None) -> int:
