@@ -23,7 +23,7 @@ from passive_arm._cli_identify import (
 from passive_arm._cli_messages import divergence_advice, one_line_warnings
 from passive_arm._cli_parser import CONTROLLER_FLAGS, EXIT_USAGE, build_parser
 from passive_arm._cli_progress import ProgressBar, fraction_bar, plural
-from passive_arm.controllers import controller_options
+from passive_arm.controllers import CONTROLLERS, controller_options
 from passive_arm.exceptions import (
     IgnoredOptionError,
     OverLimitWarning,
@@ -371,8 +371,11 @@ def _check_combinations(args: argparse.Namespace, given: set[str]) -> None:
         accepted = controller_options(args.controller)
         for flag, option in CONTROLLER_FLAGS.items():
             if flag in given and option not in accepted:
+                takers = [k for k in CONTROLLERS if option in controller_options(k)]
                 raise IgnoredOptionError(
-                    flag, f"is not an option of the {args.controller} controller"
+                    flag,
+                    f"is not an option of the {args.controller} controller (it is one of "
+                    f"--controller {' or '.join(takers)})",
                 )
 
 
