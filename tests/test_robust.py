@@ -156,6 +156,7 @@ def test_a_K_estimate_no_rigid_link_has_is_not_adopted(plan, monkeypatch) -> Non
     the controller keeps the nominal K instead of failing to build that model; a confident one
     above d3 is adopted."""
     from passive_arm.controllers.estimators import LinkEstimate
+    from passive_arm.plants.errors import perturbed
 
     controller = make_controller(plan, "robust", period=1e-3, safety=False)
     q0, qd0 = initial_joints(plan, TRACKING_START)
@@ -164,4 +165,6 @@ def test_a_K_estimate_no_rigid_link_has_is_not_adopted(plan, monkeypatch) -> Non
     for K, adopted in ((0.9 * arm.d3, arm.K), (arm.d3, arm.K), (1.1 * arm.K, 1.1 * arm.K)):
         found = LinkEstimate(K, 0.0, 0.0, 1e-6, 1.0, 1.0, arm.m3 * arm.d3)
         monkeypatch.setattr(controller._link, "estimate", lambda found=found: found)
-        assert abs(controller._estimated_arm().K - adopted) <= 1e-9 * adopted
+        scale = controller._estimated_scale()  # None: the current (nominal) model kept
+        model = arm if scale is None else perturbed(arm, 1.0, scale)
+        assert abs(model.K - adopted) <= 1e-9 * adopted

@@ -21,6 +21,7 @@ an estimated acceleration disturbance, and corrects the prediction with the meas
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Callable, Sequence
 from typing import NamedTuple
@@ -137,7 +138,7 @@ def observer_gains(bandwidth: float, period: float) -> ObserverGains:
             "sensing", "bandwidth", bandwidth, "a positive number [rad/s]"
         )
     h = float(period)
-    A = np.array([[1.0, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
+    A = _triple(h)
     c = np.array([1.0, 0.0, 0.0])
 
     def coefficients(L: np.ndarray) -> np.ndarray:
@@ -175,17 +176,29 @@ def fusion_gains(
     exp(-bandwidth * period). A velocity far noisier than position_noise * bandwidth then barely
     moves the estimate; a far better one dominates it."""
     h = float(period)
-    A = np.array([[1.0, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
-    target = math.exp(-float(bandwidth) * h)
-    low, high = -10.0, 16.0  # log10 of the disturbance's variance per period over position's
+    variance = _relative_disturbance(float(bandwidth), h) * position_noise**2
+    C = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
+    L, _ = _kalman(_triple(h), C, [position_noise**2, velocity_noise**2], variance)
+    return FusionGains(ObserverGains(*L[:, 0].tolist()), ObserverGains(*L[:, 1].tolist()))
+
+
+def _triple(h: float) -> np.ndarray:
+    """The triple integrator (position, velocity, constant disturbance) over one period h."""
+    return np.array([[1.0, h, 0.5 * h * h], [0.0, 1.0, h], [0.0, 0.0, 1.0]])
+
+
+@functools.lru_cache(maxsize=32)
+def _relative_disturbance(bandwidth: float, h: float) -> float:
+    """The disturbance's variance per period, over the position's, that puts the position-only
+    filter's slowest error pole at exp(-bandwidth h): by bisection (40 Riccati solutions, some
+    70 ms), once per bandwidth and period (it does not depend on the velocities' noise)."""
+    A, target = _triple(h), math.exp(-bandwidth * h)
+    low, high = -10.0, 16.0  # its log10
     for _ in range(40):
         middle = 0.5 * (low + high)
         _, radius = _kalman(A, np.array([[1.0, 0.0, 0.0]]), [1.0], 10.0**middle)
         low, high = (middle, high) if radius > target else (low, middle)
-    variance = 10.0 ** (0.5 * (low + high)) * position_noise**2
-    C = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
-    L, _ = _kalman(A, C, [position_noise**2, velocity_noise**2], variance)
-    return FusionGains(ObserverGains(*L[:, 0].tolist()), ObserverGains(*L[:, 1].tolist()))
+    return float(10.0 ** (0.5 * (low + high)))
 
 
 def _kalman(

@@ -34,6 +34,7 @@ import select
 import subprocess
 import sys
 import weakref
+from abc import ABC, abstractmethod
 from pathlib import Path
 from typing import Any, BinaryIO, NamedTuple
 
@@ -76,46 +77,80 @@ def solve(
     return replanner.best(arm, request.start, request.t, request.compensator)
 
 
-class InlineService:
-    """Re-plans computed when asked for, handed out ``delay`` periods later."""
+class ReplanService(ABC):
+    """Where the deferred re-plans are computed; each is handed out ``delay`` periods after the
+    period it was asked for, one at a time."""
 
     def __init__(self, plan: Plan, delay: int) -> None:
         self.plan, self.delay = plan, delay
+
+    @abstractmethod
+    def reset(self, goal: tuple[float, float], wanted: float, floor: float) -> None:
+        """Start a run: a fresh replanner from the goal values (xi_g, eta_g), the margin
+        wanted and the floor [m/s^2], nothing pending."""
+
+    @abstractmethod
+    def request(self, request: Request) -> None:
+        """Ask for a re-plan."""
+
+    @property
+    @abstractmethod
+    def asked(self) -> Request | None:
+        """The request out, None if there is none."""
+
+    @abstractmethod
+    def _take(self) -> Replan | None:
+        """The re-plan of the request out (which is then no longer out)."""
+
+    @property
+    def busy(self) -> bool:
+        """Whether a request is out."""
+        return self.asked is not None
+
+    def due(self, period: int) -> tuple[Request, Replan | None] | None:
+        """The request and its re-plan if it is due at ``period``, else None."""
+        asked = self.asked
+        if asked is None or period < asked.period + self.delay:
+            return None
+        return asked, self._take()
+
+    def close(self) -> None:  # noqa: B027 (optional: a service that holds nothing)
+        """Release what the service holds outside this process."""
+
+    def __deepcopy__(self, memo: dict[int, Any]) -> ReplanService:
+        return type(self)(self.plan, self.delay)  # a copy starts afresh (its own worker)
+
+
+class InlineService(ReplanService):
+    """Re-plans computed when asked for, handed out ``delay`` periods later."""
+
+    def __init__(self, plan: Plan, delay: int) -> None:
+        super().__init__(plan, delay)
         self._replanner: Replanner | None = None
         self._pending: tuple[Request, Replan | None] | None = None
         self._models: dict[float, Arm] = {}
 
     def reset(self, goal: tuple[float, float], wanted: float, floor: float) -> None:
-        """Start a run: a fresh replanner from the goal values, nothing pending."""
         self._replanner = Replanner(self.plan, goal, wanted, floor)
         self._pending = None
 
-    @property
-    def busy(self) -> bool:
-        """Whether a request waits to be handed out."""
-        return self._pending is not None
-
     def request(self, request: Request) -> None:
-        """Ask for a re-plan (one at a time)."""
         assert self._replanner is not None, "reset() first"
         self._pending = (request, solve(self._replanner, self.plan.arm, request, self._models))
 
-    def due(self, period: int) -> tuple[Request, Replan | None] | None:
-        """The request and its re-plan if it is due at ``period``, else None."""
-        if self._pending is None or period < self._pending[0].period + self.delay:
-            return None
-        found, self._pending = self._pending, None
+    @property
+    def asked(self) -> Request | None:
+        return None if self._pending is None else self._pending[0]
+
+    def _take(self) -> Replan | None:
+        assert self._pending is not None
+        found, self._pending = self._pending[1], None
         return found
 
-    def close(self) -> None:
-        """Nothing to release."""
 
-    def __deepcopy__(self, memo: dict[int, Any]) -> InlineService:
-        return InlineService(self.plan, self.delay)
-
-
-class ProcessService(InlineService):
-    """Re-plans computed by a worker process, received ``delay`` periods after the request.
+class ProcessService(ReplanService):
+    """Re-plans computed by a worker process, received ``delay`` periods after the request
+    (waiting for it if the worker is late).
 
     The worker is ``python -m passive_arm.controllers._replan_server``, a subprocess of its own
     (not :mod:`multiprocessing`: that would run the user's script again in the child, and may
@@ -138,25 +173,19 @@ class ProcessService(InlineService):
         self._send(("reset", goal, wanted, floor))
         self._receive()
 
-    @property
-    def busy(self) -> bool:
-        """Whether a request is out."""
-        return self._asked is not None
-
     def request(self, request: Request) -> None:
-        """Send the request to the worker (one at a time)."""
+        """Send the request to the worker."""
         self._send(("plan", request))
         self._asked = request
 
-    def due(self, period: int) -> tuple[Request, Replan | None] | None:
-        """The request and the worker's re-plan if it is due at ``period`` (waiting for it),
-        else None."""
-        asked = self._asked
-        if asked is None or period < asked.period + self.delay:
-            return None
+    @property
+    def asked(self) -> Request | None:
+        return self._asked
+
+    def _take(self) -> Replan | None:
         self._asked = None
-        found: Replan | None = self._receive()
-        return asked, found
+        found: Replan | None = self._receive()  # waits for a late worker
+        return found
 
     def close(self) -> None:
         """Stop the worker (the next :meth:`reset` starts another)."""
@@ -209,9 +238,6 @@ class ProcessService(InlineService):
         if kind == "error":
             raise WorkerError(f"the re-planning worker failed: {value}")
         return value
-
-    def __deepcopy__(self, memo: dict[int, Any]) -> ProcessService:
-        return ProcessService(self.plan, self.delay)  # a copy starts its own worker
 
     def __getstate__(self) -> dict[str, Any]:
         return {"plan": self.plan, "delay": self.delay}  # the worker stays with its process

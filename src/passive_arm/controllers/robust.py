@@ -47,7 +47,12 @@ from passive_arm.controllers.estimators import (
 from passive_arm.controllers.flat import FlatFamily, check_guard
 from passive_arm.controllers.gains import DEFAULT_POLES, Gains
 from passive_arm.controllers.law import LinkMeasurement, flat_law
-from passive_arm.controllers.replan_worker import InlineService, ProcessService, Request
+from passive_arm.controllers.replan_worker import (
+    InlineService,
+    ProcessService,
+    ReplanService,
+    Request,
+)
 from passive_arm.controllers.replanning import (
     DEFAULT_MARGIN,
     Boundary,
@@ -149,7 +154,7 @@ class RobustController(FlatFamily):
         self.replan_every = None if replan_period is None else max(1, round(replan_period / period))
         self.replan_stop = float(replan_stop)
         self.replan_delay = int(replan_delay)
-        self._service: InlineService | None = None
+        self._service: ReplanService | None = None
         if self.replan_delay:
             service = ProcessService if replan_worker else InlineService
             self._service = service(plan, self.replan_delay)
@@ -200,8 +205,11 @@ class RobustController(FlatFamily):
         )  # fmt: skip
         self._mass = MassScaleEstimator(h, self.window, self.mass_forgetting)
         self._observer = None if self.bandwidth is None else BaseObserver(self.bandwidth, h)
-        self._asked: Arm | float | None = None
-        """The model a request was made on, or the K scale of one to build (in the next
+        self._scale = 1.0
+        """The K scale of the model the deferred re-plans adopted last (the worker's models are
+        cached by it: a scale read back from the model's K differs in its last bits)."""
+        self._asked: tuple[float, Arm | None] | None = None
+        """The K scale a request was made on and its model, None until built (in the next
         period, which has no request: the two costs split between two update calls)."""
         if self._service is not None:
             self._service.reset(goal, self.margin, self.guard.gamma_threshold)
@@ -320,13 +328,15 @@ class RobustController(FlatFamily):
         """A new reference from the measured link state and ``compensator`` (xi, eta), on the
         model with the estimated K (:class:`~.replanning.Replanner`); True if one was made, the
         current reference kept otherwise."""
-        arm = self._estimated_arm()
+        new = self._estimated_scale()
+        arm = self._arm if new is None else perturbed(self.plan.arm, 1.0, new)
         start = LinkState(m.x, m.y, m.theta, m.xd, m.yd, m.thetad)
         plan = self._replanner.best(arm, start, t, compensator)
         if plan is None:
             return False
-        if arm is not self._arm:
+        if new is not None:
             self._use(arm)
+            self._scale = new  # what a deferred request asks on next (a rescue's model)
         self._reference, self._t_ref, self._state = plan, t, compensator
         return True
 
@@ -336,11 +346,9 @@ class RobustController(FlatFamily):
         assert self._service is not None
         new = self._estimated_scale()
         start = LinkState(m.x, m.y, m.theta, m.xd, m.yd, m.thetad)
-        current = 1.0 if self._arm is self.plan.arm else self._arm.K / self.plan.arm.K
-        self._service.request(
-            Request(self._k, t, start, compensator, current if new is None else new)
-        )
-        self._asked = self._arm if new is None else new
+        scale = self._scale if new is None else new
+        self._service.request(Request(self._k, t, start, compensator, scale))
+        self._asked = (scale, self._arm if new is None else None)
 
     def _adopt(self, period: int) -> None:
         """Adopt the re-plan due at ``period`` (numbered as the updates, from 1), if any, with
@@ -350,16 +358,19 @@ class RobustController(FlatFamily):
         assert self._service is not None
         due = self._service.due(period)
         if due is None:
-            if isinstance(self._asked, float):  # the period after the request: built here
-                self._asked = perturbed(self.plan.arm, 1.0, self._asked)
+            if self._asked is not None and self._asked[1] is None:  # the period after the ask
+                self._asked = (self._asked[0], perturbed(self.plan.arm, 1.0, self._asked[0]))
             return
         request, plan = due
         asked, self._asked = self._asked, None
-        if plan is None or self._mode != Mode.TRACK or request.t < self._t_ref:
+        if asked is None or plan is None or self._mode != Mode.TRACK or request.t < self._t_ref:
             return
-        arm = perturbed(self.plan.arm, 1.0, asked) if isinstance(asked, float) else asked
-        if arm is not None and arm is not self._arm:
+        scale, arm = asked
+        if arm is None:
+            arm = perturbed(self.plan.arm, 1.0, scale)
+        if arm is not self._arm:
             self._use(arm)
+        self._scale = scale
         self._reference, self._t_ref = plan, request.t
 
     def close(self) -> None:
@@ -373,12 +384,6 @@ class RobustController(FlatFamily):
         assert isinstance(twin, RobustController)
         twin._service = copy.deepcopy(self._service)
         return twin
-
-    def _estimated_arm(self) -> Arm:
-        """The model with the K estimate (:meth:`_estimated_scale`): the current one, or one
-        built for it."""
-        scale = self._estimated_scale()
-        return self._arm if scale is None else perturbed(self.plan.arm, 1.0, scale)
 
     def _estimated_scale(self) -> float | None:
         """The K scale of the model with the K estimate, None to keep the current model; the
